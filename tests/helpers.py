@@ -1,0 +1,72 @@
+"""Shared test helpers: hand-drawn grids, the real maps folder, running the CLI."""
+
+from __future__ import annotations
+
+import heapq
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SHARED = Path(os.environ.get("TVO_SHARED", ROOT.parent / "shared"))
+MAPS_REAL = SHARED / "maps-real"
+
+needs_real_maps = pytest.mark.skipif(not MAPS_REAL.is_dir(), reason="../shared/maps-real is not present")
+
+
+def blocked_from(rows: str) -> np.ndarray:
+    """A boolean grid from lines of '#' (blocked) and '.' (free); blank lines are ignored."""
+    lines = [line.strip() for line in rows.strip().splitlines() if line.strip()]
+    return np.array([[c == "#" for c in line] for line in lines], dtype=bool)
+
+
+def find(rows: str, mark: str) -> tuple[int, int]:
+    lines = [line.strip() for line in rows.strip().splitlines() if line.strip()]
+    for y, line in enumerate(lines):
+        if mark in line:
+            return line.index(mark), y
+    raise KeyError(mark)
+
+
+def brute_dijkstra(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> float:
+    """Reference shortest length: plain Dijkstra over every cell, same moves as the planner."""
+    h, w = blocked.shape
+    dist = {start: 0.0}
+    heap = [(0.0, start)]
+    while heap:
+        d, (x, y) = heapq.heappop(heap)
+        if (x, y) == goal:
+            return d
+        if d > dist[(x, y)]:
+            continue
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                if dx == dy == 0:
+                    continue
+                nx, ny = x + dx, y + dy
+                if not (0 <= nx < w and 0 <= ny < h) or blocked[ny, nx]:
+                    continue
+                if dx and dy and (blocked[y, nx] or blocked[ny, x]):
+                    continue
+                nd = d + (math.sqrt(2) if dx and dy else 1.0)
+                if nd < dist.get((nx, ny), math.inf):
+                    dist[(nx, ny)] = nd
+                    heapq.heappush(heap, (nd, (nx, ny)))
+    return math.inf
+
+
+def run_tvo(*args: str, cwd: Path | None = None, stdin: str | None = None) -> subprocess.CompletedProcess:
+    """Run the installed entry point in a subprocess, as a user would."""
+    return subprocess.run(
+        [sys.executable, "-m", "tvo_tui.launcher", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        input=stdin,
+        timeout=300,
+    )

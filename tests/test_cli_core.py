@@ -1,0 +1,82 @@
+"""The command line as a user runs it: JSON keys, exit codes, clear errors, no tracebacks."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+from PIL import Image
+
+from .helpers import MAPS_REAL, needs_real_maps, run_tvo
+
+
+def small_map(tmp_path):
+    pixels = np.full((20, 30), 254, np.uint8)
+    pixels[0:15, 15] = 0  # a wall with a gap at the bottom
+    pixels[:, 29] = 205
+    Image.fromarray(pixels).save(tmp_path / "small.pgm")
+    (tmp_path / "small.yaml").write_text(
+        "image: small.pgm\nresolution: 0.1\norigin: [-1.0, 2.0, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    return tmp_path / "small.yaml"
+
+
+def test_map_info_json(tmp_path):
+    out = run_tvo("map", "info", str(small_map(tmp_path)), "--json")
+    assert out.returncode == 0, out.stderr
+    info = json.loads(out.stdout)
+    assert info == {
+        "width": 30, "height": 20, "resolution": 0.1, "origin": [-1.0, 2.0, 0.0],
+        "free": 30 * 20 - 15 - 20, "occupied": 15, "unknown": 20,
+    }
+
+
+def test_plan_json_and_exit_codes(tmp_path):
+    path = small_map(tmp_path)
+    out = run_tvo("plan", str(path), "--start", "2,2", "--goal", "25,2", "--json")
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    assert set(result) >= {"length", "length_m", "cells", "expanded", "elapsed_ms", "path"}
+    assert result["path"][0] == [2, 2] and result["path"][-1] == [25, 2]
+    assert result["cells"] == len(result["path"])
+    assert abs(result["length_m"] - result["length"] * 0.1) < 1e-9
+    assert result["length"] > 23  # it must go down through the gap
+
+    # The goal on the unknown column: exit 1 with the reason.
+    out = run_tvo("plan", str(path), "--start", "2,2", "--goal", "29,2")
+    assert out.returncode == 1
+    assert "goal (29, 2) is on an unknown cell" in out.stderr and "Traceback" not in out.stderr
+    out = run_tvo("plan", str(path), "--start", "2,2", "--goal", "29,2", "--allow-unknown")
+    assert out.returncode == 0, out.stderr
+
+    # Metres: the lower-left pixel's corner is the origin (-1, 2).
+    out = run_tvo("plan", str(path), "--start=-0.75m,3.75m", "--goal", "2,2", "--json")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["path"][0] == [2, 2]
+
+
+def test_radius_inflation_closes_the_gap(tmp_path):
+    path = small_map(tmp_path)
+    out = run_tvo("plan", str(path), "--start", "2,2", "--goal", "22,2", "--radius", "0.6")
+    assert out.returncode == 1
+    assert "not connected" in out.stderr
+
+
+def test_bad_input_exits_2_without_traceback(tmp_path):
+    for args in (
+        ("map", "info", str(tmp_path / "none.yaml")),
+        ("plan", str(small_map(tmp_path)), "--start", "a,b", "--goal", "1,1"),
+        ("plan", str(small_map(tmp_path)), "--start", "1,1"),
+    ):
+        out = run_tvo(*args)
+        assert out.returncode == 2, (args, out)
+        assert "Traceback" not in out.stderr
+        assert "error" in out.stderr
+
+
+@needs_real_maps
+def test_map_info_on_a_real_map():
+    out = run_tvo("map", "info", str(MAPS_REAL / "tum_kitchen/tum_kitchen.yaml"))
+    assert out.returncode == 0
+    assert "148 x 238" in out.stdout and "28,610" in out.stdout

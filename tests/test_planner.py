@@ -1,0 +1,178 @@
+"""The planner: exact 8-connected shortest paths with no corner cutting."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from tvo_core.errors import NoPathError
+from tvo_core.planner import inflate, path_length, plan
+
+from .helpers import blocked_from, brute_dijkstra, find
+
+SQ2 = math.sqrt(2)
+
+
+def assert_legal(blocked: np.ndarray, cells: np.ndarray) -> None:
+    for (x0, y0), (x1, y1) in zip(cells[:-1], cells[1:]):
+        dx, dy = x1 - x0, y1 - y0
+        assert max(abs(dx), abs(dy)) == 1, "steps are to one of the 8 neighbours"
+        assert not blocked[y1, x1]
+        if dx and dy:
+            assert not blocked[y0, x1] and not blocked[y1, x0], "no squeezing past a corner"
+
+
+def test_straight_corridor():
+    rows = """
+    S....G
+    """
+    blocked = blocked_from(rows.replace("S", ".").replace("G", "."))
+    path = plan(blocked, (0, 0), (5, 0))
+    assert path.length == 5
+    assert path.as_list() == [[0, 0], [1, 0], [2, 0], [3, 0], [4, 0], [5, 0]]
+
+
+def test_diagonal_costs_sqrt2():
+    blocked = np.zeros((4, 4), bool)
+    path = plan(blocked, (0, 0), (3, 3))
+    assert path.length == pytest.approx(3 * SQ2)
+    assert len(path.cells) == 4
+
+
+def test_no_squeezing_between_touching_corners():
+    rows = """
+    .#
+    #.
+    """
+    with pytest.raises(NoPathError, match="not connected"):
+        plan(blocked_from(rows), (0, 0), (1, 1))
+
+
+def test_goes_around_a_wall_on_the_short_side():
+    rows = """
+    .........
+    .S..#..G.
+    ....#....
+    ....#....
+    ....#....
+    """
+    blocked = blocked_from(rows.replace("S", ".").replace("G", "."))
+    start, goal = find(rows, "S"), find(rows, "G")
+    path = plan(blocked, start, goal)
+    assert path.length == pytest.approx(4 + 2 * SQ2)
+    assert_legal(blocked, path.cells)
+    assert path.start == start and path.goal == goal
+
+
+def test_corner_rule_costs_a_step_around_a_pillar():
+    rows = """
+    ...
+    .#.
+    ...
+    """
+    blocked = blocked_from(rows)
+    # (0, 1) to (1, 0) would be one diagonal past the pillar's corner; it must go round.
+    path = plan(blocked, (0, 1), (1, 0))
+    assert path.length == 2
+
+
+@pytest.mark.parametrize(
+    "start, goal, message",
+    [
+        ((-1, 0), (2, 2), r"start \(-1, 0\) is outside the map \(3 x 3 pixels\)"),
+        ((0, 0), (3, 0), r"goal \(3, 0\) is outside the map"),
+        ((1, 1), (0, 0), r"start \(1, 1\) is on a blocked cell"),
+        ((0, 0), (1, 1), r"goal \(1, 1\) is on a blocked cell"),
+    ],
+)
+def test_bad_ends_name_which(start, goal, message):
+    blocked = blocked_from("...\n.#.\n...")
+    with pytest.raises(NoPathError, match=message):
+        plan(blocked, start, goal)
+
+
+def test_start_equals_goal():
+    path = plan(np.zeros((3, 3), bool), (1, 1), (1, 1))
+    assert path.length == 0 and path.as_list() == [[1, 1]]
+
+
+def test_deterministic():
+    rng = np.random.default_rng(1)
+    blocked = rng.random((60, 60)) < 0.25
+    blocked[0, 0] = blocked[59, 59] = False
+    try:
+        first = plan(blocked, (0, 0), (59, 59))
+    except NoPathError:
+        pytest.skip("seed gave a disconnected grid")
+    for _ in range(3):
+        again = plan(blocked, (0, 0), (59, 59))
+        assert np.array_equal(first.cells, again.cells) and first.expanded == again.expanded
+
+
+def test_interpreted_kernel_gives_identical_results():
+    """The numba kernel and the same code run by CPython agree cell for cell."""
+    rng = np.random.default_rng(7)
+    for trial in range(6):
+        blocked = rng.random((24, 31)) < 0.3
+        blocked[0, 0] = blocked[-1, -1] = False
+        try:
+            fast = plan(blocked, (0, 0), (30, 23))
+        except NoPathError as exc:
+            with pytest.raises(NoPathError) as slow_exc:
+                plan(blocked, (0, 0), (30, 23), compiled=False)
+            assert str(slow_exc.value) == str(exc)
+            continue
+        slow = plan(blocked, (0, 0), (30, 23), compiled=False)
+        assert np.array_equal(fast.cells, slow.cells)
+        assert fast.length == slow.length and fast.expanded == slow.expanded
+
+
+@st.composite
+def grids(draw):
+    h = draw(st.integers(1, 14))
+    w = draw(st.integers(1, 14))
+    density = draw(st.sampled_from([0.0, 0.15, 0.3, 0.45]))
+    seed = draw(st.integers(0, 2**32 - 1))
+    blocked = np.random.default_rng(seed).random((h, w)) < density
+    sx, sy = draw(st.integers(0, w - 1)), draw(st.integers(0, h - 1))
+    gx, gy = draw(st.integers(0, w - 1)), draw(st.integers(0, h - 1))
+    blocked[sy, sx] = blocked[gy, gx] = False
+    return blocked, (sx, sy), (gx, gy)
+
+
+@settings(max_examples=300, deadline=None)
+@given(grids())
+def test_optimal_against_brute_force_dijkstra(case):
+    blocked, start, goal = case
+    best = brute_dijkstra(blocked, start, goal)
+    if math.isinf(best):
+        with pytest.raises(NoPathError):
+            plan(blocked, start, goal)
+        return
+    path = plan(blocked, start, goal)
+    assert path.length == pytest.approx(best, abs=1e-9)
+    assert path_length(path.cells) == pytest.approx(path.length)
+    assert_legal(blocked, path.cells)
+    assert path.start == start and path.goal == goal
+
+
+def test_heap_overflow_retries_transparently(monkeypatch):
+    from tvo_core import planner
+
+    monkeypatch.setattr(planner, "_HEAP_START", 4)
+    blocked = np.zeros((40, 40), bool)
+    blocked[5:35, 20] = True
+    path = planner.plan(blocked, (0, 20), (39, 20))
+    assert path.length == pytest.approx(brute_dijkstra(blocked, (0, 20), (39, 20)))
+
+
+def test_inflation_by_radius():
+    blocked = np.zeros((9, 9), bool)
+    blocked[4, 4] = True
+    grown = inflate(blocked, 1.0)
+    assert grown[4, 3] and grown[3, 4] and not grown[3, 3]  # diagonal neighbour is sqrt 2 away
+    assert inflate(blocked, 1.5)[3, 3]
+    assert not blocked[4, 3], "inflation never changes its input"

@@ -1,0 +1,56 @@
+"""Typed errors: each names what went wrong so a caller can say it to a person."""
+
+from __future__ import annotations
+
+
+class TvoError(Exception):
+    """Base of every error tvo raises on purpose."""
+
+
+class MapError(TvoError):
+    """A map file (YAML or image) could not be read; the message names the file and why."""
+
+    def __init__(self, path: object, reason: str) -> None:
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"{self.path}: {reason}")
+
+
+class NoPathError(TvoError):
+    """The planner found no path; ``reason`` says which end is at fault or that none exists."""
+
+    def __init__(self, reason: str, *, blocking: tuple[str, ...] = ()) -> None:
+        self.reason = reason
+        self.blocking = blocking
+        super().__init__(reason)
+
+
+class ScheduleError(TvoError):
+    """A schedule file is invalid; ``problems`` lists each with its file and line."""
+
+    def __init__(self, problems: list["Problem"]) -> None:
+        self.problems = problems
+        super().__init__("\n".join(str(p) for p in problems))
+
+
+class ConflictError(TvoError):
+    """A file changed on disk since it was read; saving would lose someone's edits."""
+
+
+class Problem:
+    """One finding of the schedule checker, with where it is."""
+
+    __slots__ = ("path", "line", "message", "severity")
+
+    def __init__(self, path: str, line: int | None, message: str, severity: str = "error") -> None:
+        self.path = path
+        self.line = line
+        self.message = message
+        self.severity = severity
+
+    def __str__(self) -> str:
+        where = f"{self.path}:{self.line}" if self.line else self.path
+        return f"{where}: {self.severity}: {self.message}"
+
+    def __repr__(self) -> str:
+        return f"Problem({self!s})"

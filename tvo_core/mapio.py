@@ -1,0 +1,281 @@
+"""ROS ``map_server`` maps: the YAML, its image, and writing them back.
+
+Reading follows Nav2's ``nav2_map_server/src/map_io.cpp`` so that tvo sees exactly the cells a
+ROS robot sees: the shade is the mean of the colour channels (with alpha averaged in for
+``trinary`` maps that have it), ``occ = 1 - shade`` (``shade`` when ``negate``), and the
+thresholds are strict. Images are decoded by Pillow (PGM P2/P5, PNG grey, RGB, RGBA, ...); we
+only check their size before any pixel is allocated.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+from PIL import Image, UnidentifiedImageError
+
+from .errors import MapError
+from .grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+
+#: The most cells a map may have (8000 x 8000, 64 M cells, 64 MB as int8). Larger headers are
+#: refused before decoding, which also defeats decompression bombs.
+MAX_CELLS = 64_000_000
+
+MODES = ("trinary", "scale", "raw")
+_REQUIRED = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
+
+
+@dataclass(frozen=True)
+class MapMeta:
+    """The fields of a map YAML, validated, with the image path resolved."""
+
+    yaml_path: Path
+    image: Path
+    resolution: float
+    origin: tuple[float, float, float]
+    negate: bool
+    occupied_thresh: float
+    free_thresh: float
+    mode: str = "trinary"
+
+
+def _number(path: Path, doc: dict, key: str) -> float:
+    value = doc[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise MapError(path, f"'{key}' must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise MapError(path, f"'{key}' must be finite, got {value!r}")
+    return float(value)
+
+
+def read_map_yaml(yaml_path: str | os.PathLike) -> MapMeta:
+    """Parse and validate a map YAML; raises :class:`MapError` naming the file and the field."""
+    path = Path(yaml_path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise MapError(path, "file not found") from None
+    except IsADirectoryError:
+        raise MapError(path, "is a directory, not a map YAML") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MapError(path, f"cannot read: {exc}") from None
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}: " if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise MapError(path, f"{where}YAML does not parse: {problem}") from None
+    if not isinstance(doc, dict):
+        raise MapError(path, "not a map YAML (expected a mapping with image, resolution, origin, ...)")
+    missing = [key for key in _REQUIRED if key not in doc]
+    if missing:
+        raise MapError(path, f"missing field(s): {', '.join(missing)}")
+
+    image = doc["image"]
+    if not isinstance(image, str) or not image.strip():
+        raise MapError(path, f"'image' must be a file name, got {image!r}")
+    image_path = Path(image.strip())
+    if not image_path.is_absolute():
+        image_path = path.parent / image_path
+
+    resolution = _number(path, doc, "resolution")
+    if resolution <= 0:
+        raise MapError(path, f"'resolution' must be positive, got {resolution}")
+
+    origin = doc["origin"]
+    if not isinstance(origin, (list, tuple)) or len(origin) != 3:
+        raise MapError(path, f"'origin' must be [x, y, yaw], 3 numbers, got {origin!r}")
+    if any(isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) for v in origin):
+        raise MapError(path, f"'origin' must hold 3 finite numbers, got {origin!r}")
+
+    negate = doc["negate"]
+    if negate in (0, 1, True, False) and not isinstance(negate, float):
+        negate = bool(negate)
+    else:
+        raise MapError(path, f"'negate' must be 0 or 1, got {negate!r}")
+
+    occ = _number(path, doc, "occupied_thresh")
+    free = _number(path, doc, "free_thresh")
+    if not (0.0 <= free <= 1.0 and 0.0 <= occ <= 1.0):
+        raise MapError(path, f"thresholds must lie in [0, 1], got free_thresh {free}, occupied_thresh {occ}")
+    if not free < occ:
+        raise MapError(path, f"thresholds out of order: free_thresh {free} must be below occupied_thresh {occ}")
+
+    mode = doc.get("mode", "trinary")
+    if mode not in MODES:
+        raise MapError(path, f"'mode' must be one of {', '.join(MODES)}, got {mode!r}")
+
+    return MapMeta(
+        yaml_path=path,
+        image=image_path,
+        resolution=resolution,
+        origin=(float(origin[0]), float(origin[1]), float(origin[2])),
+        negate=negate,
+        occupied_thresh=occ,
+        free_thresh=free,
+        mode=mode,
+    )
+
+
+def _classify(occ: np.ndarray, meta: MapMeta) -> np.ndarray:
+    """Nav2's per-pixel rule, applied to a table of ``occ`` values; returns int8 cell values."""
+    out = np.full(occ.shape, UNKNOWN, dtype=np.int8)
+    if meta.mode == "trinary":
+        out[occ < meta.free_thresh] = FREE
+        out[meta.occupied_thresh < occ] = OCCUPIED
+    else:  # scale
+        span = meta.occupied_thresh - meta.free_thresh
+        mid = np.rint((occ - meta.free_thresh) / span * 100.0)
+        out[:] = np.clip(mid, -128, 127).astype(np.int8)
+        out[occ < meta.free_thresh] = FREE
+        out[meta.occupied_thresh < occ] = OCCUPIED
+    return out
+
+
+def _table(sums: int, channels: int, maxval: int, meta: MapMeta) -> np.ndarray:
+    """Cell value for every possible channel sum (0..sums), so decoding is one gather."""
+    total = np.arange(sums + 1, dtype=np.float64)
+    shade = (total / channels) / maxval
+    if meta.mode == "raw":
+        percent = np.floor(shade * 255.0 + 0.5)  # std::round: half away from zero (all >= 0)
+        out = np.full(total.shape, UNKNOWN, dtype=np.int8)
+        keep = (percent >= 0) & (percent <= 100)
+        out[keep] = percent[keep].astype(np.int8)
+        return out
+    occ = shade if meta.negate else 1.0 - shade
+    return _classify(occ, meta)
+
+
+def _open_image(meta: MapMeta) -> Image.Image:
+    path = meta.image
+    if not path.exists():
+        raise MapError(meta.yaml_path, f"image not found: {path}")
+    try:
+        image = Image.open(path)
+    except Image.DecompressionBombError as exc:
+        raise MapError(path, f"image claims too many pixels for a map; refused before decoding ({exc})") from None
+    except UnidentifiedImageError:
+        raise MapError(path, "not an image Pillow can read (wrong magic number or unknown format)") from None
+    except (OSError, ValueError, SyntaxError) as exc:
+        raise MapError(path, f"cannot read image: {exc}") from None
+    width, height = image.size
+    if width <= 0 or height <= 0:
+        image.close()
+        raise MapError(path, f"image has no pixels ({width} x {height})")
+    if width * height > MAX_CELLS:
+        image.close()
+        raise MapError(
+            path,
+            f"image claims {width} x {height} pixels ({width * height:,} cells), "
+            f"more than the {MAX_CELLS:,} tvo accepts; refused before decoding",
+        )
+    return image
+
+
+def _decode(image: Image.Image, meta: MapMeta) -> np.ndarray:
+    """Turn the image into int8 cells while holding at most about two bytes per cell."""
+    mode = image.mode
+    trinary_alpha = meta.mode == "trinary"
+    if mode == "P":
+        image = image.convert("RGBA" if "transparency" in image.info else "RGB")
+        mode = image.mode
+    if mode == "PA":
+        image = image.convert("RGBA")
+        mode = "RGBA"
+    if mode == "1":
+        image = image.convert("L")
+        mode = "L"
+
+    if mode in ("L", "I;16", "I;16B", "I;16L", "I"):
+        maxval = 255 if mode == "L" else 65535
+        pixels = np.asarray(image)
+        image.close()
+        if maxval == 65535:
+            pixels = np.clip(pixels, 0, 65535).astype(np.uint16)
+        return _table(maxval, 1, maxval, meta)[pixels]
+    if mode == "LA":
+        pixels = np.asarray(image)
+        image.close()
+        grey = pixels[..., 0].astype(np.uint16)
+        alpha = pixels[..., 1]
+        if trinary_alpha:
+            # GraphicsMagick gives R = G = B = L; alpha joins the mean as a fourth channel.
+            return _table(1020, 4, 255, meta)[grey * 3 + alpha]
+        cells = _table(255, 1, 255, meta)[pixels[..., 0]]
+        if meta.mode == "scale":
+            cells[alpha != 255] = UNKNOWN
+        return cells
+    if mode in ("RGB", "RGBA"):
+        pixels = np.asarray(image)
+        image.close()
+        rgb_sum = pixels[..., :3].sum(axis=2, dtype=np.uint16)
+        if mode == "RGBA" and trinary_alpha:
+            rgb_sum += pixels[..., 3]
+            return _table(1020, 4, 255, meta)[rgb_sum]
+        cells = _table(765, 3, 255, meta)[rgb_sum]
+        if mode == "RGBA" and meta.mode == "scale":
+            cells[pixels[..., 3] != 255] = UNKNOWN
+        return cells
+    raise MapError(meta.image, f"unsupported image mode {mode!r}")
+
+
+def load_map(yaml_path: str | os.PathLike) -> OccupancyGrid:
+    """Load a ROS map (YAML + image) as an :class:`OccupancyGrid`; raises :class:`MapError`."""
+    meta = read_map_yaml(yaml_path)
+    return load_map_meta(meta)
+
+
+def load_map_meta(meta: MapMeta) -> OccupancyGrid:
+    image = _open_image(meta)
+    try:
+        cells = _decode(image, meta)
+    except MapError:
+        raise
+    except (OSError, ValueError, SyntaxError, EOFError) as exc:
+        raise MapError(meta.image, f"image data is broken or truncated: {exc}") from None
+    except MemoryError:
+        raise MapError(meta.image, "not enough memory to decode the image") from None
+    finally:
+        image.close()
+    return OccupancyGrid(np.ascontiguousarray(cells), meta.resolution, meta.origin, str(meta.yaml_path))
+
+
+# --- writing ---------------------------------------------------------------------------------
+
+#: Pixel values ROS's map_saver writes, and the thresholds that read them back exactly.
+PGM_FREE, PGM_OCCUPIED, PGM_UNKNOWN = 254, 0, 205
+SAVE_OCCUPIED_THRESH, SAVE_FREE_THRESH = 0.65, 0.196
+
+
+def grid_to_pgm_pixels(cells: np.ndarray) -> np.ndarray:
+    """Trinary pixels as Nav2's map_saver writes them (<= 19 free, >= 65 occupied, else unknown)."""
+    pixels = np.full(cells.shape, PGM_UNKNOWN, dtype=np.uint8)
+    pixels[(cells >= 0) & (cells <= round(SAVE_FREE_THRESH * 100))] = PGM_FREE
+    pixels[cells >= round(SAVE_OCCUPIED_THRESH * 100)] = PGM_OCCUPIED
+    return pixels
+
+
+def save_map(grid: OccupancyGrid, prefix: str | os.PathLike) -> tuple[Path, Path]:
+    """Write ``PREFIX.pgm`` and ``PREFIX.yaml`` (trinary), loadable by map_server and by tvo."""
+    prefix = Path(prefix)
+    pgm = prefix.with_name(prefix.name + ".pgm")
+    meta = prefix.with_name(prefix.name + ".yaml")
+    pgm.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(grid_to_pgm_pixels(grid.data), mode="L").save(pgm, format="PPM")
+    ox, oy, yaw = grid.origin
+    meta.write_text(
+        f"image: {pgm.name}\n"
+        f"mode: trinary\n"
+        f"resolution: {grid.resolution!r}\n"
+        f"origin: [{ox!r}, {oy!r}, {yaw!r}]\n"
+        f"negate: 0\n"
+        f"occupied_thresh: {SAVE_OCCUPIED_THRESH}\n"
+        f"free_thresh: {SAVE_FREE_THRESH}\n",
+        encoding="utf-8",
+    )
+    return meta, pgm

@@ -1,0 +1,40 @@
+"""Points as operators type them: pixels ``X,Y``, metres ``3.5m,-2m``, or a named place."""
+
+from __future__ import annotations
+
+import math
+
+from .errors import TvoError
+from .grid import OccupancyGrid
+
+
+class PointError(TvoError):
+    """A point argument could not be understood."""
+
+
+def parse_point(text: str, grid: OccupancyGrid, places: dict[str, tuple[int, int]] | None = None,
+                what: str = "point") -> tuple[int, int]:
+    """Pixel cell of ``text``: ``X,Y`` (pixels), ``Xm,Ym`` (world metres) or a place name."""
+    raw = text.strip()
+    places = places or {}
+    if raw in places:
+        return places[raw]
+    parts = [p.strip() for p in raw.split(",")]
+    if len(parts) != 2 or not all(parts):
+        known = f"; known places: {', '.join(sorted(places))}" if places else ""
+        raise PointError(f"{what} {text!r}: expected X,Y in pixels, Xm,Ym in metres or a place name{known}")
+    metres = [p.lower().endswith("m") for p in parts]
+    if any(metres) and not all(metres):
+        raise PointError(f"{what} {text!r}: give both coordinates in pixels or both in metres (e.g. 3.5m,-2m)")
+    try:
+        values = [float(p[:-1] if m else p) for p, m in zip(parts, metres)]
+    except ValueError:
+        raise PointError(f"{what} {text!r}: coordinates must be numbers") from None
+    if not all(math.isfinite(v) for v in values):
+        raise PointError(f"{what} {text!r}: coordinates must be finite")
+    if all(metres):
+        px, py = grid.world_to_pixel(values[0], values[1])
+        return int(math.floor(px)), int(math.floor(py))
+    if not all(v.is_integer() for v in values):
+        raise PointError(f"{what} {text!r}: pixel coordinates must be whole numbers (add 'm' for metres)")
+    return int(values[0]), int(values[1])
