@@ -11,6 +11,7 @@ import json
 import re
 import sys
 from collections.abc import Callable, Sequence
+from datetime import datetime
 from typing import Any
 
 from .errors import NoPathError, TvoError
@@ -58,10 +59,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def main(argv: Sequence[str] | None = None, *, now: "datetime | None" = None) -> int:
+    """Run one command. ``now`` is the current time, passed in by the entry point: the core
+    never reads the clock (it is used for warnings such as a one-off window in the past)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.now = now
     if not getattr(args, "handler", None):
         parser.print_help()
         return EXIT_OK

@@ -31,6 +31,29 @@ def register(sub: argparse._SubParsersAction) -> None:
     plan.add_argument("--json", action="store_true", help="print JSON")
     plan.set_defaults(handler=cmd_plan)
 
+    check = sub.add_parser("check", help="validate a schedule file (every problem, with its line)")
+    check.add_argument("schedule", metavar="FILE")
+    check.add_argument("--map", metavar="MAP.yaml", help="check rects against this map (default: the file's map)")
+    check.add_argument("--json", action="store_true", help="print JSON")
+    check.set_defaults(handler=cmd_check)
+
+    tl = sub.add_parser("timeline", help="which closures apply when, over a span of time")
+    tl.add_argument("schedule", metavar="FILE")
+    tl.add_argument("--from", dest="t_from", required=True, metavar="ISO")
+    tl.add_argument("--to", dest="t_to", required=True, metavar="ISO")
+    tl.add_argument("--json", action="store_true", help="print JSON")
+    tl.set_defaults(handler=cmd_timeline)
+
+    export = sub.add_parser("export", help="write a Nav2 keepout mask (or the merged map) for an instant")
+    export.add_argument("map", metavar="MAP.yaml")
+    export.add_argument("--schedule", required=True, metavar="FILE")
+    export.add_argument("--at", required=True, metavar="ISO")
+    export.add_argument("-o", "--output", required=True, metavar="PREFIX", help="writes PREFIX.yaml and PREFIX.pgm")
+    export.add_argument("--effective", action="store_true",
+                        help="write the merged map (map_server) instead of a keepout mask")
+    export.add_argument("--json", action="store_true", help="print JSON")
+    export.set_defaults(handler=cmd_export)
+
 
 def cmd_map_info(args: argparse.Namespace) -> int:
     grid = load_map(args.map)
@@ -79,7 +102,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if args.schedule:
         from .schedule_file import load_schedule
 
-        schedule = load_schedule(args.schedule)
+        schedule = load_schedule(args.schedule, map_size=(grid.width, grid.height))
         places = schedule.place_cells()
     start = parse_point(args.start, grid, places, "--start")
     goal = parse_point(args.goal, grid, places, "--goal")
@@ -94,7 +117,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         at = parse_instant(args.at, schedule.tz) if args.at else None
         if at is None:
             raise cli.UsageError("--schedule needs --at ISO (the time to plan at)")
-        result = plan_at(base, schedule.closures, at, start, goal)
+        result = plan_at(base, schedule.closures, at, start, goal, schedule.tz)
         path = result.path
         payload["at"] = at.isoformat()
         payload["active"] = list(result.active)
@@ -131,3 +154,98 @@ def _now_ms() -> float:  # pragma: no cover - tiny helper for timings
 
 
 __all__ = ["register", "TvoError"]
+
+
+def _schedule_and_map(schedule_path: str, map_path: str | None, now):
+    """Load the map the user named (or the schedule's own) and check the schedule against it."""
+    from pathlib import Path
+
+    from .schedule_file import check_schedule, declared_map
+
+    grid = None
+    problems = []
+    if map_path is None:
+        declared = declared_map(schedule_path)
+        map_path = str(declared) if declared is not None else None
+    if map_path is not None:
+        try:
+            grid = load_map(map_path)
+        except TvoError as exc:
+            from .errors import Problem
+
+            problems.append(Problem(str(Path(schedule_path)), None, f"its map cannot be loaded: {exc}"))
+    size = (grid.width, grid.height) if grid is not None else None
+    schedule, found = check_schedule(schedule_path, map_size=size, now=now)
+    return schedule, grid, problems + found
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    schedule, grid, problems = _schedule_and_map(args.schedule, args.map, args.now)
+    errors = [p for p in problems if p.severity == "error"]
+    payload = {
+        "valid": not errors,
+        "closures": len(schedule.closures) if schedule else 0,
+        "problems": [
+            {"file": p.path, "line": p.line, "severity": p.severity, "message": p.message} for p in problems
+        ],
+    }
+    if args.json:
+        print(cli.to_json(payload))
+    else:
+        for problem in problems:
+            print(problem, file=__import__("sys").stderr)
+        if not errors and schedule is not None:
+            checked = f", checked against {grid.width} x {grid.height} map" if grid is not None else ""
+            print(f"{args.schedule}: ok, {len(schedule.closures)} closure(s){checked}")
+        else:
+            print(f"{args.schedule}: {len(errors)} error(s)", file=__import__("sys").stderr)
+    return cli.EXIT_OK if not errors else cli.EXIT_BAD_INPUT
+
+
+def cmd_timeline(args: argparse.Namespace) -> int:
+    from .closures import timeline
+    from .schedule_file import load_schedule
+    from .timeparse import iso, parse_instant
+
+    schedule = load_schedule(args.schedule, now=args.now)
+    t0 = parse_instant(args.t_from, schedule.tz)
+    t1 = parse_instant(args.t_to, schedule.tz)
+    if t1 <= t0:
+        raise cli.UsageError(f"--to {args.t_to} is not after --from {args.t_from}")
+    segments = timeline(schedule.closures, t0, t1, schedule.tz)
+    payload = {
+        "timezone": schedule.timezone,
+        "intervals": [
+            {"start": iso(s.start, schedule.tz), "end": iso(s.end, schedule.tz), "active": list(s.active)}
+            for s in segments
+        ],
+    }
+
+    def text() -> str:
+        lines = [f"{args.schedule} ({schedule.timezone})"]
+        for s in segments:
+            lines.append(f"  {iso(s.start, schedule.tz)}  {iso(s.end, schedule.tz)}  {', '.join(s.active) or '-'}")
+        return "\n".join(lines)
+
+    cli._emit(args, payload, text)
+    return cli.EXIT_OK
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from .export import export_at
+    from .schedule_file import load_schedule
+    from .timeparse import parse_instant
+
+    grid = load_map(args.map)
+    schedule = load_schedule(args.schedule, map_size=(grid.width, grid.height), now=args.now)
+    at = parse_instant(args.at, schedule.tz)
+    meta, image, ids = export_at(grid, schedule.closures, at, schedule.tz, args.output, effective=args.effective)
+    payload = {"yaml": str(meta), "image": str(image), "at": at.isoformat(), "active": list(ids),
+               "kind": "effective" if args.effective else "keepout"}
+
+    def text() -> str:
+        kind = "merged map" if args.effective else "keepout mask"
+        return f"wrote {kind} {meta} and {image} (active at {at.isoformat()}: {', '.join(ids) or 'none'})"
+
+    cli._emit(args, payload, text)
+    return cli.EXIT_OK

@@ -14,9 +14,12 @@ SUBCOMMANDS = {"map", "plan", "check", "timeline", "export", "simulate", "reprod
 def main(argv: Sequence[str] | None = None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
     if args and (args[0] in SUBCOMMANDS or args[0].startswith("-") and args[0] not in ("--schedule", "--at")):
+        from datetime import datetime, timezone
+
         from tvo_core.cli import main as core_main
 
-        return core_main(args)
+        # The one place the command line reads the clock; the core takes it as an argument.
+        return core_main(args, now=datetime.now(timezone.utc))
     from .console_cli import main as console_main
 
     return console_main(args)

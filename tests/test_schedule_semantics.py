@@ -1,0 +1,130 @@
+"""When windows apply: [start, end), DST days, midnight, leap days, overlaps and boundaries."""
+
+from __future__ import annotations
+
+from datetime import datetime, timedelta
+
+import pytest
+
+from tvo_core.geometry import Rect
+from tvo_core.schedule import AlwaysWindow, BetweenWindow, Closure, CronWindow, OneOffWindow
+from tvo_core.timeparse import UTC, parse_clock, parse_duration, parse_instant, zone
+
+NY = zone("America/New_York")
+BERLIN = zone("Europe/Berlin")
+TOKYO = zone("Asia/Tokyo")
+R = Rect(0, 0, 1, 1)
+
+
+def closure(*windows, enabled=True):
+    return Closure("c", R, windows=tuple(windows), enabled=enabled)
+
+
+def at(tz, *fields, fold=0):
+    return datetime(*fields, tzinfo=tz, fold=fold)
+
+
+def between(text, days="*"):
+    a, b = text.split("-")
+    return BetweenWindow(parse_clock(a), parse_clock(b), days)
+
+
+def test_occurrence_is_half_open():
+    c = closure(between("11:30-13:30"))
+    assert not c.active_at(at(TOKYO, 2026, 12, 14, 11, 29, 59), TOKYO)
+    assert c.active_at(at(TOKYO, 2026, 12, 14, 11, 30), TOKYO)
+    assert c.active_at(at(TOKYO, 2026, 12, 14, 13, 29, 59), TOKYO)
+    assert not c.active_at(at(TOKYO, 2026, 12, 14, 13, 30), TOKYO)
+
+
+def test_cron_with_duration_and_weekdays():
+    c = closure(CronWindow("30 11 * * 1-5", parse_duration("2h")))
+    assert c.active_at(at(BERLIN, 2026, 12, 14, 12, 0), BERLIN)  # Monday
+    assert not c.active_at(at(BERLIN, 2026, 12, 13, 12, 0), BERLIN)  # Sunday
+    occ = c.occurrences(at(BERLIN, 2026, 12, 14), at(BERLIN, 2026, 12, 21), BERLIN)
+    assert len(occ) == 5
+    assert all(e - s == timedelta(hours=2) for s, e in occ)
+
+
+def test_midnight_crossing():
+    c = closure(between("22:00-02:00"))
+    assert c.active_at(at(TOKYO, 2026, 12, 14, 23, 0), TOKYO)
+    assert c.active_at(at(TOKYO, 2026, 12, 15, 1, 59), TOKYO)
+    assert not c.active_at(at(TOKYO, 2026, 12, 15, 2, 0), TOKYO)
+    assert not c.active_at(at(TOKYO, 2026, 12, 15, 21, 59), TOKYO)
+
+
+def test_days_apply_to_the_start_of_a_midnight_window():
+    c = closure(between("22:00-02:00", "fri"))
+    assert c.active_at(at(TOKYO, 2026, 12, 19, 1, 0), TOKYO)  # Saturday 01:00, from Friday night
+    assert not c.active_at(at(TOKYO, 2026, 12, 20, 1, 0), TOKYO)
+
+
+@pytest.mark.parametrize("tz, day", [(NY, (2026, 3, 8)), (BERLIN, (2026, 3, 29))])
+def test_spring_forward_cron_start_moves_to_first_valid_minute(tz, day):
+    window = CronWindow("30 2 * * *", parse_duration("1h"))
+    (start, end), = window.occurrences(at(tz, *day), at(tz, *day) + timedelta(hours=20), tz)
+    assert start.astimezone(tz).replace(tzinfo=None) == datetime(*day, 3, 0)
+    assert end - start == timedelta(hours=1)  # a duration is elapsed time
+
+
+@pytest.mark.parametrize("tz, day", [(NY, (2026, 11, 1)), (BERLIN, (2026, 10, 25))])
+def test_fall_back_between_ends_at_wall_clock(tz, day):
+    # 00:30-03:30 on a fall-back day lasts four hours of elapsed time.
+    (start, end), = closure(between("00:30-03:30")).occurrences(at(tz, *day), at(tz, *day) + timedelta(hours=23), tz)
+    assert end - start == timedelta(hours=4)
+    assert end.astimezone(tz).replace(tzinfo=None) == datetime(*day, 3, 30)
+
+
+@pytest.mark.parametrize("tz, day", [(NY, (2026, 3, 8)), (BERLIN, (2026, 3, 29))])
+def test_spring_forward_between_is_an_hour_shorter(tz, day):
+    (start, end), = closure(between("00:30-03:30")).occurrences(at(tz, *day), at(tz, *day) + timedelta(hours=20), tz)
+    assert end - start == timedelta(hours=2)
+
+
+def test_fall_back_repeated_hour_cron_fires_twice_as_croniter_yields():
+    window = CronWindow("30 1 * * *", parse_duration("10m"))
+    occ = window.occurrences(at(NY, 2026, 11, 1), at(NY, 2026, 11, 1, 12), NY)
+    assert [s.astimezone(UTC).hour for s, _ in occ] == [5, 6]  # 01:30 EDT, then 01:30 EST
+    c = closure(window)
+    assert c.active_at(at(NY, 2026, 11, 1, 1, 35, fold=1), NY)
+
+
+def test_leap_day_cron():
+    c = closure(CronWindow("0 0 29 2 *", parse_duration("1d")))
+    occ = c.occurrences(at(BERLIN, 2026, 1, 1), at(BERLIN, 2033, 1, 1), BERLIN)
+    assert [s.astimezone(BERLIN).year for s, _ in occ] == [2028, 2032]
+    assert c.active_at(at(BERLIN, 2028, 2, 29, 23, 59), BERLIN)
+    assert not c.active_at(at(BERLIN, 2028, 3, 1, 0, 0), BERLIN)
+
+
+def test_duration_longer_than_period_merges_into_one_occurrence():
+    c = closure(CronWindow("0 * * * *", parse_duration("90m")))
+    occ = c.occurrences(at(TOKYO, 2026, 12, 14, 0, 0), at(TOKYO, 2026, 12, 14, 6, 0), TOKYO)
+    assert len(occ) == 1  # every instant is covered by one start or another
+    assert c.active_at(at(TOKYO, 2026, 12, 14, 3, 59), TOKYO)
+
+
+def test_overlapping_windows_union():
+    c = closure(between("09:00-11:00"), between("10:00-12:00"))
+    (start, end), = c.occurrences(at(TOKYO, 2026, 12, 14), at(TOKYO, 2026, 12, 15), TOKYO)
+    assert (start.astimezone(TOKYO).hour, end.astimezone(TOKYO).hour) == (9, 12)
+
+
+def test_one_off_and_always_and_disabled():
+    start = parse_instant("2026-12-14T09:00", TOKYO)
+    one = closure(OneOffWindow(start, start + timedelta(minutes=20)))
+    assert one.active_at(start, TOKYO)
+    assert not one.active_at(start + timedelta(minutes=20), TOKYO)
+    assert closure(AlwaysWindow()).active_at(start, TOKYO)
+    assert not closure(AlwaysWindow(), enabled=False).active_at(start, TOKYO)
+    assert not closure().active_at(start, TOKYO)  # no windows: never
+
+
+def test_naive_instants_are_in_the_schedule_zone_offsets_are_kept():
+    assert parse_instant("2026-12-14T09:00", TOKYO).utcoffset() == timedelta(hours=9)
+    given = parse_instant("2026-12-14T09:00+01:00", TOKYO)
+    assert given.utcoffset() == timedelta(hours=1)
+    assert parse_instant("2026-12-14T00:00Z", TOKYO).utcoffset() == timedelta(0)
+    # A naive time in the skipped hour moves to the first valid minute after it.
+    assert parse_instant("2026-03-08T02:30", NY).replace(tzinfo=None) == datetime(2026, 3, 8, 3, 0)

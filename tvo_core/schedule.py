@@ -1,0 +1,215 @@
+"""When closures apply: windows (cron, daily between, one-off, always) and their occurrences.
+
+An occurrence is a half-open interval ``[start, end)`` of aware datetimes: active at its start,
+inactive at its end. Cron starts are exactly the instants croniter yields when iterating forward
+from an aware datetime in the schedule's zone: a start in the skipped hour of a spring-forward
+day moves to the first valid minute after it, and a start in the repeated hour of a fall-back
+day happens twice. A ``duration`` is elapsed time; the end of ``between`` is a wall-clock time.
+This module wraps croniter and turns its errors into ours; it never reads the clock.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from datetime import date, datetime, time, timedelta, tzinfo
+from typing import Iterator, Union
+
+from croniter import CroniterError, croniter
+
+from .errors import TvoError
+from .geometry import Rect
+from .timeparse import UTC, format_duration, localize
+
+
+class WindowError(TvoError):
+    """A window's cron expression or days are invalid."""
+
+
+Interval = tuple[datetime, datetime]
+
+DAY_ALIASES = {
+    "daily": "*",
+    "every day": "*",
+    "weekdays": "mon-fri",
+    "weekends": "sat,sun",
+}
+
+
+def days_to_cron(days: object) -> str:
+    """The cron day-of-week field for ``days`` (``weekdays``, ``mon-fri``, ``sat,sun``, ``1-5``)."""
+    if days is None:
+        return "*"
+    if isinstance(days, list):
+        days = ",".join(str(d) for d in days)
+    if isinstance(days, int) and not isinstance(days, bool):
+        days = str(days)
+    if not isinstance(days, str) or not days.strip():
+        raise WindowError(f"days {days!r} must be daily, weekdays, weekends, mon-fri, sat,sun or a cron day list")
+    text = days.strip().lower().replace(" ", "")
+    field_ = DAY_ALIASES.get(text, text)
+    try:
+        croniter(f"0 0 * * {field_}")
+    except (CroniterError, ValueError, KeyError):
+        raise WindowError(
+            f"days {days!r} is not daily, weekdays, weekends, a range like mon-fri, a list like "
+            "sat,sun, or a cron day-of-week field like 1-5"
+        ) from None
+    return field_
+
+
+def check_cron(expr: object) -> str:
+    if not isinstance(expr, str) or not expr.strip():
+        raise WindowError(f"cron {expr!r} must be an expression like \"30 11 * * 1-5\" or @daily")
+    expr = expr.strip()
+    try:
+        croniter(expr, datetime(2026, 1, 1, tzinfo=UTC)).get_next(datetime)
+    except (CroniterError, ValueError, KeyError, TypeError, OverflowError) as exc:
+        reason = str(exc).rstrip(".") or type(exc).__name__
+        raise WindowError(f"cron {expr!r} is not valid: {reason}") from None
+    return expr
+
+
+def _cron_starts(expr: str, after: datetime, before: datetime, tz: tzinfo) -> Iterator[datetime]:
+    """Cron starts s with after < s < before, as croniter yields them in ``tz``, in UTC.
+
+    Everything here is compared in UTC: Python compares two datetimes of the same zone by their
+    wall-clock reading and ignores ``fold``, which is wrong in the repeated hour of a fall-back day.
+    """
+    iterator = croniter(expr, after.astimezone(tz))
+    before = before.astimezone(UTC)
+    while True:
+        start = iterator.get_next(datetime).astimezone(UTC)
+        if start >= before:
+            return
+        yield start
+
+
+@dataclass(frozen=True)
+class CronWindow:
+    """Recurring: starts at each cron instant and lasts ``duration`` (elapsed time)."""
+
+    cron: str
+    duration: timedelta
+
+    def occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
+        return [(s, s + self.duration) for s in _cron_starts(self.cron, t0 - self.duration, t1, tz)]
+
+    def describe(self) -> str:
+        return f"cron {self.cron} for {format_duration(self.duration)}"
+
+
+@dataclass(frozen=True)
+class BetweenWindow:
+    """Daily (or on some days): from one wall-clock time to another, across midnight if need be."""
+
+    start: time
+    end: time
+    days: str = "*"
+
+    @property
+    def crosses_midnight(self) -> bool:
+        return self.end <= self.start
+
+    def _cron(self) -> str:
+        return f"{self.start.minute} {self.start.hour} * * {self.days}"
+
+    def _end_for(self, start: datetime, tz: tzinfo) -> datetime | None:
+        local = start.astimezone(tz)
+        day: date = local.date() + (timedelta(days=1) if self.crosses_midnight else timedelta(0))
+        naive = datetime.combine(day, self.end)
+        # In a repeated hour the end is the reading that comes after the start.
+        for candidate in (localize(naive, tz), naive.replace(tzinfo=tz, fold=1)):
+            end = candidate.astimezone(UTC)
+            if end > start:
+                return end
+        return None
+
+    def occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
+        out = []
+        t0 = t0.astimezone(UTC)
+        # An occurrence lasts under 25 hours, so a start more than that before t0 cannot reach it.
+        for s in _cron_starts(self._cron(), t0 - timedelta(hours=26), t1, tz):
+            end = self._end_for(s, tz)
+            if end is not None and end > t0:
+                out.append((s, end))
+        return out
+
+    def describe(self) -> str:
+        days = {"*": "daily", "mon-fri": "weekdays", "sat,sun": "weekends"}.get(self.days, self.days)
+        return f"{self.start:%H:%M}-{self.end:%H:%M} {days}"
+
+
+@dataclass(frozen=True)
+class OneOffWindow:
+    """Once, from ``start`` to ``end``: the paper's transient obstacle."""
+
+    start: datetime
+    end: datetime
+
+    def occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
+        start, end = self.start.astimezone(UTC), self.end.astimezone(UTC)
+        if start < t1 and end > t0:
+            return [(start, end)]
+        return []
+
+    def describe(self) -> str:
+        return f"once {self.start:%Y-%m-%d %H:%M} for {format_duration(self.end - self.start)}"
+
+
+@dataclass(frozen=True)
+class AlwaysWindow:
+    """Active until the closure is removed or disabled."""
+
+    def occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
+        return [(t0.astimezone(UTC), t1.astimezone(UTC))] if t0 < t1 else []
+
+    def describe(self) -> str:
+        return "always"
+
+
+Window = Union[CronWindow, BetweenWindow, OneOffWindow, AlwaysWindow]
+
+
+def merge_intervals(intervals: list[Interval]) -> list[Interval]:
+    """Union of intervals, sorted, in UTC; touching intervals join."""
+    out: list[Interval] = []
+    for start, end in sorted((s.astimezone(UTC), e.astimezone(UTC)) for s, e in intervals):
+        if out and start <= out[-1][1]:
+            if end > out[-1][1]:
+                out[-1] = (out[-1][0], end)
+        else:
+            out.append((start, end))
+    return out
+
+
+@dataclass(frozen=True)
+class Closure:
+    """A rectangle closed during its windows; without windows it never applies."""
+
+    id: str
+    rect: Rect
+    label: str = ""
+    windows: tuple[Window, ...] = ()
+    enabled: bool = True
+    note: str = ""
+    line: int | None = field(default=None, compare=False)
+
+    @property
+    def title(self) -> str:
+        return self.label or self.id
+
+    def occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
+        """The merged intervals within [t0, t1) during which this closure applies."""
+        t0, t1 = t0.astimezone(UTC), t1.astimezone(UTC)
+        if not self.enabled or t1 <= t0:
+            return []
+        raw = [iv for w in self.windows for iv in w.occurrences(t0, t1, tz)]
+        clipped = [(max(s, t0), min(e, t1)) for s, e in raw]
+        return [iv for iv in merge_intervals(clipped) if iv[0] < iv[1]]
+
+    def active_at(self, at: datetime, tz: tzinfo) -> bool:
+        if not self.enabled:
+            return False
+        at = at.astimezone(UTC)
+        tiny = at + timedelta(microseconds=1)
+        return any(s <= at < e for w in self.windows for s, e in w.occurrences(at, tiny, tz))

@@ -1,0 +1,600 @@
+"""Schedule files: YAML that operators edit by hand and the console edits too.
+
+Read with ruamel.yaml in round-trip mode, for two reasons pyyaml cannot serve: every problem is
+reported with its line, and a save keeps the operator's comments, key order and layout, changing
+only the closures that were edited. The checker collects every problem rather than stopping at
+the first, so ``tvo check`` can list them all.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+from dataclasses import dataclass, field
+from datetime import datetime, tzinfo
+from pathlib import Path
+from typing import Any
+
+from ruamel.yaml import YAML
+from ruamel.yaml.comments import CommentedMap, CommentedSeq
+from ruamel.yaml.error import MarkedYAMLError, YAMLError
+
+from .errors import Problem, ScheduleError, TvoError
+from .geometry import Rect
+from .safe_write import Fingerprint, atomic_write, fingerprint_bytes
+from .schedule import (
+    AlwaysWindow,
+    BetweenWindow,
+    Closure,
+    CronWindow,
+    OneOffWindow,
+    Window,
+    WindowError,
+    check_cron,
+    days_to_cron,
+)
+from .timeparse import UTC, TimeFormatError, parse_between, parse_duration, parse_instant, zone, format_duration
+
+TOP_KEYS = {"version", "timezone", "map", "closures", "places", "site", "notes"}
+CLOSURE_KEYS = {"id", "label", "rect", "windows", "enabled", "note"}
+WINDOW_KINDS = ("cron", "between", "start", "always")
+WINDOW_KEYS = {"cron": {"cron", "duration"}, "between": {"between", "days"},
+               "start": {"start", "duration", "end"}, "always": {"always"}}
+ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+DEFAULT_ZONE = "UTC"
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """A validated schedule: closures, the zone its times are in, its map and named places."""
+
+    timezone: str
+    tz: tzinfo
+    closures: tuple[Closure, ...] = ()
+    path: Path | None = None
+    map_path: Path | None = None
+    places: dict[str, tuple[int, int]] = field(default_factory=dict)
+    warnings: tuple[Problem, ...] = ()
+
+    def closure(self, closure_id: str) -> Closure:
+        for closure in self.closures:
+            if closure.id == closure_id:
+                return closure
+        raise KeyError(closure_id)
+
+    def place_cells(self) -> dict[str, tuple[int, int]]:
+        return dict(self.places)
+
+    def with_closures(self, closures: tuple[Closure, ...]) -> "Schedule":
+        return Schedule(self.timezone, self.tz, tuple(closures), self.path, self.map_path, self.places, self.warnings)
+
+
+def _yaml() -> YAML:
+    yaml = YAML(typ="rt")
+    yaml.preserve_quotes = True
+    yaml.width = 100
+    yaml.indent(mapping=2, sequence=4, offset=2)
+    return yaml
+
+
+def _line_of(node: Any, key: Any = None) -> int | None:
+    """1-based line of a mapping key (or sequence item), or of the node itself."""
+    lc = getattr(node, "lc", None)
+    if lc is None:
+        return None
+    try:
+        if key is not None:
+            if isinstance(node, CommentedSeq):
+                return lc.item(key)[0] + 1
+            return lc.key(key)[0] + 1
+        return lc.line + 1
+    except (KeyError, IndexError, TypeError, AttributeError):
+        return (lc.line + 1) if lc.line is not None else None
+
+
+class _Checker:
+    """Walks the parsed YAML, building the model and collecting every problem with its line."""
+
+    def __init__(self, path: Path, map_size: tuple[int, int] | None, now: datetime | None) -> None:
+        self.path = path
+        self.map_size = map_size
+        self.now = now
+        self.problems: list[Problem] = []
+
+    def error(self, line: int | None, message: str) -> None:
+        self.problems.append(Problem(str(self.path), line, message, "error"))
+
+    def warn(self, line: int | None, message: str) -> None:
+        self.problems.append(Problem(str(self.path), line, message, "warning"))
+
+    # -- top level ----------------------------------------------------------------------------
+
+    def schedule(self, doc: Any) -> Schedule | None:
+        if not isinstance(doc, CommentedMap) or not ({"closures", "version"} & set(doc)):
+            self.error(_line_of(doc) if doc is not None else None,
+                       "not a tvo schedule (expected a mapping with version, timezone and closures)")
+            return None
+        for key in doc:
+            if key not in TOP_KEYS:
+                self.error(_line_of(doc, key), f"unknown key {key!r} (expected one of {', '.join(sorted(TOP_KEYS))})")
+        version = doc.get("version")
+        if "version" not in doc:
+            self.warn(_line_of(doc), "no 'version'; assuming version: 1")
+        elif version != 1 or isinstance(version, bool):
+            self.error(_line_of(doc, "version"), f"version {version!r} is not supported (this tvo reads version: 1)")
+
+        tz_name = doc.get("timezone", DEFAULT_ZONE)
+        tz: tzinfo = UTC
+        if "timezone" not in doc:
+            self.warn(_line_of(doc), f"no 'timezone'; times are read as {DEFAULT_ZONE}")
+        try:
+            tz = zone(tz_name)
+        except TimeFormatError as exc:
+            self.error(_line_of(doc, "timezone"), str(exc))
+            tz_name = DEFAULT_ZONE
+
+        map_path = None
+        if "map" in doc:
+            value = doc["map"]
+            if not isinstance(value, str) or not value.strip():
+                self.error(_line_of(doc, "map"), f"map {value!r} must be a path to a map YAML")
+            else:
+                map_path = Path(value.strip())
+                if not map_path.is_absolute():
+                    map_path = self.path.parent / map_path
+
+        places = self.places(doc)
+        closures = self.closures(doc, tz)
+        return Schedule(str(tz_name), tz, tuple(closures), self.path, map_path, places)
+
+    def places(self, doc: CommentedMap) -> dict[str, tuple[int, int]]:
+        out: dict[str, tuple[int, int]] = {}
+        raw = doc.get("places")
+        if raw is None:
+            return out
+        if not isinstance(raw, CommentedMap):
+            self.error(_line_of(doc, "places"), "places must map names to [x, y] pixels")
+            return out
+        for name, value in raw.items():
+            line = _line_of(raw, name)
+            if not _is_int_list(value, 2):
+                self.error(line, f"place {name!r} must be [x, y] in whole pixels, got {_plain(value)!r}")
+                continue
+            x, y = int(value[0]), int(value[1])
+            if self.map_size and not (0 <= x < self.map_size[0] and 0 <= y < self.map_size[1]):
+                self.error(line, f"place {name!r} ({x}, {y}) is outside the map "
+                                 f"({self.map_size[0]} x {self.map_size[1]} pixels)")
+            out[str(name)] = (x, y)
+        return out
+
+    def closures(self, doc: CommentedMap, tz: tzinfo) -> list[Closure]:
+        raw = doc.get("closures")
+        if raw is None:
+            if "closures" not in doc:
+                self.error(_line_of(doc), "missing 'closures' (a list, may be empty: closures: [])")
+            return []
+        if not isinstance(raw, CommentedSeq):
+            self.error(_line_of(doc, "closures"), "closures must be a list of closures")
+            return []
+        seen: dict[str, int | None] = {}
+        out = []
+        for index, item in enumerate(raw):
+            line = _line_of(raw, index)
+            ident = item.get("id") if isinstance(item, CommentedMap) else None
+            duplicate = isinstance(ident, str) and ident in seen
+            if duplicate:
+                self.error(_line_of(item, "id"), f"duplicate id {ident!r} (first used on line {seen[ident]})")
+            elif isinstance(ident, str):
+                seen[ident] = _line_of(item, "id")
+            closure = self.closure(item, line, tz)
+            if closure is not None and not duplicate:
+                out.append(closure)
+        return out
+
+    def closure(self, item: Any, line: int | None, tz: tzinfo) -> Closure | None:
+        if not isinstance(item, CommentedMap):
+            self.error(line, "a closure must be a mapping with id, rect and windows")
+            return None
+        ok = True
+        for key in item:
+            if key not in CLOSURE_KEYS:
+                self.error(_line_of(item, key), f"unknown key {key!r} in a closure (expected {', '.join(sorted(CLOSURE_KEYS))})")
+                ok = False
+        ident = item.get("id")
+        if "id" not in item:
+            self.error(line, "closure has no 'id'")
+            ok = False
+        elif not isinstance(ident, str) or not ID_PATTERN.match(ident):
+            self.error(_line_of(item, "id"), f"id {_plain(ident)!r} must be a name of letters, digits, '-', '_' or '.'")
+            ok = False
+        label = item.get("label", "")
+        if not isinstance(label, str):
+            self.error(_line_of(item, "label"), "label must be text")
+            ok = False
+        note = item.get("note", "")
+        if not isinstance(note, str):
+            self.error(_line_of(item, "note"), "note must be text")
+            ok = False
+        enabled = item.get("enabled", True)
+        if not isinstance(enabled, bool):
+            self.error(_line_of(item, "enabled"), f"enabled must be true or false, got {_plain(enabled)!r}")
+            ok = False
+        rect = self.rect(item, line)
+        windows = self.windows(item, tz)
+        if rect is None or windows is None or not ok:
+            return None
+        closure = Closure(str(ident), rect, str(label), tuple(windows), enabled, str(note), line)
+        if not windows:
+            self.warn(line, f"closure {ident!r} has no windows, so it never applies")
+        return closure
+
+    def rect(self, item: CommentedMap, line: int | None) -> Rect | None:
+        if "rect" not in item:
+            self.error(line, "closure has no 'rect' ([x1, y1, x2, y2] in map pixels)")
+            return None
+        value = item["rect"]
+        where = _line_of(item, "rect")
+        if not _is_int_list(value, 4):
+            self.error(where, f"rect must be [x1, y1, x2, y2], four whole pixel numbers, got {_plain(value)!r}")
+            return None
+        rect = Rect(*(int(v) for v in value))
+        if rect.x2 < rect.x1 or rect.y2 < rect.y1:
+            self.error(where, f"rect {rect} is inverted: x2 must be greater than x1 and y2 than y1")
+            return None
+        if rect.is_empty():
+            self.error(where, f"rect {rect} is empty (it covers no cell; x2 and y2 are exclusive)")
+            return None
+        if self.map_size and not rect.inside(*self.map_size):
+            self.error(where, f"rect {rect} is outside the map ({self.map_size[0]} x {self.map_size[1]} pixels)")
+            return None
+        return rect
+
+    def windows(self, item: CommentedMap, tz: tzinfo) -> list[Window] | None:
+        raw = item.get("windows")
+        if raw is None:
+            return []
+        if not isinstance(raw, CommentedSeq):
+            self.error(_line_of(item, "windows"), "windows must be a list")
+            return None
+        out: list[Window] = []
+        ok = True
+        for index, entry in enumerate(raw):
+            window = self.window(entry, _line_of(raw, index), tz)
+            if window is None:
+                ok = False
+            else:
+                out.append(window)
+        return out if ok else None
+
+    def window(self, entry: Any, line: int | None, tz: tzinfo) -> Window | None:
+        if not isinstance(entry, CommentedMap):
+            self.error(line, "a window must be a mapping: cron, between, start or always")
+            return None
+        kinds = [k for k in WINDOW_KINDS if k in entry]
+        if len(kinds) != 1:
+            found = ", ".join(kinds) or "none of them"
+            self.error(line, f"a window needs exactly one of cron, between, start, always (found {found})")
+            return None
+        kind = kinds[0]
+        for key in entry:
+            if key not in WINDOW_KEYS[kind]:
+                self.error(_line_of(entry, key), f"unknown key {key!r} in a {kind} window "
+                                                 f"(expected {', '.join(sorted(WINDOW_KEYS[kind]))})")
+                return None
+        try:
+            if kind == "cron":
+                expr = check_cron(entry["cron"])
+                if "duration" not in entry:
+                    self.error(_line_of(entry, "cron"), "a cron window needs a duration (e.g. duration: 2h)")
+                    return None
+                return CronWindow(expr, self._duration(entry))
+            if kind == "between":
+                start, end = parse_between(entry["between"])
+                days = days_to_cron(entry.get("days"))
+                return BetweenWindow(start, end, days)
+            if kind == "always":
+                if entry["always"] is not True:
+                    self.error(_line_of(entry, "always"), "always must be true (remove the window to lift it)")
+                    return None
+                return AlwaysWindow()
+            return self._one_off(entry, tz)
+        except (TimeFormatError, WindowError) as exc:
+            key = _offending_key(entry, exc)
+            self.error(_line_of(entry, key) if key else line, str(exc))
+            return None
+
+    def _duration(self, entry: CommentedMap):
+        try:
+            return parse_duration(entry["duration"])
+        except TimeFormatError as exc:
+            raise TimeFormatError(str(exc)) from None
+
+    def _one_off(self, entry: CommentedMap, tz: tzinfo) -> Window | None:
+        start = parse_instant(entry["start"], tz)
+        if ("duration" in entry) == ("end" in entry):
+            self.error(_line_of(entry, "start"), "a one-off window needs either a duration or an end (not both)")
+            return None
+        if "duration" in entry:
+            end = start + self._duration(entry)
+        else:
+            end = parse_instant(entry["end"], tz)
+            if end <= start:
+                self.error(_line_of(entry, "end"), f"end {entry['end']} is not after start {entry['start']}")
+                return None
+        if self.now is not None and end <= self.now:
+            self.warn(_line_of(entry, "start"), f"one-off window ended in the past ({end.astimezone(tz):%Y-%m-%d %H:%M})")
+        return OneOffWindow(start.astimezone(UTC), end.astimezone(UTC))
+
+
+def _offending_key(entry: CommentedMap, exc: Exception) -> str | None:
+    text = str(exc)
+    for key in ("duration", "days", "between", "cron", "start", "end"):
+        if key in entry and text.startswith(("duration" if key == "duration" else key)):
+            return key
+    for key in ("cron", "between", "start"):
+        if key in entry:
+            return key
+    return None
+
+
+def _is_int_list(value: Any, n: int) -> bool:
+    return (
+        isinstance(value, (list, tuple))
+        and len(value) == n
+        and all(isinstance(v, int) and not isinstance(v, bool) for v in value)
+    )
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, CommentedSeq):
+        return [_plain(v) for v in value]
+    if isinstance(value, CommentedMap):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+# --- reading -------------------------------------------------------------------------------
+
+def _parse_text(path: Path, data: bytes) -> tuple[Any, list[Problem]]:
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        return None, [Problem(str(path), None, f"not UTF-8 text (byte {exc.start})")]
+    if "\x00" in text:
+        return None, [Problem(str(path), None, "not a text file (it contains NUL bytes)")]
+    try:
+        doc = _yaml().load(text)
+    except MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = mark.line + 1 if mark is not None else None
+        reason = exc.problem or exc.context or "YAML does not parse"
+        return None, [Problem(str(path), line, f"YAML does not parse: {reason}")]
+    except (YAMLError, ValueError, TypeError, RecursionError, OverflowError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        return None, [Problem(str(path), None, f"YAML does not parse: {first}")]
+    return doc, []
+
+
+def check_text(path: Path, data: bytes, *, map_size: tuple[int, int] | None = None,
+               now: datetime | None = None) -> tuple[Schedule | None, Any, list[Problem]]:
+    """Parse and validate; returns (schedule or None, the YAML tree, problems)."""
+    doc, problems = _parse_text(path, data)
+    if problems:
+        return None, None, problems
+    checker = _Checker(path, map_size, now)
+    try:
+        schedule = checker.schedule(doc)
+    except RecursionError:
+        checker.error(None, "the YAML nests too deeply to be a schedule")
+        schedule = None
+    problems = sorted(checker.problems, key=lambda p: (p.line or 0))
+    if schedule is not None:
+        schedule = Schedule(schedule.timezone, schedule.tz, schedule.closures, schedule.path,
+                            schedule.map_path, schedule.places,
+                            tuple(p for p in problems if p.severity == "warning"))
+    if any(p.severity == "error" for p in problems):
+        return None, doc, problems
+    return schedule, doc, problems
+
+
+def _read(path: Path) -> bytes:
+    try:
+        return path.read_bytes()
+    except FileNotFoundError:
+        raise ScheduleError([Problem(str(path), None, "file not found")]) from None
+    except IsADirectoryError:
+        raise ScheduleError([Problem(str(path), None, "is a directory, not a schedule file")]) from None
+    except OSError as exc:
+        raise ScheduleError([Problem(str(path), None, f"cannot read: {exc.strerror or exc}")]) from None
+
+
+def check_schedule(path: str | os.PathLike, *, map_size: tuple[int, int] | None = None,
+                   now: datetime | None = None) -> tuple[Schedule | None, list[Problem]]:
+    """Validate a schedule file; every problem comes back, errors and warnings."""
+    path = Path(path)
+    try:
+        data = _read(path)
+    except ScheduleError as exc:
+        return None, exc.problems
+    schedule, _, problems = check_text(path, data, map_size=map_size, now=now)
+    return schedule, problems
+
+
+def declared_map(path: str | os.PathLike) -> Path | None:
+    """The map a schedule file names, even if the rest of the file is invalid."""
+    path = Path(path)
+    try:
+        doc, problems = _parse_text(path, path.read_bytes())
+    except OSError:
+        return None
+    value = doc.get("map") if isinstance(doc, CommentedMap) and not problems else None
+    if not isinstance(value, str) or not value.strip():
+        return None
+    found = Path(value.strip())
+    return found if found.is_absolute() else path.parent / found
+
+
+def load_schedule(path: str | os.PathLike, *, map_size: tuple[int, int] | None = None,
+                  now: datetime | None = None) -> Schedule:
+    """A valid schedule, or :class:`ScheduleError` listing every error."""
+    schedule, problems = check_schedule(path, map_size=map_size, now=now)
+    if schedule is None:
+        raise ScheduleError([p for p in problems if p.severity == "error"])
+    return schedule
+
+
+# --- writing -------------------------------------------------------------------------------
+
+def window_to_yaml(window: Window, tz: tzinfo) -> CommentedMap:
+    out = CommentedMap()
+    if isinstance(window, CronWindow):
+        out["cron"] = window.cron
+        out["duration"] = format_duration(window.duration)
+    elif isinstance(window, BetweenWindow):
+        out["between"] = f"{window.start:%H:%M}-{window.end:%H:%M}"
+        days = {"*": None, "mon-fri": "weekdays", "sat,sun": "weekends"}.get(window.days, window.days)
+        if days:
+            out["days"] = days
+    elif isinstance(window, OneOffWindow):
+        out["start"] = window.start.astimezone(tz).replace(tzinfo=None).isoformat(timespec="minutes")
+        out["duration"] = format_duration(window.end - window.start)
+    else:
+        out["always"] = True
+    return out
+
+
+def closure_to_yaml(closure: Closure, tz: tzinfo) -> CommentedMap:
+    out = CommentedMap()
+    out["id"] = closure.id
+    if closure.label:
+        out["label"] = closure.label
+    rect = CommentedSeq(closure.rect.as_list())
+    rect.fa.set_flow_style()
+    out["rect"] = rect
+    windows = CommentedSeq(window_to_yaml(w, tz) for w in closure.windows)
+    out["windows"] = windows
+    if not closure.enabled:
+        out["enabled"] = False
+    if closure.note:
+        out["note"] = closure.note
+    return out
+
+
+def _same(a: Any, b: Any) -> bool:
+    return _plain(a) == _plain(b)
+
+
+class ScheduleDocument:
+    """A schedule file open for editing: the model, the YAML tree with its comments, and the
+    fingerprint of what was read, so a save never silently overwrites someone else's edit."""
+
+    def __init__(self, schedule: Schedule, tree: CommentedMap, path: Path | None,
+                 read_as: Fingerprint | None) -> None:
+        self.schedule = schedule
+        self.tree = tree
+        self.path = path
+        self.read_as = read_as
+
+    @classmethod
+    def open(cls, path: str | os.PathLike, *, map_size: tuple[int, int] | None = None,
+             now: datetime | None = None) -> "ScheduleDocument":
+        path = Path(path)
+        data = _read(path)
+        schedule, tree, problems = check_text(path, data, map_size=map_size, now=now)
+        if schedule is None:
+            raise ScheduleError([p for p in problems if p.severity == "error"])
+        return cls(schedule, tree, path, fingerprint_bytes(path, data))
+
+    @classmethod
+    def new(cls, timezone: str, *, map_path: str | None = None) -> "ScheduleDocument":
+        tree = CommentedMap()
+        tree["version"] = 1
+        tree["timezone"] = timezone
+        if map_path:
+            tree["map"] = map_path
+        tree["closures"] = CommentedSeq()
+        return cls(Schedule(timezone, zone(timezone)), tree, None, None)
+
+    # -- edits ---------------------------------------------------------------------------------
+
+    def _items(self) -> CommentedSeq:
+        seq = self.tree.get("closures")
+        if not isinstance(seq, CommentedSeq):
+            seq = CommentedSeq()
+            self.tree["closures"] = seq
+        return seq
+
+    def put(self, closure: Closure) -> None:
+        """Add ``closure`` or replace the one with its id, touching only the keys that changed."""
+        fresh = closure_to_yaml(closure, self.schedule.tz)
+        items = self._items()
+        for node in items:
+            if isinstance(node, CommentedMap) and node.get("id") == closure.id:
+                for key in [k for k in node if k not in fresh]:
+                    del node[key]
+                for key, value in fresh.items():
+                    if key not in node or not _same(node[key], value):
+                        node[key] = value
+                break
+        else:
+            items.append(fresh)
+        closures = [c for c in self.schedule.closures if c.id != closure.id]
+        position = next((i for i, c in enumerate(self.schedule.closures) if c.id == closure.id), len(closures))
+        closures.insert(position, closure)
+        self.schedule = self.schedule.with_closures(tuple(closures))
+
+    def remove(self, closure_id: str) -> None:
+        items = self._items()
+        for index, node in enumerate(items):
+            if isinstance(node, CommentedMap) and node.get("id") == closure_id:
+                del items[index]
+                break
+        self.schedule = self.schedule.with_closures(tuple(c for c in self.schedule.closures if c.id != closure_id))
+
+    def set_closures(self, closures: tuple[Closure, ...]) -> None:
+        """Make the file hold exactly ``closures`` (in this order), reusing nodes by id."""
+        wanted = {c.id for c in closures}
+        for closure in list(self.schedule.closures):
+            if closure.id not in wanted:
+                self.remove(closure.id)
+        for closure in closures:
+            self.put(closure)
+        order = {c.id: i for i, c in enumerate(closures)}
+        items = self._items()
+        nodes = sorted(items, key=lambda n: order.get(n.get("id") if isinstance(n, CommentedMap) else None, 0))
+        if [id(n) for n in nodes] != [id(n) for n in items]:
+            items[:] = nodes
+        self.schedule = self.schedule.with_closures(tuple(closures))
+
+    # -- saving --------------------------------------------------------------------------------
+
+    def dumps(self) -> bytes:
+        buffer = io.StringIO()
+        _yaml().dump(self.tree, buffer)
+        return buffer.getvalue().encode("utf-8")
+
+    def changed_on_disk(self) -> bool:
+        from .safe_write import fingerprint
+
+        return self.path is not None and fingerprint(self.path) != self.read_as
+
+    def save(self, path: str | os.PathLike | None = None, *, overwrite: bool = False) -> Path:
+        """Write atomically; refuses (ConflictError) if the file changed since it was read, or if
+        saving to a new path where a file already exists, unless ``overwrite``."""
+        target = Path(path) if path is not None else self.path
+        if target is None:
+            raise TvoError("this schedule has no file yet; give a path to save it to")
+        expected = self.read_as if target == self.path else None
+        old_map = self.tree.get("map")
+        if target != self.path and old_map is not None and self.schedule.map_path is not None:
+            # Saved elsewhere, the file must still find its map.
+            self.tree["map"] = os.path.relpath(self.schedule.map_path.resolve(), target.resolve().parent)
+        try:
+            self.read_as = atomic_write(target, self.dumps(), expected=expected, check=not overwrite)
+        except BaseException:
+            if old_map is not None:
+                self.tree["map"] = old_map
+            raise
+        self.path = target
+        return target

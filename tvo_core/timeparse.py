@@ -1,0 +1,136 @@
+"""Durations, clock times and instants as operators write them, and their errors.
+
+A naive time is a wall-clock time in the schedule's zone; an ISO time with an offset is taken
+as given. Wall-clock times that do not exist (the skipped hour of a spring-forward day) move to
+the first valid minute after them, as croniter does for cron starts.
+"""
+
+from __future__ import annotations
+
+import re
+from datetime import date, datetime, time, timedelta, timezone, tzinfo
+from zoneinfo import ZoneInfo, ZoneInfoNotFoundError
+
+from .errors import TvoError
+
+UTC = timezone.utc
+
+
+class TimeFormatError(TvoError):
+    """A duration, time of day or instant is malformed."""
+
+
+_DURATION = re.compile(r"^\s*(?:(\d+)\s*d)?\s*(?:(\d+)\s*h)?\s*(?:(\d+)\s*m)?\s*(?:(\d+)\s*s)?\s*$")
+
+
+def parse_duration(text: object) -> timedelta:
+    """``2h``, ``90m``, ``1h30m``, ``45s``, ``1d``: a positive elapsed time."""
+    if isinstance(text, bool) or not isinstance(text, str):
+        raise TimeFormatError(f"duration {text!r} must be text like 2h, 90m, 1h30m, 45s or 1d")
+    match = _DURATION.match(text)
+    if not match or not any(match.groups()):
+        raise TimeFormatError(f"duration {text!r} is not like 2h, 90m, 1h30m, 45s or 1d")
+    days, hours, minutes, seconds = (int(g) if g else 0 for g in match.groups())
+    value = timedelta(days=days, hours=hours, minutes=minutes, seconds=seconds)
+    if value <= timedelta(0):
+        raise TimeFormatError(f"duration {text!r} must be longer than zero")
+    return value
+
+
+def format_duration(value: timedelta) -> str:
+    """The shortest of our duration spellings for ``value`` (``1h30m``)."""
+    seconds = int(value.total_seconds())
+    parts = []
+    for unit, size in (("d", 86400), ("h", 3600), ("m", 60), ("s", 1)):
+        if seconds >= size:
+            parts.append(f"{seconds // size}{unit}")
+            seconds %= size
+    return "".join(parts) or "0s"
+
+
+_CLOCK = re.compile(r"^\s*(\d{1,2}):(\d{2})\s*$")
+
+
+def parse_clock(text: str) -> time:
+    """``HH:MM`` on a 24-hour clock; ``24:00`` is accepted as midnight at the end of the day."""
+    match = _CLOCK.match(text)
+    if not match:
+        raise TimeFormatError(f"time {text!r} is not HH:MM")
+    hour, minute = int(match.group(1)), int(match.group(2))
+    if hour == 24 and minute == 0:
+        return time(0, 0)
+    if not (0 <= hour < 24 and 0 <= minute < 60):
+        raise TimeFormatError(f"time {text!r} is not a time of day")
+    return time(hour, minute)
+
+
+def parse_between(text: object) -> tuple[time, time]:
+    """``"11:30-13:30"``; an end not after the start means the window crosses midnight."""
+    if not isinstance(text, str) or text.count("-") != 1:
+        raise TimeFormatError(f"between {text!r} must be two times like \"11:30-13:30\"")
+    first, second = text.split("-")
+    start, end = parse_clock(first), parse_clock(second)
+    if start == end:
+        raise TimeFormatError(f"between {text!r} starts and ends at the same time")
+    return start, end
+
+
+def zone(name: object) -> ZoneInfo:
+    """An IANA time zone by name (``Asia/Tokyo``)."""
+    if not isinstance(name, str) or not name.strip():
+        raise TimeFormatError(f"timezone {name!r} must be an IANA name like Asia/Tokyo")
+    try:
+        return ZoneInfo(name.strip())
+    except (ZoneInfoNotFoundError, ValueError, OSError):
+        raise TimeFormatError(f"unknown timezone {name!r} (expected an IANA name like Europe/Berlin)") from None
+
+
+def localize(naive: datetime, tz: tzinfo) -> datetime:
+    """Attach ``tz`` to a wall-clock time; a time in a skipped hour moves to the first valid minute.
+
+    An ambiguous time (the repeated hour of a fall-back day) is its first occurrence.
+    """
+    aware = naive.replace(tzinfo=tz, fold=0)
+    round_trip = aware.astimezone(UTC).astimezone(tz)
+    if round_trip.replace(tzinfo=None) != naive:  # does not exist: a spring-forward gap
+        # The gap ends where the new offset begins; that is the first valid wall time after it.
+        # The two readings of the missing time bracket the transition; walk forward from the
+        # earlier one a minute at a time to the first wall time at or after ``naive``.
+        probe = min(_utc(naive.replace(tzinfo=tz, fold=1)), _utc(naive.replace(tzinfo=tz, fold=0)))
+        probe = probe.astimezone(tz)
+        while probe.replace(tzinfo=None) < naive:
+            probe = (probe.astimezone(UTC) + timedelta(minutes=1)).astimezone(tz)
+        return probe
+    return aware
+
+
+def _utc(dt: datetime) -> datetime:
+    return dt.astimezone(UTC)
+
+
+def parse_instant(value: object, tz: tzinfo) -> datetime:
+    """An instant from YAML or the command line: ISO text, a datetime or a date."""
+    if isinstance(value, datetime):
+        dt = value
+    elif isinstance(value, date):
+        dt = datetime.combine(value, time(0, 0))
+    elif isinstance(value, str):
+        text = value.strip()
+        if text.endswith("Z"):
+            text = text[:-1] + "+00:00"
+        try:
+            dt = datetime.fromisoformat(text)
+        except ValueError:
+            raise TimeFormatError(f"time {value!r} is not ISO 8601 like 2026-12-14T09:00") from None
+    else:
+        raise TimeFormatError(f"time {value!r} must be ISO 8601 like 2026-12-14T09:00")
+    if dt.tzinfo is None:
+        return localize(dt, tz)
+    return dt
+
+
+def iso(dt: datetime, tz: tzinfo | None = None) -> str:
+    """ISO text with the UTC offset, in ``tz`` if given, to the second."""
+    if tz is not None:
+        dt = dt.astimezone(tz)
+    return dt.replace(microsecond=0).isoformat()
