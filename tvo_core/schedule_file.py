@@ -18,7 +18,7 @@ from typing import Any
 
 from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
-from ruamel.yaml.error import MarkedYAMLError, YAMLError
+from ruamel.yaml.error import MarkedYAMLError
 
 from .errors import Problem, ScheduleError, TvoError
 from .geometry import Rect
@@ -370,7 +370,7 @@ def _parse_text(path: Path, data: bytes) -> tuple[Any, list[Problem]]:
         line = mark.line + 1 if mark is not None else None
         reason = exc.problem or exc.context or "YAML does not parse"
         return None, [Problem(str(path), line, f"YAML does not parse: {reason}")]
-    except (YAMLError, ValueError, TypeError, RecursionError, OverflowError) as exc:
+    except Exception as exc:  # noqa: BLE001 - ruamel raises IndexError etc. on some garbled input
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         return None, [Problem(str(path), None, f"YAML does not parse: {first}")]
     return doc, []
