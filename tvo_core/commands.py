@@ -54,6 +54,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     export.add_argument("--json", action="store_true", help="print JSON")
     export.set_defaults(handler=cmd_export)
 
+    sim = sub.add_parser("simulate", help="drive a simulated robot from start to goal on the schedule")
+    sim.add_argument("map", metavar="MAP.yaml")
+    sim.add_argument("--schedule", required=True, metavar="FILE")
+    sim.add_argument("--at", required=True, metavar="ISO", help="departure time")
+    sim.add_argument("--start", required=True, help="X,Y pixels, Xm,Ym metres, or a place name")
+    sim.add_argument("--goal", required=True, help="as --start")
+    sim.add_argument("--robot", default="turtlebot", choices=["p3dx", "turtlebot"])
+    sim.add_argument("--rate", type=float, default=20.0, metavar="HZ", help="control rate (default 20)")
+    sim.add_argument("--json", action="store_true", help="print JSON")
+    sim.add_argument("--trace", action="store_true", help="with --json: every control step's pose")
+    sim.set_defaults(handler=cmd_simulate)
+
     repro = sub.add_parser("reproduce", help="recompute the paper's two experiments from the shipped files")
     repro.add_argument("--json", action="store_true", help="print JSON")
     repro.set_defaults(handler=cmd_reproduce)
@@ -285,3 +297,54 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
     cli._emit(args, result, text)
     return cli.EXIT_OK
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from .robot import PRESETS
+    from .schedule_file import load_schedule
+    from .simulate import simulate
+    from .timeparse import iso, parse_instant
+
+    if not (1.0 <= args.rate <= 1000.0):
+        raise cli.UsageError(f"--rate must be between 1 and 1000 Hz, got {args.rate}")
+    grid = load_map(args.map)
+    schedule = load_schedule(args.schedule, map_size=(grid.width, grid.height), now=args.now)
+    places = schedule.place_cells()
+    start = parse_point(args.start, grid, places, "--start")
+    goal = parse_point(args.goal, grid, places, "--goal")
+    depart = parse_instant(args.at, schedule.tz)
+    robot = PRESETS[args.robot]
+    events, trace = [], []
+    last = None
+    replans = 0
+    for frame in simulate(grid, schedule.closures, schedule.tz, depart, start, goal, robot, rate_hz=args.rate):
+        last = frame
+        for event in frame.events:
+            events.append({"t_s": round(event.t_s, 3), "kind": event.kind, "detail": event.detail})
+            if event.kind == "replan":
+                replans += 1
+        if args.trace:
+            trace.append([round(frame.t_s, 3), round(frame.x, 4), round(frame.y, 4), round(frame.theta, 5)])
+    arrived = last is not None and last.status == "arrived"
+    payload = {
+        "arrived": arrived,
+        "arrival": iso(last.at, schedule.tz) if arrived else None,
+        "duration_s": round(last.t_s, 3),
+        "distance_m": round(last.distance_m, 3),
+        "replans": replans,
+        "robot": args.robot,
+        "events": events,
+    }
+    if args.trace:
+        payload["trace"] = trace
+
+    def text() -> str:
+        head = (f"arrived at {payload['arrival']} after {last.t_s:.1f} s" if arrived
+                else f"did not arrive ({last.status}) after {last.t_s:.1f} s")
+        lines = [f"{robot.name}: {head}, {last.distance_m:.1f} m driven, {replans} replan(s)"]
+        for event in events:
+            lines.append(f"  {event['t_s']:9.1f} s  {event['kind']:<9} {event['detail']}")
+        return "\n".join(lines)
+
+    cli._emit(args, payload, text)
+    return cli.EXIT_OK if arrived else cli.EXIT_NEGATIVE
