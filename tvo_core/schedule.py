@@ -213,3 +213,17 @@ class Closure:
         at = at.astimezone(UTC)
         tiny = at + timedelta(microseconds=1)
         return any(s <= at < e for w in self.windows for s, e in w.occurrences(at, tiny, tz))
+
+
+def next_occurrences(window: Window, after: datetime, tz: tzinfo, count: int = 3) -> list[Interval]:
+    """The first ``count`` occurrences of ``window`` that end after ``after``.
+
+    Looks a day ahead, then further, so a per-minute cron is as quick as a leap-day one."""
+    span = timedelta(days=1)
+    found: list[Interval] = []
+    while span <= timedelta(days=366 * 9):
+        found = window.occurrences(after, after + span, tz)
+        if len(found) >= count or isinstance(window, (OneOffWindow, AlwaysWindow)):
+            break
+        span *= 8
+    return found[:count]

@@ -19,6 +19,7 @@ from typing import Any
 from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError
+from ruamel.yaml.scalarstring import DoubleQuotedScalarString
 
 from .errors import Problem, ScheduleError, TvoError
 from .geometry import Rect
@@ -452,7 +453,8 @@ def window_to_yaml(window: Window, tz: tzinfo) -> CommentedMap:
         out["cron"] = window.cron
         out["duration"] = format_duration(window.duration)
     elif isinstance(window, BetweenWindow):
-        out["between"] = f"{window.start:%H:%M}-{window.end:%H:%M}"
+        # Quoted, so YAML 1.1 readers never mistake it for a base-60 number.
+        out["between"] = DoubleQuotedScalarString(f"{window.start:%H:%M}-{window.end:%H:%M}")
         days = {"*": None, "mon-fri": "weekdays", "sat,sun": "weekends"}.get(window.days, window.days)
         if days:
             out["days"] = days

@@ -1,0 +1,71 @@
+"""The Textual app and its one factory, used by the command line and by the tests alike."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from pathlib import Path
+
+from textual.app import App
+from textual.binding import Binding
+
+from tvo_core.grid import OccupancyGrid
+from tvo_core.mapio import load_map
+from tvo_core.schedule_file import ScheduleDocument
+
+from .clock import SimClock
+from .commands import ConsoleCommands
+from .screens.console import ConsoleScreen
+
+
+class TvoApp(App):
+    """tvo: the transient virtual obstacles console."""
+
+    CSS_PATH = "tvo.tcss"
+    TITLE = "tvo"
+    COMMANDS = App.COMMANDS | {ConsoleCommands}
+    BINDINGS = [Binding("ctrl+p", "command_palette", "Commands", id="command_palette", show=False)]
+
+    def __init__(self, grid: OccupancyGrid, doc: ScheduleDocument, clock: SimClock, *, demo: bool = False,
+                 robot: str = "turtlebot") -> None:
+        super().__init__()
+        self.grid = grid
+        self.doc = doc
+        self.clock = clock
+        self.demo = demo
+        self.robot = robot
+
+    def on_mount(self) -> None:
+        name = self.doc.path.name if self.doc.path else "new schedule"
+        self.sub_title = f"{name}{' (demo)' if self.demo else ''}"
+        self.push_screen(ConsoleScreen(self.grid, self.doc, self.clock, demo=self.demo, robot=self.robot))
+
+    @property
+    def main_screen(self) -> ConsoleScreen:
+        screen = self.screen_stack[1] if len(self.screen_stack) > 1 else self.screen
+        assert isinstance(screen, ConsoleScreen)
+        return screen
+
+
+def make_app(*, schedule: str | Path | None = None, map_path: str | Path | None = None,
+             now: datetime, running: bool = False, demo: bool = False, robot: str = "turtlebot") -> TvoApp:
+    """Open a schedule (and its map, or ``map_path``); raises TvoError subclasses on bad files.
+
+    ``now`` is where the clock starts; ``running`` whether it ticks on its own.
+    """
+    if schedule is not None:
+        doc = ScheduleDocument.open(schedule, now=now)
+        chosen = Path(map_path) if map_path is not None else doc.schedule.map_path
+        if chosen is None:
+            from tvo_core.errors import TvoError
+
+            raise TvoError(f"{schedule}: the schedule names no map; open it with 'tvo MAP.yaml --schedule {schedule}'")
+        grid = load_map(chosen)
+        # Check again now that the map's size is known: rects outside it are errors.
+        doc = ScheduleDocument.open(schedule, map_size=(grid.width, grid.height), now=now)
+    else:
+        if map_path is None:
+            raise ValueError("make_app needs a schedule or a map")
+        grid = load_map(map_path)
+        doc = ScheduleDocument.new("UTC", map_path=str(Path(map_path).resolve()))
+        doc.schedule = type(doc.schedule)(doc.schedule.timezone, doc.schedule.tz, (), None, Path(map_path).resolve())
+    return TvoApp(grid, doc, SimClock(now, 1, running), demo=demo, robot=robot)

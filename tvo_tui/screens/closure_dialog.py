@@ -1,0 +1,214 @@
+"""The closure dialog: a label and a window, validated as typed, with the next occurrences."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, replace
+from datetime import datetime, timedelta, tzinfo
+
+from textual import on
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Button, Input, Label, Select, Static
+
+from tvo_core.errors import TvoError
+from tvo_core.geometry import Rect
+from tvo_core.schedule import (
+    AlwaysWindow,
+    BetweenWindow,
+    Closure,
+    CronWindow,
+    OneOffWindow,
+    Window,
+    check_cron,
+    days_to_cron,
+    next_occurrences,
+)
+from tvo_core.timeparse import format_duration, parse_between, parse_duration
+
+KINDS = [
+    ("Daily, between two times", "daily"),
+    ("Weekdays, between two times", "weekdays"),
+    ("Once, for N minutes from now", "oneoff"),
+    ("Always, until removed", "always"),
+    ("Cron expression with a duration", "cron"),
+]
+FIELDS = {"daily": ("between",), "weekdays": ("between",), "oneoff": ("minutes",), "always": (), "cron": ("cron", "duration")}
+
+
+@dataclass(frozen=True)
+class DialogResult:
+    closure: Closure
+
+
+def slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")[:40]
+
+
+def unique_id(label: str, taken: set[str]) -> str:
+    base = slug(label) or "closure"
+    if base not in taken:
+        return base
+    n = 2
+    while f"{base}-{n}" in taken:
+        n += 1
+    return f"{base}-{n}"
+
+
+def window_fields(window: Window | None, now: datetime) -> dict[str, str]:
+    """The dialog's fields for an existing window."""
+    values = {"kind": "daily", "between": "11:30-13:30", "minutes": "20", "cron": "30 11 * * 1-5", "duration": "2h"}
+    if isinstance(window, BetweenWindow):
+        values["kind"] = "weekdays" if window.days == "mon-fri" else "daily"
+        values["between"] = f"{window.start:%H:%M}-{window.end:%H:%M}"
+        if window.days not in ("*", "mon-fri"):
+            values.update(kind="cron", cron=f"{window.start.minute} {window.start.hour} * * {window.days}")
+            values["duration"] = format_duration(
+                (datetime.combine(now.date(), window.end) - datetime.combine(now.date(), window.start)) % timedelta(days=1)
+            )
+    elif isinstance(window, CronWindow):
+        values.update(kind="cron", cron=window.cron, duration=format_duration(window.duration))
+    elif isinstance(window, OneOffWindow):
+        values.update(kind="oneoff", minutes=str(max(1, round((window.end - window.start).total_seconds() / 60))))
+    elif isinstance(window, AlwaysWindow):
+        values["kind"] = "always"
+    return values
+
+
+def build_window(values: dict[str, str], now: datetime) -> Window:
+    """The window the fields describe; raises TvoError with what is wrong."""
+    kind = values["kind"]
+    if kind in ("daily", "weekdays"):
+        start, end = parse_between(values["between"])
+        return BetweenWindow(start, end, days_to_cron("weekdays" if kind == "weekdays" else "daily"))
+    if kind == "oneoff":
+        text = values["minutes"].strip()
+        if not text.isdigit() or int(text) <= 0:
+            raise TvoError(f"minutes {text!r} must be a whole number above zero")
+        start = now.replace(second=0, microsecond=0)
+        return OneOffWindow(start, start + timedelta(minutes=int(text)))
+    if kind == "always":
+        return AlwaysWindow()
+    return CronWindow(check_cron(values["cron"]), parse_duration(values["duration"]))
+
+
+class ClosureDialog(ModalScreen[DialogResult | None]):
+    """Asks for a closure's label and window; dismisses with the closure, or None."""
+
+    BINDINGS = [
+        Binding("escape", "cancel", "Cancel", id="dialog_cancel"),
+        Binding("ctrl+s", "submit", "Save closure", id="dialog_submit"),
+    ]
+
+    def __init__(self, rect: Rect, tz: tzinfo, now: datetime, taken: set[str], existing: Closure | None = None) -> None:
+        super().__init__()
+        self.rect = rect
+        self.tz = tz
+        self.now = now
+        self.taken = taken
+        self.existing = existing
+        self.values = window_fields(existing.windows[0] if existing and existing.windows else None, now)
+        self.error: str | None = None
+
+    def compose(self) -> ComposeResult:
+        title = f"Edit closure '{self.existing.id}'" if self.existing else "New closure"
+        with Vertical(id="dialog"):
+            yield Label(f"{title}  ·  rect {self.rect} ({self.rect.width} x {self.rect.height} px)", id="dialog-title")
+            yield Label("Label")
+            yield Input(value=self.existing.label if self.existing else "", placeholder="e.g. Cafeteria passage, lunch crowd", id="label")
+            yield Label("When")
+            yield Select(KINDS, value=self.values["kind"], allow_blank=False, id="kind")
+            yield Label("Between (HH:MM-HH:MM; an end before the start crosses midnight)", id="between-label", classes="field between")
+            yield Input(value=self.values["between"], id="between", classes="field between")
+            yield Label("Minutes from now", classes="field minutes")
+            yield Input(value=self.values["minutes"], id="minutes", classes="field minutes")
+            yield Label("Cron (minute hour day month weekday, or @daily)", classes="field cron")
+            yield Input(value=self.values["cron"], id="cron", classes="field cron")
+            yield Label("Duration (2h, 90m, 1h30m, 45s, 1d)", classes="field cron")
+            yield Input(value=self.values["duration"], id="duration", classes="field cron")
+            if self.existing and len(self.existing.windows) > 1:
+                yield Label(f"This closure has {len(self.existing.windows)} windows; this edits the first and keeps the rest.", classes="hint")
+            yield Static("", id="preview")
+            with Horizontal(id="dialog-buttons"):
+                yield Button("Save", variant="primary", id="ok")
+                yield Button("Cancel", id="cancel")
+
+    def on_mount(self) -> None:
+        self._show_fields()
+        self._validate()
+        self.query_one("#label", Input).focus()
+
+    def _show_fields(self) -> None:
+        wanted = FIELDS[self.values["kind"]]
+        for widget in self.query(".field"):
+            widget.display = any(widget.has_class(name) for name in wanted) or (
+                "cron" in wanted and widget.has_class("cron"))
+
+    def _validate(self) -> bool:
+        preview = self.query_one("#preview", Static)
+        try:
+            window = build_window(self.values, self.now)
+        except TvoError as exc:
+            self.error = str(exc)
+            preview.update(f"[b red]✕ {self.error}[/]")
+            preview.add_class("invalid")
+            self.query_one("#ok", Button).disabled = True
+            return False
+        self.error = None
+        preview.remove_class("invalid")
+        self.query_one("#ok", Button).disabled = False
+        occurrences = next_occurrences(window, self.now, self.tz)
+        if not occurrences:
+            preview.update("[b yellow]No occurrence after now.[/]")
+            return True
+        zone = getattr(self.tz, "key", str(self.tz))
+        lines = [f"[b]Next occurrences ({zone})[/]"]
+        for start, end in occurrences:
+            s, e = start.astimezone(self.tz), end.astimezone(self.tz)
+            if isinstance(window, AlwaysWindow):
+                lines.append("  from now until removed")
+                break
+            lines.append(f"  {s:%a %d %b %H:%M} → {e:%a %d %b %H:%M}")
+        preview.update("\n".join(lines))
+        return True
+
+    @on(Select.Changed, "#kind")
+    def _kind_changed(self, event: Select.Changed) -> None:
+        self.values["kind"] = str(event.value)
+        self._show_fields()
+        self._validate()
+
+    @on(Input.Changed)
+    def _field_changed(self, event: Input.Changed) -> None:
+        if event.input.id in ("between", "minutes", "cron", "duration"):
+            self.values[event.input.id] = event.value
+            self._validate()
+
+    @on(Input.Submitted)
+    def _submitted(self) -> None:
+        self.action_submit()
+
+    @on(Button.Pressed, "#ok")
+    def _ok(self) -> None:
+        self.action_submit()
+
+    @on(Button.Pressed, "#cancel")
+    def _cancel(self) -> None:
+        self.action_cancel()
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)
+
+    def action_submit(self) -> None:
+        if not self._validate():
+            self.notify(self.error or "invalid window", severity="error", title="Not saved")
+            return
+        window = build_window(self.values, self.now)
+        label = self.query_one("#label", Input).value.strip()
+        if self.existing:
+            closure = replace(self.existing, label=label, windows=(window, *self.existing.windows[1:]))
+        else:
+            closure = Closure(unique_id(label, self.taken), self.rect, label, (window,))
+        self.dismiss(DialogResult(closure))

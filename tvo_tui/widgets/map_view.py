@@ -1,0 +1,235 @@
+"""The map: the whole occupancy grid downsampled to fit, two map rows per terminal row.
+
+A ``ScrollView`` that renders lines (as Textual's checkerboard example does): each terminal cell
+is an upper half block whose foreground is one square of map and background the square below.
+At scale ``s`` a square covers s x s pixels; an occupied pixel anywhere in it makes it a wall,
+so thin walls and narrow doors' jambs stay visible at every zoom. Overlays (closures, the
+path, start, goal, the robot, the cursor and a box being drawn) come down as attributes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from rich.segment import Segment
+from rich.style import Style
+from textual import events
+from textual.geometry import Size
+from textual.message import Message
+from textual.reactive import reactive
+from textual.scroll_view import ScrollView
+from textual.strip import Strip
+
+from tvo_core.geometry import Rect
+from tvo_core.grid import OccupancyGrid
+
+from .. import palette as P
+
+ARROWS = "→↗↑↖←↙↓↘"
+
+
+@dataclass(frozen=True, eq=False)
+class Layers:
+    """What to draw over the map. Closures come as (rect, state) with state active/later/off."""
+
+    closures: tuple[tuple[Rect, str], ...] = ()
+    selected: Rect | None = None
+    path: np.ndarray | None = None
+    start: tuple[int, int] | None = None
+    goal: tuple[int, int] | None = None
+    robot: tuple[float, float, float] | None = None  # pixels x, y and heading (rad, y up)
+    box: Rect | None = None
+    extra: dict = field(default_factory=dict)
+
+
+def downsample(grid: OccupancyGrid, scale: int) -> np.ndarray:
+    """Base codes (FREE / WALL / UNKNOWN) at ``scale`` pixels per square."""
+    h, w = grid.shape
+    hh, ww = math.ceil(h / scale), math.ceil(w / scale)
+    data = grid.data
+    if scale == 1:
+        out = np.full((h, w), P.FREE, np.uint8)
+        out[data < 0] = P.UNKNOWN
+        out[data >= 100] = P.WALL
+        return out
+    padded = np.full((hh * scale, ww * scale), -1, np.int8)
+    padded[:h, :w] = data
+    blocks = padded.reshape(hh, scale, ww, scale)
+    wall = (blocks >= 100).any(axis=(1, 3))
+    unknown = (blocks < 0).sum(axis=(1, 3)) * 2 > scale * scale
+    out = np.full((hh, ww), P.FREE, np.uint8)
+    out[unknown] = P.UNKNOWN
+    out[wall] = P.WALL
+    return out
+
+
+def fit_scale(grid: OccupancyGrid, width: int, height: int) -> int:
+    """The smallest scale at which the whole map fits ``width`` x ``height`` terminal cells."""
+    if width <= 0 or height <= 0:
+        return 1
+    return max(1, math.ceil(grid.width / width), math.ceil(grid.height / (2 * height)))
+
+
+class MapView(ScrollView, can_focus=True):
+    """The map widget. Set ``scale``, ``cursor`` and ``layers``; it posts ``Clicked``."""
+
+    DEFAULT_CSS = """
+    MapView { scrollbar-size: 1 1; }
+    """
+
+    scale: reactive[int] = reactive(4)
+    cursor: reactive[tuple[int, int]] = reactive((0, 0))
+    layers: reactive[Layers] = reactive(Layers, always_update=True)
+
+    @dataclass
+    class Clicked(Message):
+        """The operator clicked a map pixel."""
+
+        x: int
+        y: int
+
+    def __init__(self, grid: OccupancyGrid, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.grid = grid
+        self._base_cache: dict[int, np.ndarray] = {}
+        self._codes: np.ndarray = np.zeros((1, 1), np.uint8)
+        self._glyphs: dict[tuple[int, int], tuple[str, Style]] = {}
+
+    # -- attributes down ------------------------------------------------------------------------
+
+    def watch_scale(self, old: int, new: int) -> None:
+        self.virtual_size = Size(math.ceil(self.grid.width / new), math.ceil(math.ceil(self.grid.height / new) / 2))
+        self._rebuild()
+        self.scroll_to_cursor(animate=False, center=True)
+
+    def watch_cursor(self) -> None:
+        self._rebuild()
+        self.scroll_to_cursor(animate=False)
+
+    def watch_layers(self) -> None:
+        self._rebuild()
+
+    def on_mount(self) -> None:
+        self.virtual_size = Size(math.ceil(self.grid.width / self.scale),
+                                 math.ceil(math.ceil(self.grid.height / self.scale) / 2))
+        self._rebuild()
+
+    def base(self, scale: int) -> np.ndarray:
+        if scale not in self._base_cache:
+            self._base_cache[scale] = downsample(self.grid, scale)
+        return self._base_cache[scale]
+
+    def square_of(self, x: float, y: float) -> tuple[int, int]:
+        return int(x) // self.scale, int(y) // self.scale
+
+    def scroll_to_cursor(self, *, animate: bool = False, center: bool = False) -> None:
+        qx, qy = self.square_of(*self.cursor)
+        row = qy // 2
+        w, h = self.scrollable_content_region.size
+        if w <= 0 or h <= 0:
+            return
+        sx, sy = self.scroll_offset
+        if center:
+            self.scroll_to(max(0, qx - w // 2), max(0, row - h // 2), animate=False)
+            return
+        nx = sx if sx <= qx < sx + w else max(0, qx - w // 2)
+        ny = sy if sy <= row < sy + h else max(0, row - h // 2)
+        if (nx, ny) != (sx, sy):
+            self.scroll_to(nx, ny, animate=animate)
+
+    # -- drawing --------------------------------------------------------------------------------
+
+    def _paint_rect(self, codes: np.ndarray, base: np.ndarray, rect: Rect, fill: int, wall: int) -> None:
+        s = self.scale
+        x1, y1 = rect.x1 // s, rect.y1 // s
+        x2, y2 = (rect.x2 - 1) // s + 1, (rect.y2 - 1) // s + 1
+        block = codes[y1:y2, x1:x2]
+        under = base[y1:y2, x1:x2]
+        block[:] = fill
+        block[under == P.WALL] = wall
+
+    def _outline(self, codes: np.ndarray, rect: Rect, code: int) -> None:
+        s = self.scale
+        x1, y1 = rect.x1 // s, rect.y1 // s
+        x2, y2 = (rect.x2 - 1) // s, (rect.y2 - 1) // s
+        codes[y1:y2 + 1, x1] = code
+        codes[y1:y2 + 1, x2] = code
+        codes[y1, x1:x2 + 1] = code
+        codes[y2, x1:x2 + 1] = code
+
+    def _rebuild(self) -> None:
+        base = self.base(self.scale)
+        codes = base.copy()
+        layers = self.layers
+        for rect, state in layers.closures:
+            fill, wall = P.STATE_CODES[state]
+            self._paint_rect(codes, base, rect, fill, wall)
+        if layers.selected is not None:
+            self._outline(codes, layers.selected, P.SELECTED)
+        if layers.path is not None and len(layers.path):
+            squares = np.unique(layers.path // self.scale, axis=0)
+            codes[squares[:, 1], squares[:, 0]] = P.PATH
+        if layers.box is not None:
+            self._outline(codes, layers.box, P.BOX)
+        for point, code in ((layers.start, P.START), (layers.goal, P.GOAL)):
+            if point is not None:
+                qx, qy = self.square_of(*point)
+                codes[qy, qx] = code
+        glyphs: dict[tuple[int, int], tuple[str, Style]] = {}
+        if layers.robot is not None:
+            rx, ry, heading = layers.robot
+            qx, qy = self.square_of(rx, ry)
+            codes[qy, qx] = P.ROBOT
+            arrow = ARROWS[int(round((heading % (2 * math.pi)) / (math.pi / 4))) % 8]
+            glyphs[(qx, qy // 2)] = (arrow, Style(color=P.COLORS[P.WALL], bgcolor=P.COLORS[P.ROBOT], bold=True))
+        cx, cy = self.square_of(*self.cursor)
+        if 0 <= cy < codes.shape[0] and 0 <= cx < codes.shape[1]:
+            codes[cy, cx] = P.CURSOR
+        if codes.shape[0] % 2:
+            codes = np.vstack([codes, np.full((1, codes.shape[1]), P.UNKNOWN, np.uint8)])
+        self._codes = codes
+        self._glyphs = glyphs
+        self.refresh()
+
+    def render_line(self, y: int) -> Strip:
+        sx, sy = self.scroll_offset
+        row = sy + y
+        width = self.scrollable_content_region.width
+        if row * 2 + 1 >= self._codes.shape[0] + 1 or row < 0:
+            return Strip.blank(width)
+        top = self._codes[2 * row, sx:sx + width]
+        bottom = self._codes[2 * row + 1, sx:sx + width]
+        segments: list[Segment] = []
+        run_start = 0
+        n = len(top)
+        glyph_cols = {x - sx: g for (x, r), g in self._glyphs.items() if r == row and sx <= x < sx + width}
+        col = 0
+        while col < n:
+            if col in glyph_cols:
+                text, style = glyph_cols[col]
+                segments.append(Segment(text, style))
+                col += 1
+                continue
+            t, b = int(top[col]), int(bottom[col])
+            run_start = col
+            col += 1
+            while col < n and col not in glyph_cols and top[col] == t and bottom[col] == b:
+                col += 1
+            segments.append(Segment("▀" * (col - run_start), P.half_block(t, b)))
+        strip = Strip(segments, n)
+        return strip.extend_cell_length(width)
+
+    # -- mouse ----------------------------------------------------------------------------------
+
+    def on_click(self, event: events.Click) -> None:
+        offset = event.get_content_offset(self)
+        if offset is None:
+            return
+        sx, sy = self.scroll_offset
+        qx = sx + offset.x
+        qy = (sy + offset.y) * 2
+        x = min(self.grid.width - 1, qx * self.scale + self.scale // 2)
+        y = min(self.grid.height - 1, qy * self.scale + self.scale // 2)
+        self.post_message(self.Clicked(int(x), int(y)))

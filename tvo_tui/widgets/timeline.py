@@ -1,0 +1,88 @@
+"""The timeline strip: each closure's windows over the coming 24 hours, a marker at now, and
+how long the route is in each stretch of the day."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rich.text import Text
+from textual.reactive import reactive
+from textual.widget import Widget
+
+from .. import palette as P
+
+SPARK = "▁▂▃▄▅▆▇█"
+LABEL = 12
+
+
+@dataclass(frozen=True)
+class Lane:
+    name: str
+    spans: tuple[tuple[float, float], ...]  # fractions of the window [0, 1)
+    state: str
+
+
+class Timeline(Widget):
+    """Set ``lanes``, ``now_frac``, ``hours`` (labels) and ``forecast``; it draws them."""
+
+    lanes: reactive[tuple[Lane, ...]] = reactive(tuple, layout=True)
+    now_frac: reactive[float] = reactive(0.0)
+    start_hour: reactive[int] = reactive(0)
+    forecast: reactive[tuple[tuple[float, float | None], ...]] = reactive(tuple)
+
+    def get_content_height(self, container, viewport, width: int) -> int:
+        return 2 + max(1, len(self.lanes))
+
+    def _scale(self, width: int) -> Text:
+        text = Text(" " * LABEL, style="dim")
+        bar = [" "] * width
+        for h in range(0, 24, 3):
+            col = int(h / 24 * width)
+            label = f"{(self.start_hour + h) % 24:02d}"
+            for i, ch in enumerate(label):
+                if col + i < width:
+                    bar[col + i] = ch
+        text.append("".join(bar), style="dim")
+        return text
+
+    def render(self) -> Text:
+        width = max(8, self.size.width - LABEL)
+        now_col = min(width - 1, int(self.now_frac * width))
+        out = self._scale(width)
+        out.append("\n")
+        if not self.lanes:
+            out.append(f"{'':<{LABEL}}" + "no closures", style="dim")
+            out.append("\n")
+        for lane in self.lanes:
+            colour = {"active": P.HEX[P.ACTIVE], "later": P.HEX[P.LATER], "off": P.HEX[P.OFF]}[lane.state]
+            cells = ["·"] * width
+            for col in range(width):
+                middle = (col + 0.5) / width  # each column shows the state at its middle
+                if any(a <= middle < b for a, b in lane.spans):
+                    cells[col] = "█"
+            out.append(f"{lane.name[:LABEL - 1]:<{LABEL}}", style="bold")
+            for col, ch in enumerate(cells):
+                if col == now_col:
+                    out.append("│" if ch == "·" else "┃", style=f"bold {P.HEX[P.CURSOR]}")
+                else:
+                    out.append(ch, style=colour if ch == "█" else "dim")
+            out.append("\n")
+        out.append(f"{'route':<{LABEL}}", style="bold")
+        lengths = [v for _, v in self.forecast if v is not None]
+        if not self.forecast or not lengths:
+            out.append("set a start (s) and a goal (g) to see the route over the day", style="dim")
+            return out
+        lo, hi = min(lengths), max(lengths)
+        points = sorted(self.forecast)
+        for col in range(width):
+            frac = (col + 0.5) / width
+            value = None
+            for start, length in points:
+                if start <= frac:
+                    value = length
+            if value is None:
+                out.append("✕", style=P.HEX[P.ACTIVE])
+            else:
+                level = 0 if hi == lo else int((value - lo) / (hi - lo) * (len(SPARK) - 1))
+                out.append(SPARK[level], style=P.HEX[P.PATH] if col != now_col else f"bold {P.HEX[P.CURSOR]}")
+        return out
