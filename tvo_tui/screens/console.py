@@ -113,6 +113,7 @@ class ConsoleScreen(Screen):
         self.sim = None
         self.robot_frame = None
         self._last_tick = time.monotonic()
+        self.fit = 1
 
     # -- layout ---------------------------------------------------------------------------------
 
@@ -431,17 +432,31 @@ class ConsoleScreen(Screen):
         index = (ids.index(self.selected) + 1) % len(ids) if self.selected in ids else 0
         self._select(ids[index], move=True)
 
+    def zoom_levels(self) -> list[int]:
+        """Scales from 1:1 up to the whole map: powers of two and the fitting scale."""
+        fit = self.fit
+        return sorted({1, fit} | {2 ** k for k in range(1, 16) if 2 ** k < fit})
+
     def action_zoom(self, direction: int) -> None:
-        view = self.map_view
-        fit = fit_scale(self.grid, *view.scrollable_content_region.size)
-        scale = view.scale
-        scale = max(1, scale // 2) if direction > 0 else min(max(fit, 1), scale * 2)
-        view.scale = scale
+        levels = self.zoom_levels()
+        scale = self.map_view.scale
+        if direction > 0:
+            smaller = [s for s in levels if s < scale]
+            scale = smaller[-1] if smaller else levels[0]
+        else:
+            larger = [s for s in levels if s > scale]
+            scale = larger[0] if larger else levels[-1]
+        self.map_view.scale = scale
         self.action_move_cursor(0, 0)
 
     def action_fit(self) -> None:
         view = self.map_view
-        view.scale = fit_scale(self.grid, *view.scrollable_content_region.size)
+        self.fit = fit_scale(self.grid, *view.scrollable_content_region.size)
+        view.scale = self.fit
+
+    def on_resize(self) -> None:
+        was_fitted = self.map_view.scale == self.fit
+        self.call_after_refresh(self.action_fit if was_fitted else lambda: None)
 
     def action_new_box(self) -> None:
         self.anchor = self.cursor
@@ -521,7 +536,10 @@ class ConsoleScreen(Screen):
         if not self.history:
             return
         previous = self.history.pop()
+        returning = {c.id for c in previous} - {c.id for c in self.closures}
         self.doc.set_closures(previous)
+        if len(returning) == 1:  # a deleted closure comes back selected, as it left
+            self.selected = returning.pop()
         self._closures_changed()
         self.notify("Undone", title="Undo")
 

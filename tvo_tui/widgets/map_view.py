@@ -2,8 +2,10 @@
 
 A ``ScrollView`` that renders lines (as Textual's checkerboard example does): each terminal cell
 is an upper half block whose foreground is one square of map and background the square below.
-At scale ``s`` a square covers s x s pixels; an occupied pixel anywhere in it makes it a wall,
-so thin walls and narrow doors' jambs stay visible at every zoom. Overlays (closures, the
+At scale ``s`` a square covers s x s pixels and is drawn as a wall when it holds at least ``s``
+occupied pixels, one pixel-line's worth: a one-pixel wall crossing the square always shows,
+while a door with wall on either side leaves fewer than ``s`` and stays open, at every zoom;
+lone speckles do not darken whole squares. Overlays (closures, the
 path, start, goal, the robot, the cursor and a box being drawn) come down as attributes.
 """
 
@@ -57,7 +59,7 @@ def downsample(grid: OccupancyGrid, scale: int) -> np.ndarray:
     padded = np.full((hh * scale, ww * scale), -1, np.int8)
     padded[:h, :w] = data
     blocks = padded.reshape(hh, scale, ww, scale)
-    wall = (blocks >= 100).any(axis=(1, 3))
+    wall = (blocks >= 100).sum(axis=(1, 3)) >= scale
     unknown = (blocks < 0).sum(axis=(1, 3)) * 2 > scale * scale
     out = np.full((hh, ww), P.FREE, np.uint8)
     out[unknown] = P.UNKNOWN

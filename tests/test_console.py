@@ -1,0 +1,244 @@
+"""The console driven as an operator drives it, through Textual's pilot."""
+
+from __future__ import annotations
+
+import pytest
+
+from tvo_core.schedule_file import load_schedule
+from tvo_tui.screens.closure_dialog import ClosureDialog
+from tvo_tui.screens.help import HelpScreen
+from tvo_tui.screens.prompts import AskText, Choose
+from tvo_tui.widgets.map_view import MapView
+
+from .console_helpers import demo_app, settle, site_copy
+
+SIZE = (120, 40)
+
+
+async def test_demo_at_noon_shows_the_detour():
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        assert screen.active_ids == ("cafeteria",)
+        assert screen.path is not None and screen.path.length == pytest.approx(2451.1, abs=0.1)
+        assert "+20.3 %" in screen.route_text()
+
+
+async def test_clock_steps_open_and_close_the_window():
+    app = demo_app(11, 0)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        assert screen.active_ids == ()
+        await pilot.press("right_square_bracket", "right_square_bracket")  # 11:30
+        await settle(pilot)
+        assert screen.active_ids == ("cafeteria",)
+        assert screen.path.length > 2400
+        await pilot.press(*["right_square_bracket"] * 8)  # 13:30
+        await settle(pilot)
+        assert screen.active_ids == ()
+        assert screen.path.length == pytest.approx(2038.3, abs=0.1)
+
+
+async def test_box_a_closure_attach_a_window_save_and_find_it_in_the_file(tmp_path):
+    schedule = site_copy(tmp_path)
+    app = demo_app(9, schedule=schedule)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        screen._set_cursor((140, 600))  # in the west corridor
+        await pilot.press("n")
+        await pilot.press("right", "right", "right", "right", "right", "right", "right", "right")
+        await pilot.press("down", "down")
+        await pilot.press("enter")
+        await pilot.pause()
+        assert isinstance(app.screen, ClosureDialog)
+        await pilot.press(*"Wet floor")
+        # Weekdays between 09:00 and 10:00.
+        dialog = app.screen
+        dialog.query_one("#kind").value = "weekdays"
+        await pilot.pause()
+        between = dialog.query_one("#between")
+        between.value = "09:00-10:00"
+        await pilot.pause()
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        assert not isinstance(app.screen, ClosureDialog)
+        assert "wet-floor" in [c.id for c in screen.closures]
+        assert screen.dirty
+        assert screen.active_ids == ("wet-floor",)  # Monday 09:00
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        assert not screen.dirty
+    saved = load_schedule(schedule)
+    wet = saved.closure("wet-floor")
+    assert wet.label == "Wet floor" and wet.windows[0].days == "mon-fri"
+    assert wet.rect.x1 == 140 and wet.rect.y1 == 600 and wet.rect.width > 1
+    text = schedule.read_text()
+    assert "# Students crowd the cafeteria passage" in text, "the operator's comments survive"
+    assert 'between: "09:00-10:00"' in text and "days: weekdays" in text
+
+
+async def test_undo_restores_a_deleted_closure():
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        await pilot.press("c")  # select the first closure
+        assert screen.selected == "cafeteria"
+        await pilot.press("d")
+        await settle(pilot)
+        assert screen.closures == () and screen.active_ids == ()
+        assert screen.path.length == pytest.approx(2038.3, abs=0.1)
+        await pilot.press("u")
+        await settle(pilot)
+        assert [c.id for c in screen.closures] == ["cafeteria"]
+        assert screen.active_ids == ("cafeteria",) and not screen.dirty
+        await pilot.press("x")  # disable
+        await settle(pilot)
+        assert screen.active_ids == () and screen.dirty
+        await pilot.press("ctrl+z")
+        await settle(pilot)
+        assert screen.active_ids == ("cafeteria",)
+
+
+async def test_a_bad_cron_is_refused_with_a_message():
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        await pilot.press("n", "right", "right", "enter")
+        await pilot.pause()
+        dialog = app.screen
+        dialog.query_one("#kind").value = "cron"
+        await pilot.pause()
+        dialog.query_one("#cron").value = "61 * * * *"
+        await pilot.pause()
+        preview = str(dialog.query_one("#preview").render())
+        assert "cron '61 * * * *' is not valid" in preview
+        assert dialog.query_one("#ok").disabled
+        await pilot.press("ctrl+s")
+        await pilot.pause()
+        assert app.screen is dialog, "the dialog stays open"
+        await pilot.press("escape")
+        await pilot.pause()
+        assert [c.id for c in screen.closures] == ["cafeteria"]
+
+
+async def test_quitting_with_unsaved_work_asks():
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        await pilot.press("c", "x")
+        await settle(pilot)
+        await pilot.press("q")
+        await pilot.pause()
+        assert isinstance(app.screen, Choose)
+        await pilot.press("escape")
+        await pilot.pause()
+        assert app.is_running and not isinstance(app.screen, Choose)
+        await pilot.press("q")
+        await pilot.pause()
+        await pilot.click("#discard")
+        await pilot.pause()
+    assert app.return_code == 0
+
+
+async def test_saving_the_demo_asks_where(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        await pilot.press("c", "x", "ctrl+s")
+        await pilot.pause()
+        assert isinstance(app.screen, AskText)
+        assert app.screen.query_one("#ask-input").value == str(tmp_path / "lunch.yaml")
+        await pilot.press("enter")
+        await settle(pilot)
+    copy = load_schedule(tmp_path / "lunch.yaml")
+    assert copy.closure("cafeteria").enabled is False
+    assert copy.map_path.resolve().name == "building.yaml" and copy.map_path.exists()
+
+
+async def test_a_file_changed_on_disk_is_not_overwritten(tmp_path):
+    schedule = site_copy(tmp_path)
+    app = demo_app(12, schedule=schedule)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        schedule.write_text(schedule.read_text().replace("Cafeteria passage", "Edited elsewhere"))
+        await pilot.press("c", "x", "ctrl+s")
+        await pilot.pause()
+        assert isinstance(app.screen, Choose)
+        await pilot.press("escape")
+        await pilot.pause()
+    assert "Edited elsewhere" in schedule.read_text()
+
+
+async def test_start_goal_zoom_and_help():
+    app = demo_app(11)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        view = app.screen.query_one(MapView)
+        fit = view.scale
+        levels = screen.zoom_levels()
+        assert levels[0] == 1 and levels[-1] == fit
+        await pilot.press("z", "z")
+        assert view.scale == levels[-3]
+        await pilot.press(*["z"] * 10)
+        assert view.scale == 1, "zoom goes down to 1:1"
+        await pilot.press(*["Z"] * 12)
+        assert view.scale == fit
+        await pilot.press("z", "f")
+        assert view.scale == fit
+        screen._set_cursor((152, 1187))
+        await pilot.press("s")  # near n1: snaps to the place
+        await settle(pilot)
+        assert screen.start == (152, 1187)
+        assert screen.path is not None and screen.path.start == (152, 1187)
+        await pilot.press("question_mark")
+        await pilot.pause()
+        assert isinstance(app.screen, HelpScreen)
+        await pilot.press("escape")
+        await pilot.pause()
+        assert not isinstance(app.screen, HelpScreen)
+
+
+async def test_running_the_robot_moves_it_along_the_route():
+    app = demo_app(11)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        screen.clock.speed = 60
+        await pilot.press("space")
+        assert screen.clock.running and screen.robot_frame is not None
+        start = (screen.robot_frame.x, screen.robot_frame.y)
+        await pilot.pause(0.5)
+        assert (screen.robot_frame.x, screen.robot_frame.y) != start
+        assert screen.robot_frame.distance_m > 1.0
+        assert screen.clock.now > screen.robot_frame.at - __import__("datetime").timedelta(seconds=1)
+        await pilot.press("space")
+        assert not screen.clock.running
+
+
+def test_downsampling_keeps_thin_walls_and_narrow_doors():
+    import numpy as np
+
+    from tvo_core.grid import OccupancyGrid
+    from tvo_tui import palette as P
+    from tvo_tui.widgets.map_view import downsample
+
+    data = np.zeros((64, 64), np.int8)
+    data[:, 30] = 100  # a one-pixel wall down the middle
+    data[20:26, 30] = 0  # with a six-pixel door in it
+    data[5, 5] = 100  # a lone speckle
+    grid = OccupancyGrid(data, 0.05)
+    for scale in (2, 4, 8):
+        codes = downsample(grid, scale)
+        column = codes[:, 30 // scale]
+        door_squares = -(-6 // scale) + 1
+        assert (column == P.WALL).sum() >= len(column) - door_squares, f"the wall shows at scale {scale}"
+        if scale <= 6:
+            assert column[22 // scale] == P.FREE, f"the door shows at scale {scale}"
+        assert codes[5 // scale, 5 // scale] == P.FREE, "a speckle does not darken a square"

@@ -1,0 +1,57 @@
+"""SVG snapshots of the console (pytest-textual-snapshot). Review before --snapshot-update.
+
+Deterministic: a fixed terminal size, a clock that starts at a fixed instant and stands still,
+no animation, no cursor blink, and no toasts in these scenarios.
+"""
+
+from __future__ import annotations
+
+from textual.widgets import Input
+
+from .console_helpers import demo_app, settle
+
+
+def _no_blink(app) -> None:
+    for widget in app.screen.query(Input):
+        widget.cursor_blink = False
+
+
+async def _ready(pilot) -> None:
+    await settle(pilot)
+
+
+def test_demo_at_1100_nothing_active(snap_compare):
+    assert snap_compare(demo_app(11), terminal_size=(120, 40), run_before=_ready)
+
+
+def test_demo_at_1200_lunch_closure_and_detour(snap_compare):
+    assert snap_compare(demo_app(12), terminal_size=(120, 40), run_before=_ready)
+
+
+def test_closure_dialog_with_an_invalid_cron(snap_compare):
+    async def run_before(pilot) -> None:
+        await settle(pilot)
+        await pilot.press("n", "right", "right", "right", "down", "enter")
+        await pilot.pause()
+        dialog = pilot.app.screen
+        dialog.query_one("#kind").value = "cron"
+        await pilot.pause()
+        dialog.query_one("#cron").value = "61 * * * *"
+        dialog.query_one("#label").value = "Broken lift"
+        _no_blink(pilot.app)
+        await pilot.pause()
+
+    assert snap_compare(demo_app(12), terminal_size=(120, 40), run_before=run_before)
+
+
+def test_help_screen(snap_compare):
+    async def run_before(pilot) -> None:
+        await settle(pilot)
+        await pilot.press("question_mark")
+        await pilot.pause()
+
+    assert snap_compare(demo_app(12), terminal_size=(120, 40), run_before=run_before)
+
+
+def test_small_terminal_80x24(snap_compare):
+    assert snap_compare(demo_app(12), terminal_size=(80, 24), run_before=_ready)
