@@ -70,3 +70,8 @@ def run_tvo(*args: str, cwd: Path | None = None, stdin: str | None = None) -> su
         input=stdin,
         timeout=300,
     )
+
+
+def fuzz_examples(default: int) -> int:
+    """Examples per property: ``default``, or TVO_FUZZ for a long local hunt."""
+    return int(os.environ.get("TVO_FUZZ") or default)

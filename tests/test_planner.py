@@ -11,7 +11,7 @@ from hypothesis import given, settings, strategies as st
 from tvo_core.errors import NoPathError
 from tvo_core.planner import inflate, path_length, plan
 
-from .helpers import blocked_from, brute_dijkstra, find
+from .helpers import blocked_from, brute_dijkstra, find, fuzz_examples
 
 SQ2 = math.sqrt(2)
 
@@ -112,20 +112,21 @@ def test_deterministic():
         assert np.array_equal(first.cells, again.cells) and first.expanded == again.expanded
 
 
-def test_interpreted_kernel_gives_identical_results():
-    """The numba kernel and the same code run by CPython agree cell for cell."""
+@pytest.mark.parametrize("algorithm", ["jps", "astar"])
+def test_interpreted_kernel_gives_identical_results(algorithm):
+    """The numba kernels and the same code run by CPython agree cell for cell."""
     rng = np.random.default_rng(7)
     for trial in range(6):
         blocked = rng.random((24, 31)) < 0.3
         blocked[0, 0] = blocked[-1, -1] = False
         try:
-            fast = plan(blocked, (0, 0), (30, 23))
+            fast = plan(blocked, (0, 0), (30, 23), algorithm=algorithm)
         except NoPathError as exc:
             with pytest.raises(NoPathError) as slow_exc:
-                plan(blocked, (0, 0), (30, 23), compiled=False)
+                plan(blocked, (0, 0), (30, 23), compiled=False, algorithm=algorithm)
             assert str(slow_exc.value) == str(exc)
             continue
-        slow = plan(blocked, (0, 0), (30, 23), compiled=False)
+        slow = plan(blocked, (0, 0), (30, 23), compiled=False, algorithm=algorithm)
         assert np.array_equal(fast.cells, slow.cells)
         assert fast.length == slow.length and fast.expanded == slow.expanded
 
@@ -143,16 +144,17 @@ def grids(draw):
     return blocked, (sx, sy), (gx, gy)
 
 
-@settings(max_examples=300, deadline=None)
-@given(grids())
-def test_optimal_against_brute_force_dijkstra(case):
+@pytest.mark.parametrize("algorithm", ["jps", "astar"])
+@settings(max_examples=fuzz_examples(300), deadline=None)
+@given(case=grids())
+def test_optimal_against_brute_force_dijkstra(algorithm, case):
     blocked, start, goal = case
     best = brute_dijkstra(blocked, start, goal)
     if math.isinf(best):
         with pytest.raises(NoPathError):
-            plan(blocked, start, goal)
+            plan(blocked, start, goal, algorithm=algorithm)
         return
-    path = plan(blocked, start, goal)
+    path = plan(blocked, start, goal, algorithm=algorithm)
     assert path.length == pytest.approx(best, abs=1e-9)
     assert path_length(path.cells) == pytest.approx(path.length)
     assert_legal(blocked, path.cells)
@@ -176,3 +178,24 @@ def test_inflation_by_radius():
     assert grown[4, 3] and grown[3, 4] and not grown[3, 3]  # diagonal neighbour is sqrt 2 away
     assert inflate(blocked, 1.5)[3, 3]
     assert not blocked[4, 3], "inflation never changes its input"
+
+
+def test_jps_and_astar_agree_on_a_real_sized_map():
+    """Big open rooms, speckle and a long detour: the two kernels find equal lengths."""
+    from tvo_core.closures import effective_blocked
+    from tvo_core.data import SCHEDULES
+    from tvo_core.mapio import load_map
+    from tvo_core.planner import Planner
+    from tvo_core.schedule_file import load_schedule
+
+    schedule = load_schedule(SCHEDULES / "lunch.yaml")
+    blocked = effective_blocked(load_map(schedule.map_path).blocked(), schedule.closures)
+    s, g = schedule.places["S"], schedule.places["G"]
+    jps = Planner(blocked).plan(s, g)
+    astar = Planner(blocked, algorithm="astar").plan(s, g)
+    assert jps.length == pytest.approx(astar.length, abs=1e-9)
+    assert jps.expanded < astar.expanded / 3
+    assert_legal(blocked, jps.cells)
+    planner = Planner(blocked)
+    for goal in [(152, 1187), (1001, 402), s]:
+        assert planner.plan(s, goal).length == pytest.approx(plan(blocked, s, goal, algorithm="astar").length, abs=1e-9)

@@ -12,13 +12,15 @@ import time
 from datetime import datetime
 
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, example, given, settings, strategies as st
 
 from tvo_core.errors import ConflictError, ScheduleError
 from tvo_core.geometry import Rect
 from tvo_core.schedule import BetweenWindow, Closure
 from tvo_core.schedule_file import ScheduleDocument, check_schedule, check_text, load_schedule
 from tvo_core.timeparse import UTC, parse_clock
+
+from .helpers import fuzz_examples
 
 GOOD = """\
 version: 1
@@ -110,6 +112,14 @@ def test_not_a_schedule_and_bad_yaml(tmp_path):
     assert "not UTF-8" in problems[0].message
     _, problems = check_schedule(tmp_path / "missing.yaml")
     assert problems[0].message == "file not found"
+
+
+def test_absurd_durations_and_dates_are_problems(tmp_path):
+    base = "version: 1\ntimezone: UTC\nclosures:\n  - id: a\n    rect: [0, 0, 4, 4]\n    windows:\n"
+    found = problems_of(tmp_path, base + "      - cron: \"0 9 * * *\"\n        duration: 999999999d\n")
+    assert any("longer than a year" in m for _, _, m in found)
+    found = problems_of(tmp_path, base + "      - start: 9999-12-31T00:00\n        duration: 300d\n")
+    assert any("after the year 9999" in m for _, _, m in found)
 
 
 def test_past_one_off_is_a_warning_not_an_error(tmp_path):
@@ -239,7 +249,7 @@ def test_a_writer_killed_mid_save_leaves_old_or_new(tmp_path):
 
 # --- fuzzing ------------------------------------------------------------------------------
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=fuzz_examples(200), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.binary(max_size=400))
 def test_random_bytes_never_crash(tmp_path, data):
     schedule, _, problems = check_text(tmp_path / "f.yaml", data)
@@ -253,7 +263,9 @@ def _garble(text: str, cuts: list[tuple[int, str]]) -> str:
     return text
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=fuzz_examples(300), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@example(cuts=[(366, "99999"), (366, "99999"), (366, "99999")])  # a duration too large for timedelta
+@example(cuts=[(366, "99999"), (366, "99999")])  # a one-off ending after the year 9999
 @given(st.lists(st.tuples(st.integers(0, 10_000), st.sampled_from(
     ["", ":", "-", "[", "]", "{", "}", "'", '"', "*", "&a", "!!int", "\t", "\n", " ", "x", "0", "99999", "~", "true", "- ", "#"]
 )), max_size=6))

@@ -20,7 +20,7 @@ _DX = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
 _DY = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _octile(x, y, gx, gy):
     dx = abs(x - gx)
     dy = abs(y - gy)
@@ -29,7 +29,7 @@ def _octile(x, y, gx, gy):
     return dx + (SQRT2 - 1.0) * dy
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _before(af, ag, an, bf, bg, bn):
     """Heap order: lower f first; on equal f the larger g (nearer the goal), then lower node id."""
     if af != bf:
@@ -39,8 +39,9 @@ def _before(af, ag, an, bf, bg, bn):
     return an < bn
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _push(hf, hg, hn, size, f, g, n):
+    """Add an entry; the caller guarantees room for it (see ``HEAP_FULL``)."""
     i = size
     while i > 0:
         p = (i - 1) >> 1
@@ -56,7 +57,7 @@ def _push(hf, hg, hn, size, f, g, n):
     return size + 1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _pop(hf, hg, hn, size):
     top = hn[0]
     size -= 1
@@ -83,7 +84,7 @@ def _pop(hf, hg, hn, size):
     return top, size
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def astar(blocked, sx, sy, gx, gy, parent, hf, hg, hn):
     """Search ``blocked`` (uint8, H x W) from (sx, sy) to (gx, gy), 8-connected, no corner cutting.
 
@@ -94,19 +95,20 @@ def astar(blocked, sx, sy, gx, gy, parent, hf, hg, hn):
     h, w = blocked.shape
     n_cells = h * w
     cap = hf.shape[0]
-    g_cost = np.full(n_cells, np.inf)
-    closed = np.zeros(n_cells, np.uint8)
+    g_cost = np.empty(n_cells)  # read only where ``state`` says it was written
+    state = np.zeros(n_cells, np.uint8)  # 0 unseen, 1 open, 2 closed; zeroed lazily by the OS
     start = sy * w + sx
     goal = gy * w + gx
     g_cost[start] = 0.0
+    state[start] = 1
     parent[start] = -1
     size = _push(hf, hg, hn, 0, _octile(sx, sy, gx, gy), 0.0, start)
     expanded = 0
     while size > 0:
         node, size = _pop(hf, hg, hn, size)
-        if closed[node]:
+        if state[node] == 2:
             continue
-        closed[node] = 1
+        state[node] = 2
         expanded += 1
         if node == goal:
             return FOUND, expanded
@@ -128,19 +130,21 @@ def astar(blocked, sx, sy, gx, gy, parent, hf, hg, hn):
             else:
                 step = 1.0
             nb = ny * w + nx
-            if closed[nb]:
+            seen = state[nb]
+            if seen == 2:
                 continue
             ng = base + step
-            if ng < g_cost[nb]:
+            if seen == 0 or ng < g_cost[nb]:
                 if size == cap:
                     return HEAP_FULL, expanded
                 g_cost[nb] = ng
+                state[nb] = 1
                 parent[nb] = node
                 size = _push(hf, hg, hn, size, ng + _octile(nx, ny, gx, gy), ng, nb)
     return NOT_FOUND, expanded
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def trace(parent, goal, w):
     """The cells from the start to ``goal`` as an (N, 2) array of [x, y]."""
     n = 0

@@ -177,51 +177,67 @@ def _open_image(meta: MapMeta) -> Image.Image:
     return image
 
 
-def _decode(image: Image.Image, meta: MapMeta) -> np.ndarray:
-    """Turn the image into int8 cells while holding at most about two bytes per cell."""
-    mode = image.mode
-    trinary_alpha = meta.mode == "trinary"
-    if mode == "P":
-        image = image.convert("RGBA" if "transparency" in image.info else "RGB")
-        mode = image.mode
-    if mode == "PA":
-        image = image.convert("RGBA")
-        mode = "RGBA"
-    if mode == "1":
-        image = image.convert("L")
-        mode = "L"
+#: Pixels converted per band: the decoded image and the int8 output are whole, only a band of
+#: rows is copied at a time, so loading peaks near two bytes per cell for grey images.
+BAND_PIXELS = 1 << 20
+
+
+def _band_cells(pixels: np.ndarray, mode: str, meta: MapMeta, tables: dict) -> np.ndarray:
+    """Cell values for one band of rows of an image in ``mode``."""
+    trinary = meta.mode == "trinary"
+
+    def table(sums: int, channels: int, maxval: int) -> np.ndarray:
+        key = (sums, channels, maxval)
+        if key not in tables:
+            tables[key] = _table(sums, channels, maxval, meta)
+        return tables[key]
 
     if mode in ("L", "I;16", "I;16B", "I;16L", "I"):
-        maxval = 255 if mode == "L" else 65535
-        pixels = np.asarray(image)
-        image.close()
-        if maxval == 65535:
-            pixels = np.clip(pixels, 0, 65535).astype(np.uint16)
-        return _table(maxval, 1, maxval, meta)[pixels]
+        if mode == "L":
+            return table(255, 1, 255)[pixels]
+        return table(65535, 1, 65535)[np.clip(pixels, 0, 65535).astype(np.uint16)]
     if mode == "LA":
-        pixels = np.asarray(image)
-        image.close()
         grey = pixels[..., 0].astype(np.uint16)
         alpha = pixels[..., 1]
-        if trinary_alpha:
+        if trinary:
             # GraphicsMagick gives R = G = B = L; alpha joins the mean as a fourth channel.
-            return _table(1020, 4, 255, meta)[grey * 3 + alpha]
-        cells = _table(255, 1, 255, meta)[pixels[..., 0]]
+            return table(1020, 4, 255)[grey * 3 + alpha]
+        cells = table(255, 1, 255)[pixels[..., 0]]
         if meta.mode == "scale":
             cells[alpha != 255] = UNKNOWN
         return cells
-    if mode in ("RGB", "RGBA"):
-        pixels = np.asarray(image)
-        image.close()
-        rgb_sum = pixels[..., :3].sum(axis=2, dtype=np.uint16)
-        if mode == "RGBA" and trinary_alpha:
-            rgb_sum += pixels[..., 3]
-            return _table(1020, 4, 255, meta)[rgb_sum]
-        cells = _table(765, 3, 255, meta)[rgb_sum]
-        if mode == "RGBA" and meta.mode == "scale":
-            cells[pixels[..., 3] != 255] = UNKNOWN
-        return cells
-    raise MapError(meta.image, f"unsupported image mode {mode!r}")
+    rgb_sum = pixels[..., :3].sum(axis=2, dtype=np.uint16)
+    if mode == "RGBA" and trinary:
+        rgb_sum += pixels[..., 3]
+        return table(1020, 4, 255)[rgb_sum]
+    cells = table(765, 3, 255)[rgb_sum]
+    if mode == "RGBA" and meta.mode == "scale":
+        cells[pixels[..., 3] != 255] = UNKNOWN
+    return cells
+
+
+def _decode(image: Image.Image, meta: MapMeta) -> np.ndarray:
+    """Turn the image into int8 cells, a band of rows at a time."""
+    mode = image.mode
+    if mode == "P":
+        image = image.convert("RGBA" if "transparency" in image.info else "RGB")
+    elif mode == "PA":
+        image = image.convert("RGBA")
+    elif mode == "1":
+        image = image.convert("L")
+    mode = image.mode
+    if mode not in ("L", "I;16", "I;16B", "I;16L", "I", "LA", "RGB", "RGBA"):
+        raise MapError(meta.image, f"unsupported image mode {mode!r}")
+    image.load()
+    width, height = image.size
+    out = np.empty((height, width), dtype=np.int8)
+    rows = max(1, BAND_PIXELS // width)
+    tables: dict = {}
+    for y0 in range(0, height, rows):
+        y1 = min(height, y0 + rows)
+        band = np.asarray(image.crop((0, y0, width, y1)))
+        out[y0:y1] = _band_cells(band, mode, meta, tables)
+    return out
 
 
 def load_map(yaml_path: str | os.PathLike) -> OccupancyGrid:

@@ -14,13 +14,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import astar_kernel
+from . import astar_kernel, jps_kernel
 from .errors import NoPathError
 from .grid import OccupancyGrid
 
 SQRT2 = math.sqrt(2.0)
-#: Open-list entries to start with (12 MB); a search that needs more retries with 4x as many.
-_HEAP_START = 1 << 19
+#: Open-list entries to start with: two per cell, at most 64 M. ``np.empty`` is lazy, so only
+#: the entries a search uses cost memory; one that needs more retries with 4x as many.
+_HEAP_START = 1 << 26
 Point = tuple[int, int]
 
 
@@ -69,52 +70,103 @@ def check_endpoint(blocked: np.ndarray, point: Point, which: str) -> None:
         raise NoPathError(f"{which} {_describe(point)} is on a blocked cell")
 
 
-_warm = False
+ALGORITHMS = ("jps", "astar")
 
 
-def warm_up() -> None:
-    """Load the compiled kernel (from numba's cache) now, so the first timing is the search's."""
-    global _warm
-    if not _warm:
-        one = np.zeros((1, 2), dtype=np.uint8)
-        parent = np.empty(2, dtype=np.int64)
-        astar_kernel.astar(one, 0, 0, 1, 0, parent, np.empty(4), np.empty(4), np.empty(4, dtype=np.int64))
+def _empty_heap(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return np.empty(capacity), np.empty(capacity), np.empty(capacity, dtype=np.int64)
+
+
+_warm: set[str] = set()
+
+
+def warm_up(algorithm: str = "jps") -> None:
+    """Load the compiled kernels (from numba's cache) now, so timings are the search's own."""
+    if algorithm in _warm:
+        return
+    one = np.zeros((1, 2), dtype=np.uint8)
+    parent = np.empty(2, dtype=np.int64)
+    if algorithm == "jps":
+        padded = jps_kernel.pad(one)
+        big = np.empty(padded.size, dtype=np.int64)
+        jps_kernel.jps(padded, jps_kernel.jump_tables(padded), 1, 1, 2, 1, big, *_empty_heap(4))
+        jps_kernel.trace(big, 6, 4)
+    else:
+        astar_kernel.astar(one, 0, 0, 1, 0, parent, *_empty_heap(4))
         astar_kernel.trace(parent, 1, 2)
-        _warm = True
+    _warm.add(algorithm)
 
 
-def plan(blocked: np.ndarray, start: Point, goal: Point, *, compiled: bool = True) -> Path:
+class Planner:
+    """Shortest paths on one blocked grid (bool, H x W). Build it once, plan many times.
+
+    ``algorithm`` is ``"jps"`` (jump point search, the default; its jump tables are built here,
+    about 1 ms per 100,000 cells) or ``"astar"``. Both return an optimal path, possibly different
+    ones of equal length. ``compiled=False`` runs the very same kernels in CPython: for tests and
+    debugging, with identical results, only slower.
+    """
+
+    def __init__(self, blocked: np.ndarray, *, algorithm: str = "jps", compiled: bool = True) -> None:
+        if algorithm not in ALGORITHMS:
+            raise ValueError(f"algorithm must be one of {ALGORITHMS}, got {algorithm!r}")
+        self.blocked = blocked
+        self.algorithm = algorithm
+        self.compiled = compiled
+        if compiled:
+            warm_up(algorithm)
+        t0 = time.perf_counter()
+        self.table = None
+        if algorithm == "jps":
+            self.grid = jps_kernel.pad(blocked)  # coordinates inside shift by (1, 1)
+            self.table = jps_kernel.jump_tables(self.grid, compiled=compiled)
+        else:
+            self.grid = np.ascontiguousarray(blocked, dtype=np.uint8)
+        self.prepare_ms = (time.perf_counter() - t0) * 1000.0
+
+    def _kernel(self, name: str):
+        module = jps_kernel if self.algorithm == "jps" else astar_kernel
+        function = getattr(module, name)
+        return function if self.compiled else function.py_func
+
+    def plan(self, start: Point, goal: Point) -> Path:
+        check_endpoint(self.blocked, start, "start")
+        check_endpoint(self.blocked, goal, "goal")
+        h, w = self.grid.shape
+        parent = np.empty(h * w, dtype=np.int64)
+        search = self._kernel("jps" if self.algorithm == "jps" else "astar")
+        shift = 1 if self.algorithm == "jps" else 0
+        ends = (int(start[0]) + shift, int(start[1]) + shift, int(goal[0]) + shift, int(goal[1]) + shift)
+        capacity = min(2 * h * w + 16, _HEAP_START)
+        t0 = time.perf_counter()
+        while True:
+            heap = _empty_heap(capacity)
+            if self.algorithm == "jps":
+                status, expanded = search(self.grid, self.table, *ends, parent, *heap)
+            else:
+                status, expanded = search(self.grid, *ends, parent, *heap)
+            if status != astar_kernel.HEAP_FULL:
+                break
+            capacity *= 4
+        elapsed = (time.perf_counter() - t0) * 1000.0
+        if status == astar_kernel.NOT_FOUND:
+            raise NoPathError(
+                f"no path from {_describe(start)} to {_describe(goal)}: they are not connected "
+                f"({expanded:,} cells expanded from the start)"
+            )
+        cells = self._kernel("trace")(parent, ends[3] * w + ends[2], w)
+        if shift:
+            cells -= shift
+        return Path(cells=cells, length=path_length(cells), expanded=int(expanded), elapsed_ms=elapsed)
+
+
+def plan(blocked: np.ndarray, start: Point, goal: Point, *, compiled: bool = True,
+         algorithm: str = "jps") -> Path:
     """The shortest path from ``start`` to ``goal`` avoiding ``blocked`` (bool, H x W).
 
-    ``compiled=False`` runs the very same kernel interpreted; it exists for tests and for
-    debugging and returns identical results, only slower.
+    Raises :class:`NoPathError` naming the end that is off the map or blocked, or saying that
+    the two are not connected. For many searches on one grid, build a :class:`Planner` once.
     """
-    check_endpoint(blocked, start, "start")
-    check_endpoint(blocked, goal, "goal")
-    grid = np.ascontiguousarray(blocked, dtype=np.uint8)
-    h, w = grid.shape
-    parent = np.empty(h * w, dtype=np.int64)
-    if compiled:
-        warm_up()
-    kernel = astar_kernel.astar if compiled else astar_kernel.astar.py_func
-    capacity = min(h * w + 1, _HEAP_START)
-    t0 = time.perf_counter()
-    while True:
-        heap = (np.empty(capacity), np.empty(capacity), np.empty(capacity, dtype=np.int64))
-        status, expanded = kernel(grid, int(start[0]), int(start[1]), int(goal[0]), int(goal[1]),
-                                  parent, *heap)
-        if status != astar_kernel.HEAP_FULL:
-            break
-        capacity *= 4
-    elapsed = (time.perf_counter() - t0) * 1000.0
-    if status == astar_kernel.NOT_FOUND:
-        raise NoPathError(
-            f"no path from {_describe(start)} to {_describe(goal)}: they are not connected "
-            f"({expanded:,} cells reachable from the start)"
-        )
-    tracer = astar_kernel.trace if compiled else astar_kernel.trace.py_func
-    cells = tracer(parent, int(goal[1]) * w + int(goal[0]), w)
-    return Path(cells=cells, length=path_length(cells), expanded=int(expanded), elapsed_ms=elapsed)
+    return Planner(blocked, algorithm=algorithm, compiled=compiled).plan(start, goal)
 
 
 def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:

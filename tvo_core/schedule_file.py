@@ -317,7 +317,11 @@ class _Checker:
             self.error(_line_of(entry, "start"), "a one-off window needs either a duration or an end (not both)")
             return None
         if "duration" in entry:
-            end = start + self._duration(entry)
+            try:
+                end = start + self._duration(entry)
+            except OverflowError:
+                self.error(_line_of(entry, "duration"), "the window would end after the year 9999")
+                return None
         else:
             end = parse_instant(entry["end"], tz)
             if end <= start:

@@ -20,6 +20,7 @@ class TimeFormatError(TvoError):
     """A duration, time of day or instant is malformed."""
 
 
+MAX_DURATION_S = 366 * 86400
 _DURATION = re.compile(r"^\s*(?:(\d+)\s*d)?\s*(?:(\d+)\s*h)?\s*(?:(\d+)\s*m)?\s*(?:(\d+)\s*s)?\s*$")
 
 
@@ -31,7 +32,10 @@ def parse_duration(text: object) -> timedelta:
     if not match or not any(match.groups()):
         raise TimeFormatError(f"duration {text!r} is not like 2h, 90m, 1h30m, 45s or 1d")
     days, hours, minutes, seconds = (int(g) if g else 0 for g in match.groups())
-    value = timedelta(days=days, hours=hours, minutes=minutes, seconds=seconds)
+    total = ((days * 24 + hours) * 60 + minutes) * 60 + seconds
+    if total > MAX_DURATION_S:
+        raise TimeFormatError(f"duration {text!r} is longer than a year; use 'always: true' or a cron window")
+    value = timedelta(seconds=total)
     if value <= timedelta(0):
         raise TimeFormatError(f"duration {text!r} must be longer than zero")
     return value
