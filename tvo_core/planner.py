@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import astar_kernel, jps_kernel
 from .errors import NoPathError
 from .grid import OccupancyGrid
 
@@ -71,6 +70,15 @@ def check_endpoint(blocked: np.ndarray, point: Point, which: str) -> None:
 
 
 ALGORITHMS = ("jps", "astar")
+FOUND, NOT_FOUND, HEAP_FULL = 1, 0, -1  # the kernels' status codes (see astar_kernel)
+
+
+def _kernels():
+    """The compiled search modules, imported on first use: numba's import and cache load cost
+    a few hundred milliseconds that a console should not spend before its first frame."""
+    from . import astar_kernel, jps_kernel
+
+    return astar_kernel, jps_kernel
 
 
 def _empty_heap(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -84,6 +92,7 @@ def warm_up(algorithm: str = "jps") -> None:
     """Load the compiled kernels (from numba's cache) now, so timings are the search's own."""
     if algorithm in _warm:
         return
+    astar_kernel, jps_kernel = _kernels()
     one = np.zeros((1, 2), dtype=np.uint8)
     parent = np.empty(2, dtype=np.int64)
     if algorithm == "jps":
@@ -114,6 +123,8 @@ class Planner:
         self.compiled = compiled
         if compiled:
             warm_up(algorithm)
+        astar_kernel, jps_kernel = _kernels()
+        self._modules = {"astar": astar_kernel, "jps": jps_kernel}
         t0 = time.perf_counter()
         self.table = None
         if algorithm == "jps":
@@ -124,8 +135,7 @@ class Planner:
         self.prepare_ms = (time.perf_counter() - t0) * 1000.0
 
     def _kernel(self, name: str):
-        module = jps_kernel if self.algorithm == "jps" else astar_kernel
-        function = getattr(module, name)
+        function = getattr(self._modules[self.algorithm], name)
         return function if self.compiled else function.py_func
 
     def plan(self, start: Point, goal: Point) -> Path:
@@ -144,11 +154,11 @@ class Planner:
                 status, expanded = search(self.grid, self.table, *ends, parent, *heap)
             else:
                 status, expanded = search(self.grid, *ends, parent, *heap)
-            if status != astar_kernel.HEAP_FULL:
+            if status != HEAP_FULL:
                 break
             capacity *= 4
         elapsed = (time.perf_counter() - t0) * 1000.0
-        if status == astar_kernel.NOT_FOUND:
+        if status == NOT_FOUND:
             raise NoPathError(
                 f"no path from {_describe(start)} to {_describe(goal)}: they are not connected "
                 f"({expanded:,} cells expanded from the start)"

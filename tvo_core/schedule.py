@@ -207,6 +207,22 @@ class Closure:
         clipped = [(max(s, t0), min(e, t1)) for s, e in raw]
         return [iv for iv in merge_intervals(clipped) if iv[0] < iv[1]]
 
+    def next_interval(self, after: datetime, tz: tzinfo) -> Interval | None:
+        """The first merged occurrence that ends after ``after`` (looking ahead as far as needed)."""
+        if not self.enabled or not self.windows:
+            return None
+        span = timedelta(days=1)
+        while span <= timedelta(days=366 * 9):
+            found = self.occurrences(after, after + span, tz)
+            if found:
+                start, end = found[0]
+                if end >= after + span:  # it may run on past the look-ahead: see how far
+                    longer = self.occurrences(after, after + span * 8, tz)
+                    end = longer[0][1] if longer else end
+                return start, end
+            span *= 8
+        return None
+
     def active_at(self, at: datetime, tz: tzinfo) -> bool:
         if not self.enabled:
             return False

@@ -147,8 +147,16 @@ class ConsoleScreen(Screen):
         self.map_view.cursor = self.cursor
         self.active_ids = tuple(c.id for c in active_closures(self.closures, self.clock.now, self.tz))
         self.call_after_refresh(self.action_fit)
+        self._started = False
         self.update_all()
         self.set_interval(1 / 20, self._tick, name="clock")
+        # Plan once the first frame is on screen: loading the compiled planner takes a moment.
+        self.call_after_refresh(self._start_planning)
+
+    def _start_planning(self) -> None:
+        self._started = True
+        self.request_plan()
+        self.update_timeline()
 
     # -- the picture ----------------------------------------------------------------------------
 
@@ -163,10 +171,10 @@ class ConsoleScreen(Screen):
         if not closure.windows:
             return "no window: never applies"
         now = self.clock.now
-        intervals = closure.occurrences(now, now + timedelta(days=400), self.tz)
-        if not intervals:
+        interval = closure.next_interval(now, self.tz)
+        if interval is None:
             return "no further windows"
-        start, end = intervals[0]
+        start, end = interval
         if start <= now:
             return f"closed until {self._clock_text(end)}"
         return f"closes {self._clock_text(start)}"
@@ -260,6 +268,8 @@ class ConsoleScreen(Screen):
     # -- planning (workers) ---------------------------------------------------------------------
 
     def request_plan(self) -> None:
+        if not getattr(self, "_started", True):
+            return
         if self.start is None or self.goal is None:
             self.path, self.route_error = None, None
             return
@@ -299,6 +309,8 @@ class ConsoleScreen(Screen):
         self.update_status()
 
     def request_forecast(self, start: datetime, end: datetime) -> None:
+        if not getattr(self, "_started", True):
+            return
         if self.start is None or self.goal is None:
             self.query_one(Timeline).forecast = ()
             return
