@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from tvo_core.schedule_file import load_schedule
@@ -242,3 +243,20 @@ def test_downsampling_keeps_thin_walls_and_narrow_doors():
         if scale <= 6:
             assert column[22 // scale] == P.FREE, f"the door shows at scale {scale}"
         assert codes[5 // scale, 5 // scale] == P.FREE, "a speckle does not darken a square"
+
+
+async def test_the_laser_layer_shows_the_current_scan():
+    app = demo_app(11)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        view = app.screen.query_one(MapView)
+        assert view.layers.scan is None
+        await pilot.press("v")
+        await pilot.pause()
+        hits = view.layers.scan
+        assert hits is not None and len(hits) > 300
+        start = app.main_screen.start
+        assert float(np.hypot(hits[:, 0] - start[0], hits[:, 1] - start[1]).max()) <= 8.0 / 0.05 + 1
+        await pilot.press("v")
+        await pilot.pause()
+        assert view.layers.scan is None

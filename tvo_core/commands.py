@@ -20,6 +20,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     info.add_argument("--json", action="store_true", help="print JSON")
     info.set_defaults(handler=cmd_map_info)
 
+    build = map_sub.add_parser("build", help="map a site in simulation: drive the waypoints, scan, write a map")
+    build.add_argument("map", metavar="MAP.yaml", help="the ground truth the simulated laser sees")
+    build.add_argument("--waypoints", nargs="+", required=True, metavar="X,Y", help="two or more points to drive through")
+    build.add_argument("-o", "--output", required=True, metavar="PREFIX", help="writes PREFIX.yaml and PREFIX.pgm")
+    build.add_argument("--robot", default="turtlebot", choices=["p3dx", "turtlebot"])
+    build.add_argument("--seed", type=int, default=0, help="sensor noise seed (default 0)")
+    build.add_argument("--json", action="store_true", help="print JSON")
+    build.set_defaults(handler=cmd_map_build)
+
     plan = sub.add_parser("plan", help="shortest path between two points, optionally at a time")
     plan.add_argument("map", metavar="MAP.yaml")
     plan.add_argument("--start", required=True, help="X,Y in pixels, Xm,Ym in world metres (write --start=-1m,2m for negatives), or a place name")
@@ -348,3 +357,30 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     cli._emit(args, payload, text)
     return cli.EXIT_OK if arrived else cli.EXIT_NEGATIVE
+
+
+def cmd_map_build(args: argparse.Namespace) -> int:
+    from .mapio import save_map
+    from .robot import PRESETS
+    from .survey import agreement, survey
+
+    truth = load_map(args.map)
+    waypoints = [parse_point(w, truth, {}, "--waypoints") for w in args.waypoints]
+    if len(waypoints) < 2:
+        raise cli.UsageError("--waypoints needs at least two points")
+    result = survey(truth, waypoints, PRESETS[args.robot], seed=args.seed)
+    meta, image = save_map(result.built, args.output)
+    counts = result.built.counts()
+    payload = {
+        "yaml": str(meta), "image": str(image), "scans": result.scans, "distance_m": round(result.distance_m, 3),
+        "free": counts["free"], "occupied": counts["occupied"], "unknown": counts["unknown"],
+        "agreement": round(agreement(result.built, truth), 4),
+    }
+
+    def text() -> str:
+        return (f"wrote {meta} and {image}: {result.scans} scans over {result.distance_m:.1f} m; "
+                f"{counts['free']:,} free, {counts['occupied']:,} occupied, {counts['unknown']:,} unknown; "
+                f"agrees with the ground truth on {payload['agreement'] * 100:.1f} % of the cells it knows")
+
+    cli._emit(args, payload, text)
+    return cli.EXIT_OK

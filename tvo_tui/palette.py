@@ -12,7 +12,7 @@ from rich.style import Style
 # Codes of the downsampled map image (uint8): base classes first, then overlays.
 FREE, WALL, UNKNOWN = 0, 1, 2
 ACTIVE, ACTIVE_WALL, LATER, LATER_WALL, OFF, OFF_WALL = 3, 4, 5, 6, 7, 8
-SELECTED, PATH, START, GOAL, ROBOT, CURSOR, BOX = 9, 10, 11, 12, 13, 14, 15
+SELECTED, PATH, START, GOAL, ROBOT, CURSOR, BOX, SCAN = 9, 10, 11, 12, 13, 14, 15, 16
 
 HEX = {
     FREE: "#e4e4dc",
@@ -31,6 +31,7 @@ HEX = {
     ROBOT: "#00d8ff",
     CURSOR: "#ff3fd2",
     BOX: "#ff7f00",
+    SCAN: "#b8ff3c",
 }
 COLORS = {code: Color.parse(value) for code, value in HEX.items()}
 

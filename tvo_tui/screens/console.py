@@ -9,6 +9,8 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+
+import numpy as np
 from datetime import datetime, timedelta
 from pathlib import Path
 
@@ -82,6 +84,7 @@ class ConsoleScreen(Screen):
         Binding("Z", "zoom(-1)", "Zoom out", show=False, id="zoom_out"),
         Binding("f", "fit", "Fit map", show=False, id="fit"),
         Binding("c", "next_closure", "Next closure", show=False, id="next_closure"),
+        Binding("v", "toggle_scan", "Laser layer", show=False, id="toggle_scan"),
         Binding("question_mark", "help", "Help", key_display="?", id="help"),
         Binding("q", "quit", "Quit", id="quit"),
     ]
@@ -112,6 +115,7 @@ class ConsoleScreen(Screen):
         self._generation = 0
         self.sim = None
         self.robot_frame = None
+        self.show_scan = False
         self._last_tick = time.monotonic()
         self.fit = 1
 
@@ -205,7 +209,22 @@ class ConsoleScreen(Screen):
         self.map_view.layers = Layers(
             closures=tuple((c.rect, self.state_of(c)) for c in self.closures),
             selected=selected, path=path, start=self.start, goal=self.goal, robot=robot, box=box,
+            scan=self.scan_points() if self.show_scan else None,
         )
+
+    def scan_points(self):
+        """Where the laser's beams hit, seen from the robot (or from the start when idle)."""
+        from tvo_core.laser import scan
+
+        if self.robot_frame is not None:
+            px, py, theta = self.robot_frame.x, self.robot_frame.y, self.robot_frame.theta
+        elif self.start is not None:
+            px, py, theta = self.start[0] + 0.5, self.start[1] + 0.5, 0.0
+        else:
+            return None
+        res, height = self.grid.resolution, self.grid.height
+        hits = scan(self.grid, px * res, (height - py) * res, theta).hits()
+        return np.column_stack([hits[:, 0] / res, height - hits[:, 1] / res])
 
     def update_list(self) -> None:
         widget = self.query_one(ClosureList)
@@ -436,6 +455,10 @@ class ConsoleScreen(Screen):
         self.update_map()
         self.update_status()
         self._refresh_bindings()
+
+    def action_toggle_scan(self) -> None:
+        self.show_scan = not self.show_scan
+        self.update_map()
 
     def action_next_closure(self) -> None:
         if not self.closures:

@@ -12,7 +12,7 @@ path, start, goal, the robot, the cursor and a box being drawn) come down as att
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from rich.segment import Segment
@@ -43,7 +43,7 @@ class Layers:
     goal: tuple[int, int] | None = None
     robot: tuple[float, float, float] | None = None  # pixels x, y and heading (rad, y up)
     box: Rect | None = None
-    extra: dict = field(default_factory=dict)
+    scan: np.ndarray | None = None  # (N, 2) pixels where the laser's beams hit
 
 
 def downsample(grid: OccupancyGrid, scale: int) -> np.ndarray:
@@ -173,6 +173,11 @@ class MapView(ScrollView, can_focus=True):
         if layers.path is not None and len(layers.path):
             squares = np.unique(layers.path // self.scale, axis=0)
             codes[squares[:, 1], squares[:, 0]] = P.PATH
+        if layers.scan is not None and len(layers.scan):
+            squares = (layers.scan // self.scale).astype(np.int64)
+            keep = (squares[:, 0] >= 0) & (squares[:, 1] >= 0) & (squares[:, 0] < codes.shape[1]) & (squares[:, 1] < codes.shape[0])
+            squares = squares[keep]
+            codes[squares[:, 1], squares[:, 0]] = P.SCAN
         if layers.box is not None:
             self._outline(codes, layers.box, P.BOX)
         for point, code in ((layers.start, P.START), (layers.goal, P.GOAL)):
