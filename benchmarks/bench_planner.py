@@ -66,15 +66,12 @@ def python_astar(blocked: np.ndarray, start, goal) -> float:
     return math.inf
 
 
-def csr_graph(blocked: np.ndarray):
-    """The 8-connected, no-corner-cutting grid graph as a scipy CSR matrix (free cells only)."""
-    from scipy.sparse import csr_matrix
-
+def grid_edges(blocked: np.ndarray, moves):
+    """For each move (dx, dy, cost): the arrays of legal steps (x, y) -> (nx, ny) and the cost,
+    with the planner's rules (into free cells, diagonals only past two free neighbours)."""
     h, w = blocked.shape
     free = ~blocked
-    index = np.arange(h * w).reshape(h, w)
-    rows, cols, data = [], [], []
-    for dx, dy, step in MOVES:
+    for dx, dy, step in moves:
         ys, xs = np.nonzero(free)
         nx, ny = xs + dx, ys + dy
         ok = (nx >= 0) & (ny >= 0) & (nx < w) & (ny < h)
@@ -82,9 +79,19 @@ def csr_graph(blocked: np.ndarray):
         ok = free[ny, nx]
         if dx and dy:
             ok &= free[ys, nx] & free[ny, xs]
-        rows.append(index[ys[ok], xs[ok]])
-        cols.append(index[ny[ok], nx[ok]])
-        data.append(np.full(int(ok.sum()), step))
+        yield xs[ok], ys[ok], nx[ok], ny[ok], step
+
+
+def csr_graph(blocked: np.ndarray):
+    """The grid graph as a scipy CSR matrix over cell indices (free cells only)."""
+    from scipy.sparse import csr_matrix
+
+    h, w = blocked.shape
+    rows, cols, data = [], [], []
+    for xs, ys, nx, ny, step in grid_edges(blocked, MOVES):
+        rows.append(ys * w + xs)
+        cols.append(ny * w + nx)
+        data.append(np.full(len(xs), step))
     return csr_matrix((np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w, h * w))
 
 
@@ -97,20 +104,12 @@ def scipy_solve(graph, blocked, start, goal) -> float:
 
 
 def networkx_graph(blocked: np.ndarray):
+    """The same graph for networkx, nodes as (x, y), each undirected edge once."""
     import networkx as nx
 
     graph = nx.Graph()
-    h, w = blocked.shape
-    free = ~blocked
-    for dx, dy, step in MOVES[:4:2] + MOVES[4:6]:  # each undirected edge once
-        ys, xs = np.nonzero(free)
-        nx_, ny_ = xs + dx, ys + dy
-        ok = (nx_ >= 0) & (ny_ >= 0) & (nx_ < w) & (ny_ < h)
-        xs, ys, nx_, ny_ = xs[ok], ys[ok], nx_[ok], ny_[ok]
-        ok = free[ny_, nx_]
-        if dx and dy:
-            ok &= free[ys, nx_] & free[ny_, xs]
-        graph.add_weighted_edges_from(zip(zip(xs[ok].tolist(), ys[ok].tolist()), zip(nx_[ok].tolist(), ny_[ok].tolist()), [step] * int(ok.sum())))
+    for xs, ys, nx_, ny_, step in grid_edges(blocked, MOVES[:4:2] + MOVES[4:6]):
+        graph.add_weighted_edges_from(zip(zip(xs.tolist(), ys.tolist()), zip(nx_.tolist(), ny_.tolist()), [step] * len(xs)))
     return graph
 
 
