@@ -260,3 +260,43 @@ async def test_the_laser_layer_shows_the_current_scan():
         await pilot.press("v")
         await pilot.pause()
         assert view.layers.scan is None
+
+
+def test_console_command_line_refuses_bad_files_clearly(tmp_path):
+    from .helpers import run_tvo
+
+    out = run_tvo(str(tmp_path / "nowhere.yaml"))
+    assert out.returncode == 2 and "nowhere.yaml: file not found" in out.stderr and "Traceback" not in out.stderr
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("version: 1\ntimezone: Mars/Olympus\nclosures: []\n")
+    out = run_tvo(str(broken))
+    assert out.returncode == 2 and "broken.yaml:2" in out.stderr and "unknown timezone" in out.stderr
+    nomap = tmp_path / "nomap.yaml"
+    nomap.write_text("version: 1\ntimezone: UTC\nclosures: []\n")
+    out = run_tvo(str(nomap))
+    assert out.returncode == 2 and "names no map" in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+async def test_a_map_with_a_new_schedule_saves_it_where_asked(tmp_path):
+    from tvo_core.data import MAPS
+    from tvo_core.schedule_file import load_schedule
+    from tvo_tui.app import make_app
+
+    from .console_helpers import at
+
+    target = tmp_path / "site.yaml"
+    app = make_app(map_path=MAPS / "lab.yaml", new_schedule=target, now=at(9))
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        screen._set_cursor((20, 330))
+        await pilot.press("n", "right", "right", "enter")
+        await pilot.pause()
+        await pilot.press(*"Spill", "enter")
+        await settle(pilot)
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+    saved = load_schedule(target)
+    assert [c.label for c in saved.closures] == ["Spill"]
+    assert saved.map_path.resolve() == (MAPS / "lab.yaml").resolve()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from datetime import datetime
 from pathlib import Path
 
@@ -47,10 +48,12 @@ class TvoApp(App):
 
 
 def make_app(*, schedule: str | Path | None = None, map_path: str | Path | None = None,
-             now: datetime, running: bool = False, demo: bool = False, robot: str = "turtlebot") -> TvoApp:
+             now: datetime, running: bool = False, demo: bool = False, robot: str = "turtlebot",
+             new_schedule: str | Path | None = None) -> TvoApp:
     """Open a schedule (and its map, or ``map_path``); raises TvoError subclasses on bad files.
 
-    ``now`` is where the clock starts; ``running`` whether it ticks on its own.
+    ``now`` is where the clock starts; ``running`` whether it ticks on its own. With a map and
+    no schedule, closures go to a new schedule: ``new_schedule`` if given (created on save).
     """
     if schedule is not None:
         doc = ScheduleDocument.open(schedule, now=now)
@@ -66,6 +69,9 @@ def make_app(*, schedule: str | Path | None = None, map_path: str | Path | None 
         if map_path is None:
             raise ValueError("make_app needs a schedule or a map")
         grid = load_map(map_path)
-        doc = ScheduleDocument.new("UTC", map_path=str(Path(map_path).resolve()))
-        doc.schedule = type(doc.schedule)(doc.schedule.timezone, doc.schedule.tz, (), None, Path(map_path).resolve())
+        target = Path(new_schedule).resolve() if new_schedule is not None else None
+        relative = os.path.relpath(Path(map_path).resolve(), target.parent) if target else str(Path(map_path).resolve())
+        doc = ScheduleDocument.new("UTC", map_path=relative)
+        doc.schedule = type(doc.schedule)(doc.schedule.timezone, doc.schedule.tz, (), target, Path(map_path).resolve())
+        doc.path = target
     return TvoApp(grid, doc, SimClock(now, 1, running), demo=demo, robot=robot)

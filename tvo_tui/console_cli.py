@@ -35,6 +35,7 @@ def main(args: Sequence[str]) -> int:
 
     now = datetime.now(timezone.utc)  # the console's clock starts here, unless --at says otherwise
     demo = options.file is None and options.schedule is None
+    new_schedule = None
     try:
         schedule = map_path = None
         if demo:
@@ -47,7 +48,8 @@ def main(args: Sequence[str]) -> int:
                 map_path = path
                 schedule = options.schedule
                 if schedule is not None and not Path(schedule).exists():
-                    raise TvoError(f"{schedule}: file not found (create it from the console with ctrl+s)")
+                    new_schedule = Path(schedule)  # opened empty; ctrl+s creates it
+                    schedule = None
             else:
                 schedule = path
         else:
@@ -60,7 +62,8 @@ def main(args: Sequence[str]) -> int:
             now = parse_instant(options.at, found.tz if found else UTC)
         from .app import make_app
 
-        app = make_app(schedule=schedule, map_path=map_path, now=now, running=running, demo=demo, robot=options.robot)
+        app = make_app(schedule=schedule, map_path=map_path, now=now, running=running, demo=demo, robot=options.robot,
+                       new_schedule=new_schedule)
     except TvoError as exc:
         print(f"tvo: error: {exc}", file=sys.stderr)
         return 2
