@@ -67,11 +67,14 @@ class ConsoleScreen(Screen):
         Binding("enter", "confirm", "Confirm box", show=False, id="confirm"),
         Binding("escape", "cancel", "Cancel box", show=False, id="cancel"),
         Binding("e", "edit", "Edit", id="edit"),
-        Binding("d", "delete", "Delete", id="delete"),
+        Binding("d", "delete", "Del", id="delete"),
         Binding("x", "toggle", "On/off", id="toggle"),
         Binding("u", "undo", "Undo", id="undo"),
         Binding("ctrl+z", "undo", "Undo", show=False, id="undo_z"),
         Binding("ctrl+s", "save", "Save", id="save"),
+        # Help and quit come before the route keys: on an 80-column terminal the footer is cut.
+        Binding("question_mark", "help", "Help", key_display="?", id="help"),
+        Binding("q", "quit", "Quit", id="quit"),
         Binding("s", "set_start", "Start", id="set_start"),
         Binding("g", "set_goal", "Goal", id="set_goal"),
         Binding("space", "run_pause", "Run", id="run_pause"),
@@ -85,8 +88,6 @@ class ConsoleScreen(Screen):
         Binding("f", "fit", "Fit map", show=False, id="fit"),
         Binding("c", "next_closure", "Next closure", show=False, id="next_closure"),
         Binding("v", "toggle_scan", "Laser layer", show=False, id="toggle_scan"),
-        Binding("question_mark", "help", "Help", key_display="?", id="help"),
-        Binding("q", "quit", "Quit", id="quit"),
     ]
 
     def __init__(self, grid: OccupancyGrid, doc: ScheduleDocument, clock: SimClock, *, demo: bool = False,
@@ -128,7 +129,7 @@ class ConsoleScreen(Screen):
                 yield ClosureList(id="closures")
         yield Timeline(id="timeline")
         yield StatusBar(id="status")
-        yield Footer()
+        yield Footer(compact=True)
 
     @property
     def map_view(self) -> MapView:
@@ -257,9 +258,13 @@ class ConsoleScreen(Screen):
         bar = self.query_one(StatusBar)
         x, y = self.cursor
         wx, wy = self.grid.cell_centre_world(x, y)
-        bar.cursor = f"x {x} y {y} px · {wx:.2f} m, {wy:.2f} m"
         local = self.clock.now.astimezone(self.tz)
-        bar.clock = f"{local:%a %d %b %H:%M:%S} {self.clock.label()}"
+        if self.size.width >= 100:
+            bar.cursor = f"x {x} y {y} px · {wx:.2f} m, {wy:.2f} m"
+            bar.clock = f"{local:%a %d %b %H:%M:%S} {self.clock.label()}"
+        else:  # a small terminal: the same facts, shorter
+            bar.cursor = f"{x},{y}"
+            bar.clock = f"{local:%a %H:%M} {self.clock.label()}"
         bar.active = ", ".join(self.active_ids)
         if self.anchor is not None:
             box = Rect.from_corners(*self.anchor, *self.cursor)
@@ -490,6 +495,7 @@ class ConsoleScreen(Screen):
         view.scale = self.fit
 
     def on_resize(self) -> None:
+        self.update_status()
         was_fitted = self.map_view.scale == self.fit
         self.call_after_refresh(self.action_fit if was_fitted else lambda: None)
 

@@ -19,11 +19,13 @@ class StatusBar(Widget):
         if self.mode:
             text.append(f" {self.mode} ", style="bold reverse")
             text.append(" ")
+        narrow = self.size.width < 100
+        bar = " │ " if narrow else "  │  "
         text.append(self.clock, style="bold")
-        text.append("  │  ")
+        text.append(bar)
         text.append(self.cursor)
-        text.append("  │  closed: ", style="dim")
-        text.append(self.active or "none", style="bold")
-        text.append("  │  ")
+        text.append(f"{bar}{'' if narrow else 'closed: '}", style="dim")
+        text.append(self.active or ("open" if narrow else "none"), style="bold")
+        text.append(bar)
         text.append(self.route)
         return text
