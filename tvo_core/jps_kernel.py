@@ -159,9 +159,17 @@ def jps(blocked, table, sx, sy, gx, gy, parent, hf, hg, hn):
     state[start] = 1
     parent[start] = -1
     size = _push(hf, hg, hn, 0, _octile(sx, sy, gx, gy), 0.0, start)
+    # Successors whose f equals that of the node being expanded are minimal too: with a
+    # consistent heuristic they may be expanded next in any order, so they skip the heap.
+    stack = np.empty(cap, np.int64)
+    top = 0
     expanded = 0
-    while size > 0:
-        node, size = _pop(hf, hg, hn, size)
+    while size > 0 or top > 0:
+        if top > 0:
+            top -= 1
+            node = stack[top]
+        else:
+            node, size = _pop(hf, hg, hn, size)
         if state[node] == 2:
             continue
         state[node] = 2
@@ -170,6 +178,7 @@ def jps(blocked, table, sx, sy, gx, gy, parent, hf, hg, hn):
             return FOUND, expanded
         x = node % w
         y = node // w
+        f_node = g_cost[node] + _octile(x, y, gx, gy)
         # Directions worth searching from here, given how we arrived.
         count = 0
         p = parent[node]
@@ -222,12 +231,17 @@ def jps(blocked, table, sx, sy, gx, gy, parent, hf, hg, hn):
                 continue
             ng = base + steps * step
             if seen == 0 or ng < g_cost[nb]:
-                if size == cap:
+                if size == cap or top == cap:
                     return HEAP_FULL, expanded
                 g_cost[nb] = ng
                 state[nb] = 1
                 parent[nb] = node
-                size = _push(hf, hg, hn, size, ng + _octile(jx, jy, gx, gy), ng, nb)
+                f_new = ng + _octile(jx, jy, gx, gy)
+                if f_new == f_node:
+                    stack[top] = nb
+                    top += 1
+                else:
+                    size = _push(hf, hg, hn, size, f_new, ng, nb)
     return NOT_FOUND, expanded
 
 
