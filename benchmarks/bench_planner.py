@@ -209,13 +209,13 @@ def main() -> None:
         graph = csr_graph(blocked)
         build_ms = (time.perf_counter() - t0) * 1000
         scipy_ms, scipy_len = best_of(lambda: scipy_solve(graph, blocked, start, goal), 2)
-        del graph
+        graph = None  # free it before the next peer builds its own
         big = blocked.size > 5_000_000
         py_ms, py_len = (best_of(lambda: python_astar(blocked, start, goal), 1) if not (args.quick and big) else (math.nan, math.nan))
         if not args.quick:
             nxg = networkx_graph(blocked)
             nx_ms, nx_len = best_of(lambda: networkx_solve(nxg, start, goal), 1)
-            del nxg
+            nxg = None
             pf_ms, pf_len = best_of(lambda: pathfinding_solve(blocked, start, goal), 1)
         else:
             nx_ms = nx_len = pf_ms = pf_len = math.nan

@@ -26,8 +26,9 @@ from tvo_core.timeparse import parse_instant  # noqa: E402
 def run(schedule, grid, at, robot, rate):
     last = None
     steps = 0
-    for last in simulate(grid, schedule.closures, schedule.tz, parse_instant(at, schedule.tz),
+    for frame in simulate(grid, schedule.closures, schedule.tz, parse_instant(at, schedule.tz),
                          schedule.places["S"], schedule.places["G"], PRESETS[robot], rate_hz=rate):
+        last = frame
         steps += 1
     return last, steps
 

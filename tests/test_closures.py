@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from datetime import datetime, timedelta
+from datetime import datetime
 
 import numpy as np
 import pytest
@@ -44,7 +44,6 @@ def test_lifting_a_closure_never_erases_a_wall_under_it():
 
 def test_lifting_one_of_two_overlapping_closures_keeps_the_other():
     base = np.zeros((4, 8), bool)
-    a = Closure("a", Rect(0, 0, 5, 4), windows=(AlwaysWindow(),))
     b = Closure("b", Rect(3, 0, 8, 4), windows=(AlwaysWindow(),))
     only_b = effective_blocked(base, [b])
     assert not only_b[:, 0:3].any() and only_b[:, 3:8].all()

@@ -116,7 +116,7 @@ def test_deterministic():
 def test_interpreted_kernel_gives_identical_results(algorithm):
     """The numba kernels and the same code run by CPython agree cell for cell."""
     rng = np.random.default_rng(7)
-    for trial in range(6):
+    for _ in range(6):
         blocked = rng.random((24, 31)) < 0.3
         blocked[0, 0] = blocked[-1, -1] = False
         try:

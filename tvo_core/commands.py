@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import time
+import sys
 from typing import Any
 
 from . import cli
-from .errors import TvoError
+from .errors import Problem, TvoError
 from .mapio import load_map
 from .points import parse_point
 
@@ -174,12 +174,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return cli.EXIT_OK
 
 
-def _now_ms() -> float:  # pragma: no cover - tiny helper for timings
-    return time.perf_counter() * 1000.0
-
-
-__all__ = ["register", "TvoError"]
-
 
 def _schedule_and_map(schedule_path: str, map_path: str | None, now):
     """Load the map the user named (or the schedule's own) and check the schedule against it."""
@@ -196,8 +190,6 @@ def _schedule_and_map(schedule_path: str, map_path: str | None, now):
         try:
             grid = load_map(map_path)
         except TvoError as exc:
-            from .errors import Problem
-
             problems.append(Problem(str(Path(schedule_path)), None, f"its map cannot be loaded: {exc}"))
     size = (grid.width, grid.height) if grid is not None else None
     schedule, found = check_schedule(schedule_path, map_size=size, now=now)
@@ -218,12 +210,12 @@ def cmd_check(args: argparse.Namespace) -> int:
         print(cli.to_json(payload))
     else:
         for problem in problems:
-            print(problem, file=__import__("sys").stderr)
+            print(problem, file=sys.stderr)
         if not errors and schedule is not None:
             checked = f", checked against {grid.width} x {grid.height} map" if grid is not None else ""
             print(f"{args.schedule}: ok, {len(schedule.closures)} closure(s){checked}")
         else:
-            print(f"{args.schedule}: {len(errors)} error(s)", file=__import__("sys").stderr)
+            print(f"{args.schedule}: {len(errors)} error(s)", file=sys.stderr)
     return cli.EXIT_OK if not errors else cli.EXIT_BAD_INPUT
 
 

@@ -34,7 +34,8 @@ class InverseModel:
 class LogOddsMap:
     """Log-odds per cell (float32), the geometry of the map it is built for."""
 
-    def __init__(self, like: OccupancyGrid, model: InverseModel = InverseModel()) -> None:
+    def __init__(self, like: OccupancyGrid, model: InverseModel | None = None) -> None:
+        model = model or InverseModel()
         self.geometry = like
         self.model = model
         self.log_odds = np.full(like.shape, model.l0, dtype=np.float32)

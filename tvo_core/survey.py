@@ -32,13 +32,13 @@ class Survey:
 
 
 def survey(truth: OccupancyGrid, waypoints: list[Point], robot: RobotModel, *, seed: int = 0,
-           laser: LaserModel = UHG_08LX, model: InverseModel = InverseModel()) -> Survey:
+           laser: LaserModel = UHG_08LX, model: InverseModel | None = None) -> Survey:
     """Drive through ``waypoints`` in order on ``truth``, scanning; raises NoPathError if a leg
     cannot be driven."""
     if len(waypoints) < 2:
         raise NoPathError("give at least two waypoints")
     rng = np.random.default_rng(seed)
-    built = LogOddsMap(truth, model)
+    built = LogOddsMap(truth, model or InverseModel())
     opaque = (truth.data >= 100) | (truth.data < 0)
     res, height = truth.resolution, truth.height
     scans = 0

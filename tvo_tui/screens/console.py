@@ -684,7 +684,7 @@ class ConsoleScreen(Screen):
         path = Path(text).expanduser()
         if path.is_dir():
             return "that is a folder; add a file name"
-        if not path.suffix in (".yaml", ".yml"):
+        if path.suffix not in (".yaml", ".yml"):
             return "use a .yaml file name"
         return None
 
