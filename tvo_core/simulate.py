@@ -204,10 +204,10 @@ def simulate(grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, depar
             until = f"; waiting for the next change at {change_at.astimezone(tz):%H:%M:%S}" if change_at else ""
             events.append(Event(t_s, "blocked", f"{exc}{until}"))
             return
-        if escape:
-            names = [c.id for c in active_set if c.rect.contains(*here)]
-            what = f"closure {', '.join(repr(n) for n in names)}" if names else "an obstacle's margin"
-            events.append(Event(t_s, "escape", f"leaving {what} by the shortest way out ({len(escape) - 1} cells)"))
+        names = [c.id for c in active_set if c.rect.contains(*here)]
+        if escape and names:  # (merely being within the obstacle margin is routine, not news)
+            events.append(Event(t_s, "escape", f"leaving closure {', '.join(repr(n) for n in names)} "
+                                               f"by the shortest way out ({len(escape) - 1} cells)"))
         if status == "waiting":
             events.append(Event(t_s, "resume", "a way to the goal is open again"))
         status = "driving"
