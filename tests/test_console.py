@@ -300,3 +300,54 @@ async def test_a_map_with_a_new_schedule_saves_it_where_asked(tmp_path):
     saved = load_schedule(target)
     assert [c.label for c in saved.closures] == ["Spill"]
     assert saved.map_path.resolve() == (MAPS / "lab.yaml").resolve()
+
+
+def test_map_colours_stay_distinct_in_256_colours():
+    """On a 256-colour terminal Rich reduces the palette; classes an operator must tell apart
+    must not merge."""
+    from rich.color import ColorSystem
+
+    from tvo_tui import palette as P
+
+    groups = [
+        (P.FREE, P.WALL, P.UNKNOWN),
+        (P.ACTIVE, P.LATER, P.OFF, P.FREE, P.WALL, P.UNKNOWN),
+        (P.PATH, P.START, P.GOAL, P.ROBOT, P.CURSOR, P.FREE, P.WALL, P.UNKNOWN, P.ACTIVE),
+    ]
+    for group in groups:
+        reduced = [P.COLORS[code].downgrade(ColorSystem.EIGHT_BIT).number for code in group]
+        assert len(set(reduced)) == len(reduced), [P.HEX[c] for c in group]
+
+
+async def test_the_console_opens_real_maps(tmp_path):
+    from .helpers import MAPS_REAL
+
+    if not MAPS_REAL.is_dir():
+        pytest.skip("../shared/maps-real is not present")
+    from tvo_tui.app import make_app
+
+    from .console_helpers import at
+
+    for name in ("uos_cic/cic.yaml", "robotnik_rbk_warehouse/rbk_warehouse.yaml"):
+        app = make_app(map_path=MAPS_REAL / name, now=at(9))
+        async with app.run_test(size=(100, 30)) as pilot:
+            await settle(pilot)
+            view = app.screen.query_one(MapView)
+            assert view.scale >= 1 and app.main_screen.route_text().startswith("route: set start")
+            await pilot.press("z", "f")
+            assert view.scale == app.main_screen.fit
+
+
+async def test_resizing_refits_the_map():
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        view = app.screen.query_one(MapView)
+        big = view.scale
+        await pilot.resize_terminal(80, 24)
+        await settle(pilot)
+        assert view.scale > big, "a smaller terminal shows the whole map at a coarser scale"
+        assert view.scale == app.main_screen.fit
+        await pilot.resize_terminal(*SIZE)
+        await settle(pilot)
+        assert view.scale == big
