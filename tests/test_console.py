@@ -351,3 +351,23 @@ async def test_resizing_refits_the_map():
         await pilot.resize_terminal(*SIZE)
         await settle(pilot)
         assert view.scale == big
+
+
+async def test_redrawing_a_closures_box_keeps_its_windows_and_undoes():
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        await pilot.press("c")  # the cafeteria closure
+        before = screen.closures[0]
+        await pilot.press("r")
+        assert screen.anchor == (before.rect.x1, before.rect.y1)
+        await pilot.press("right", "right", "enter")
+        await settle(pilot)
+        after = screen.closures[0]
+        assert after.id == "cafeteria" and after.windows == before.windows and after.label == before.label
+        assert after.rect.x1 == before.rect.x1 and after.rect.x2 > before.rect.x2
+        assert screen.dirty and screen.active_ids == ("cafeteria",)
+        await pilot.press("u")
+        await settle(pilot)
+        assert screen.closures[0].rect == before.rect and not screen.dirty

@@ -67,6 +67,7 @@ class ConsoleScreen(Screen):
         Binding("enter", "confirm", "Confirm box", show=False, id="confirm"),
         Binding("escape", "cancel", "Cancel box", show=False, id="cancel"),
         Binding("e", "edit", "Edit", id="edit"),
+        Binding("r", "reshape", "Redraw box", show=False, id="reshape"),
         Binding("d", "delete", "Del", id="delete"),
         Binding("x", "toggle", "On/off", id="toggle"),
         Binding("u", "undo", "Undo", id="undo"),
@@ -102,6 +103,7 @@ class ConsoleScreen(Screen):
         self.saved: tuple[Closure, ...] = doc.schedule.closures
         self.history: list[tuple[Closure, ...]] = []
         self.anchor: tuple[int, int] | None = None
+        self.reshaping: str | None = None  # the closure whose box is being redrawn
         places = doc.schedule.places
         self.start = places.get("S")
         self.goal = places.get("G")
@@ -268,7 +270,8 @@ class ConsoleScreen(Screen):
         bar.active = ", ".join(self.active_ids)
         if self.anchor is not None:
             box = Rect.from_corners(*self.anchor, *self.cursor)
-            bar.mode = f"BOX {box.width} x {box.height} px"
+            verb = f"REDRAW {self.reshaping}" if self.reshaping else "BOX"
+            bar.mode = f"{verb} {box.width} x {box.height} px"
         elif self.sim is not None and self.robot_frame is not None:
             bar.mode = f"ROBOT {self.robot_frame.status} {self.robot_frame.speed:.2f} m/s"
         else:
@@ -412,7 +415,7 @@ class ConsoleScreen(Screen):
     # -- actions --------------------------------------------------------------------------------
 
     def check_action(self, action: str, parameters: tuple) -> bool | None:
-        if action in ("edit", "delete", "toggle"):
+        if action in ("edit", "delete", "toggle", "reshape"):
             return True if self.selected is not None and self.anchor is None else None
         if action == "confirm":
             return True if self.anchor is not None else None
@@ -507,7 +510,22 @@ class ConsoleScreen(Screen):
         self.update_list()
         self._refresh_bindings()
 
+    def action_reshape(self) -> None:
+        """Redraw the selected closure's box: the anchor is its top-left corner, the cursor
+        goes to its bottom-right; move, then enter keeps the label and windows."""
+        closure = self._selected()
+        if closure is None:
+            return
+        self.reshaping = closure.id
+        self.anchor = (closure.rect.x1, closure.rect.y1)
+        self.cursor = (closure.rect.x2 - 1, closure.rect.y2 - 1)
+        self.map_view.cursor = self.cursor
+        self.update_map()
+        self.update_status()
+        self._refresh_bindings()
+
     def action_cancel(self) -> None:
+        self.reshaping = None
         if self.anchor is not None:
             self.anchor = None
             self.update_map()
@@ -520,6 +538,14 @@ class ConsoleScreen(Screen):
         rect = Rect.from_corners(*self.anchor, *self.cursor).clipped(self.grid.width, self.grid.height)
         self.anchor = None
         self._refresh_bindings()
+        if self.reshaping is not None:
+            closure = next((c for c in self.closures if c.id == self.reshaping), None)
+            self.reshaping = None
+            if closure is not None:
+                self._change(lambda: self.doc.put(dataclasses.replace(closure, rect=rect)))
+                self._select(closure.id)
+                self.notify(f"'{closure.id}' now covers {rect}", title="Box redrawn")
+            return
         taken = {c.id for c in self.closures}
         self.app.push_screen(ClosureDialog(rect, self.tz, self.clock.now, taken), self._dialog_done)
 
