@@ -371,3 +371,15 @@ async def test_redrawing_a_closures_box_keeps_its_windows_and_undoes():
         await pilot.press("u")
         await settle(pilot)
         assert screen.closures[0].rect == before.rect and not screen.dirty
+
+
+async def test_the_route_error_names_the_closure_like_the_cli():
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        screen._set_cursor((586, 1187))  # inside the active cafeteria closure
+        await pilot.press("s")
+        await settle(pilot)
+        assert screen.path is None
+        assert "start (586, 1187) is inside active closure 'cafeteria' (Cafeteria passage" in screen.route_text()

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from datetime import datetime, timedelta, tzinfo
-from typing import Iterable, Sequence
+from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
@@ -107,11 +107,22 @@ def _inside(closures: Iterable[Closure], point: Point) -> list[Closure]:
     return [c for c in closures if c.rect.contains(*point)]
 
 
-def plan_at(base: np.ndarray, closures: Sequence[Closure], at: datetime, start: Point, goal: Point,
-            tz: tzinfo) -> TimedPlan:
-    """Plan on the map as it is at ``at``; errors name the closures that are in the way."""
-    now_active = active(closures, at, tz)
-    ids = tuple(c.id for c in now_active)
+def to_blame(active_set: Sequence[Closure], opens: Callable[[list[Closure]], bool]) -> list[str]:
+    """The ids of the closures whose lifting alone would let ``opens`` (given the closures that
+    stay) find a way again."""
+    return [c.id for c in active_set if opens([o for o in active_set if o is not c])]
+
+
+def connects(blocked: np.ndarray, start: Point, goal: Point) -> bool:
+    try:
+        plan(blocked, start, goal)
+    except NoPathError:
+        return False
+    return True
+
+
+def plan_with(base: np.ndarray, now_active: Sequence[Closure], start: Point, goal: Point) -> Path:
+    """Plan on ``base`` with ``now_active`` closed; errors name the closures in the way."""
     check_endpoint(base, start, "start")
     check_endpoint(base, goal, "goal")
     for which, point in (("start", start), ("goal", goal)):
@@ -122,29 +133,24 @@ def plan_at(base: np.ndarray, closures: Sequence[Closure], at: datetime, start: 
                 f"{which} ({point[0]}, {point[1]}) is inside active closure {names}",
                 blocking=tuple(c.id for c in covering),
             )
-    blocked = effective_blocked(base, now_active)
     try:
-        return TimedPlan(plan(blocked, start, goal), ids, at)
+        return plan(effective_blocked(base, now_active), start, goal)
     except NoPathError as exc:
-        if not now_active:
-            raise
-        try:
-            plan(base, start, goal)
-        except NoPathError:
+        if not now_active or not connects(base, start, goal):
             raise exc from None  # the map itself has no path; closures are not to blame
-        culprits = []
-        for closure in now_active:
-            others = [c for c in now_active if c is not closure]
-            try:
-                plan(effective_blocked(base, others), start, goal)
-                culprits.append(closure.id)
-            except NoPathError:
-                pass
+        culprits = to_blame(now_active, lambda others: connects(effective_blocked(base, others), start, goal))
         if culprits:
             names = ", ".join(f"'{c}'" for c in culprits)
             hint = f"lifting {'closure' if len(culprits) == 1 else 'any one of closures'} {names} would restore one"
         else:
-            culprits = list(ids)
+            culprits = [c.id for c in now_active]
             hint = "only lifting several of the active closures together would restore one"
         raise NoPathError(f"no path from {start} to {goal} while closures are active: {hint}",
                           blocking=tuple(culprits)) from None
+
+
+def plan_at(base: np.ndarray, closures: Sequence[Closure], at: datetime, start: Point, goal: Point,
+            tz: tzinfo) -> TimedPlan:
+    """Plan on the map as it is at ``at``; errors name the closures that are in the way."""
+    now_active = active(closures, at, tz)
+    return TimedPlan(plan_with(base, now_active, start, goal), tuple(c.id for c in now_active), at)

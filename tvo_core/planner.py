@@ -212,12 +212,3 @@ def explain_endpoint(grid: OccupancyGrid, blocked: np.ndarray, point: Point, whi
     if value < 0 and not allow_unknown:
         raise NoPathError(f"{which} {_describe(point)} is on an unknown cell (use --allow-unknown to permit)")
     raise NoPathError(f"{which} {_describe(point)} is too close to an obstacle for the robot's radius")
-
-
-def plan_on_grid(grid: OccupancyGrid, start: Point, goal: Point, *, radius_m: float = 0.0,
-                 allow_unknown: bool = False) -> Path:
-    """Plan on a map, with reasons that name what is wrong with either end."""
-    blocked = blocked_for(grid, radius_m=radius_m, allow_unknown=allow_unknown)
-    explain_endpoint(grid, blocked, start, "start", allow_unknown=allow_unknown)
-    explain_endpoint(grid, blocked, goal, "goal", allow_unknown=allow_unknown)
-    return plan(blocked, start, goal)

@@ -23,7 +23,7 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from .closures import active, next_change
+from .closures import active, connects, next_change, to_blame
 from .control import TURN_IN_PLACE, Track, follow, lookahead_for
 from .errors import NoPathError
 from .grid import OccupancyGrid
@@ -146,13 +146,7 @@ class Mission:
         try:
             main = plan(blocked, start, self.goal)
         except NoPathError as exc:
-            culprits = []
-            for c in active_set:
-                try:
-                    plan(self.planning_grid([o for o in active_set if o is not c]), start, self.goal)
-                    culprits.append(c.id)
-                except NoPathError:
-                    pass
+            culprits = to_blame(active_set, lambda others: connects(self.planning_grid(others), start, self.goal))
             if culprits:
                 raise NoPathError(f"no way to the goal while {', '.join(repr(c) for c in culprits)} "
                                   f"{'is' if len(culprits) == 1 else 'are'} closed", blocking=tuple(culprits)) from None

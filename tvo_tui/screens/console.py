@@ -22,7 +22,7 @@ from textual.screen import Screen
 from textual.widgets import Footer
 
 from tvo_core.closures import active as active_closures
-from tvo_core.closures import effective_blocked, timeline
+from tvo_core.closures import effective_blocked, plan_with, timeline
 from tvo_core.errors import ConflictError, NoPathError, TvoError
 from tvo_core.geometry import Rect
 from tvo_core.grid import OccupancyGrid
@@ -317,13 +317,9 @@ class ConsoleScreen(Screen):
             except NoPathError:
                 baseline = None
         try:
-            path = plan(effective_blocked(self.base, active), start, goal) if active else plan(self.base, start, goal)
-            error = None
-        except NoPathError as exc:
+            path, error = plan_with(self.base, active, start, goal), None
+        except NoPathError as exc:  # the same words as 'tvo plan': which end, which closures
             path, error = None, str(exc)
-            covering = [c.id for c in active if c.rect.contains(*start) or c.rect.contains(*goal)]
-            if covering:
-                error = f"{'start' if any(c.rect.contains(*start) for c in active) else 'goal'} is inside {', '.join(covering)}"
         self.post_message(PathReady(key, path, baseline, key[2], error))
 
     @on(PathReady)
@@ -423,9 +419,6 @@ class ConsoleScreen(Screen):
             return True if self.history else None
         return True
 
-    def _refresh_bindings(self) -> None:
-        self.refresh_bindings()
-
     def action_move_cursor(self, dx: int, dy: int) -> None:
         step = self.map_view.scale
         x = min(max(0, self.cursor[0] + dx * step), self.grid.width - 1)
@@ -440,7 +433,7 @@ class ConsoleScreen(Screen):
             if under and under[-1].id != self.selected:
                 self.selected = under[-1].id
                 self.update_list()
-                self._refresh_bindings()
+                self.refresh_bindings()
         self.update_map()
         self.update_status()
 
@@ -462,7 +455,7 @@ class ConsoleScreen(Screen):
         self.update_list()
         self.update_map()
         self.update_status()
-        self._refresh_bindings()
+        self.refresh_bindings()
 
     def action_toggle_scan(self) -> None:
         self.show_scan = not self.show_scan
@@ -508,7 +501,7 @@ class ConsoleScreen(Screen):
         self.update_map()
         self.update_status()
         self.update_list()
-        self._refresh_bindings()
+        self.refresh_bindings()
 
     def action_reshape(self) -> None:
         """Redraw the selected closure's box: the anchor is its top-left corner, the cursor
@@ -522,7 +515,7 @@ class ConsoleScreen(Screen):
         self.map_view.cursor = self.cursor
         self.update_map()
         self.update_status()
-        self._refresh_bindings()
+        self.refresh_bindings()
 
     def action_cancel(self) -> None:
         self.reshaping = None
@@ -530,14 +523,14 @@ class ConsoleScreen(Screen):
             self.anchor = None
             self.update_map()
             self.update_status()
-            self._refresh_bindings()
+            self.refresh_bindings()
 
     def action_confirm(self) -> None:
         if self.anchor is None:
             return
         rect = Rect.from_corners(*self.anchor, *self.cursor).clipped(self.grid.width, self.grid.height)
         self.anchor = None
-        self._refresh_bindings()
+        self.refresh_bindings()
         if self.reshaping is not None:
             closure = next((c for c in self.closures if c.id == self.reshaping), None)
             self.reshaping = None
@@ -577,7 +570,7 @@ class ConsoleScreen(Screen):
         self.selected = None
         self.notify(f"'{closure.id}' deleted (u undoes)", title="Closure deleted")
         self.update_all()
-        self._refresh_bindings()
+        self.refresh_bindings()
 
     def action_toggle(self) -> None:
         closure = self._selected()
@@ -597,7 +590,7 @@ class ConsoleScreen(Screen):
         if self.selected not in {c.id for c in self.closures}:
             self.selected = None
         self.update_all()
-        self._refresh_bindings()
+        self.refresh_bindings()
 
     def action_undo(self) -> None:
         if not self.history:
