@@ -167,6 +167,11 @@ def test_pixel_world_round_trip():
         assert grid.world_to_pixel(wx, wy) == pytest.approx((px, py))
     # The origin is the lower-left corner of the lower-left pixel.
     assert grid.pixel_to_world(0, 10) == pytest.approx((5.0, -3.0))
+    # The map frame (no origin applied) works on arrays, y up.
+    mx, my = grid.pixel_to_map(np.array([0.0, 20.0]), np.array([10.0, 0.0]))
+    assert mx.tolist() == pytest.approx([0.0, 2.0]) and my.tolist() == pytest.approx([0.0, 1.0])
+    back = grid.map_to_pixel(mx, my)
+    assert back[0].tolist() == pytest.approx([0.0, 20.0]) and back[1].tolist() == pytest.approx([10.0, 0.0])
 
 
 # --- bad input: a MapError naming the file and the reason -----------------------------------

@@ -69,12 +69,19 @@ class OccupancyGrid:
 
     # --- pixel <-> world (ROS: origin is the pose of the lower-left pixel's corner, y up) ---
 
+    def pixel_to_map(self, px, py):
+        """Map-frame metres of fractional pixels: x to the right, y up, from the image's
+        lower-left corner (the ROS map frame before its origin is applied). Arrays work too."""
+        return px * self.resolution, (self.height - py) * self.resolution
+
+    def map_to_pixel(self, mx, my):
+        """Fractional pixels of map-frame metres; the inverse of :meth:`pixel_to_map`."""
+        return mx / self.resolution, self.height - my / self.resolution
+
     def pixel_to_world(self, px: float, py: float) -> tuple[float, float]:
         """World metres of a fractional pixel position (cell (i, j) covers [i, i+1) x [j, j+1))."""
         ox, oy, yaw = self.origin
-        # Map frame: u to the right, v up, from the lower-left corner of the image.
-        u = px * self.resolution
-        v = (self.height - py) * self.resolution
+        u, v = self.pixel_to_map(px, py)
         c, s = math.cos(yaw), math.sin(yaw)
         return ox + c * u - s * v, oy + s * u + c * v
 
@@ -83,9 +90,7 @@ class OccupancyGrid:
         ox, oy, yaw = self.origin
         dx, dy = wx - ox, wy - oy
         c, s = math.cos(yaw), math.sin(yaw)
-        u = c * dx + s * dy
-        v = -s * dx + c * dy
-        return u / self.resolution, self.height - v / self.resolution
+        return self.map_to_pixel(c * dx + s * dy, -s * dx + c * dy)
 
     def cell_centre_world(self, x: int, y: int) -> tuple[float, float]:
         return self.pixel_to_world(x + 0.5, y + 0.5)

@@ -60,20 +60,6 @@ class Frame:
     events: tuple[Event, ...] = field(default=())
 
 
-class _Frames:
-    """Pixel <-> map-frame metres (ROS map frame without the origin: y up from the bottom)."""
-
-    def __init__(self, grid: OccupancyGrid) -> None:
-        self.res = grid.resolution
-        self.height = grid.height
-
-    def to_metres(self, px: float, py: float) -> tuple[float, float]:
-        return px * self.res, (self.height - py) * self.res
-
-    def to_pixels(self, mx: float, my: float) -> tuple[float, float]:
-        return mx / self.res, self.height - my / self.res
-
-
 def _escape(walls: np.ndarray, blocked: np.ndarray, start: Point) -> list[Point]:
     """Shortest 8-connected way (through cells free of walls) from ``start`` to a cell not in
     ``blocked``; [] when none (the robot is walled in)."""
@@ -160,16 +146,15 @@ def simulate(grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, depar
              limit_s: float = 6 * 3600.0) -> Iterator[Frame]:
     """Drive from ``start`` to ``goal`` leaving at ``depart``; yields a frame per control step."""
     dt = 1.0 / rate_hz
-    frames = _Frames(grid)
     mission = Mission(grid, closures, tz, goal, robot)
-    gx_m, gy_m = frames.to_metres(goal[0] + 0.5, goal[1] + 0.5)
+    gx_m, gy_m = grid.pixel_to_map(goal[0] + 0.5, goal[1] + 0.5)
     for which, (px, py) in (("start", start), ("goal", goal)):
         if not grid.contains(px, py):
             raise NoPathError(f"{which} ({px}, {py}) is outside the map ({grid.width} x {grid.height} pixels)")
         if mission.walls[py, px]:
             raise NoPathError(f"{which} ({px}, {py}) is on an occupied or unknown cell")
 
-    x_m, y_m = frames.to_metres(start[0] + 0.5, start[1] + 0.5)
+    x_m, y_m = grid.pixel_to_map(start[0] + 0.5, start[1] + 0.5)
     t_s = 0.0
     speed = 0.0
     distance = 0.0
@@ -184,7 +169,7 @@ def simulate(grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, depar
     theta = 0.0
 
     def cell_of(mx: float, my: float) -> Point:
-        px, py = frames.to_pixels(mx, my)
+        px, py = grid.map_to_pixel(mx, my)
         return int(min(max(math.floor(px), 0), grid.width - 1)), int(min(max(math.floor(py), 0), grid.height - 1))
 
     def make_plan(reason: str | None, mx: float, my: float) -> None:
@@ -206,11 +191,11 @@ def simulate(grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, depar
             events.append(Event(t_s, "resume", "a way to the goal is open again"))
         status = "driving"
         path = cells
-        pts = np.column_stack([(cells[:, 0] + 0.5) * frames.res, (grid.height - cells[:, 1] - 0.5) * frames.res])
+        pts = np.column_stack(grid.pixel_to_map(cells[:, 0] + 0.5, cells[:, 1] + 0.5))
         track = Track.from_points(pts)
         progress = 0
         if reason:
-            events.append(Event(t_s, "replan", f"{reason}: {track.length / frames.res:.0f} px to go"))
+            events.append(Event(t_s, "replan", f"{reason}: {track.length / grid.resolution:.0f} px to go"))
         if t_s == 0.0 and len(pts) > 1:  # face along the path at departure
             look = pts[min(len(pts) - 1, 6)]
             theta = math.atan2(look[1] - pts[0, 1], look[0] - pts[0, 0]) % (2 * math.pi)
@@ -222,7 +207,7 @@ def simulate(grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, depar
     stops_in_a_row = 0
 
     def frame() -> Frame:
-        px, py = frames.to_pixels(pose.x, pose.y)
+        px, py = grid.map_to_pixel(pose.x, pose.y)
         out = Frame(t_s, now, px, py, pose.theta, speed, status, tuple(c.id for c in active_set), path, distance,
                     tuple(events))
         events.clear()

@@ -40,7 +40,6 @@ def survey(truth: OccupancyGrid, waypoints: list[Point], robot: RobotModel, *, s
     rng = np.random.default_rng(seed)
     built = LogOddsMap(truth, model or InverseModel())
     opaque = (truth.data >= 100) | (truth.data < 0)
-    res, height = truth.resolution, truth.height
     scans = 0
     distance = 0.0
     route: list[tuple[int, int]] = []
@@ -52,7 +51,7 @@ def survey(truth: OccupancyGrid, waypoints: list[Point], robot: RobotModel, *, s
             last = frame
             t = elapsed + frame.t_s
             if t >= next_scan:
-                x_m, y_m = frame.x * res, (height - frame.y) * res
+                x_m, y_m = truth.pixel_to_map(frame.x, frame.y)
                 built.integrate(scan(truth, x_m, y_m, frame.theta, model=laser, rng=rng, opaque=opaque), laser)
                 scans += 1
                 next_scan = t + SCAN_EVERY_S

@@ -225,9 +225,8 @@ class ConsoleScreen(Screen):
             px, py, theta = self.start[0] + 0.5, self.start[1] + 0.5, 0.0
         else:
             return None
-        res, height = self.grid.resolution, self.grid.height
-        hits = scan(self.grid, px * res, (height - py) * res, theta).hits()
-        return np.column_stack([hits[:, 0] / res, height - hits[:, 1] / res])
+        hits = scan(self.grid, *self.grid.pixel_to_map(px, py), theta).hits()
+        return np.column_stack(self.grid.map_to_pixel(hits[:, 0], hits[:, 1]))
 
     def update_list(self) -> None:
         widget = self.query_one(ClosureList)
