@@ -11,7 +11,8 @@ from textual.binding import Binding
 
 from tvo_core.grid import OccupancyGrid
 from tvo_core.mapio import load_map
-from tvo_core.schedule_file import ScheduleDocument
+from tvo_core.errors import TvoError
+from tvo_core.schedule_file import ScheduleDocument, declared_map
 
 from .clock import SimClock
 from .commands import ConsoleCommands
@@ -56,14 +57,12 @@ def make_app(*, schedule: str | Path | None = None, map_path: str | Path | None 
     no schedule, closures go to a new schedule: ``new_schedule`` if given (created on save).
     """
     if schedule is not None:
-        doc = ScheduleDocument.open(schedule, now=now)
-        chosen = Path(map_path) if map_path is not None else doc.schedule.map_path
+        chosen = Path(map_path) if map_path is not None else declared_map(schedule)
         if chosen is None:
-            from tvo_core.errors import TvoError
-
+            ScheduleDocument.open(schedule, now=now)  # a broken file reports its own problems first
             raise TvoError(f"{schedule}: the schedule names no map; open it with 'tvo MAP.yaml --schedule {schedule}'")
         grid = load_map(chosen)
-        # Check again now that the map's size is known: rects outside it are errors.
+        # Opened once the map's size is known, so rects outside it are errors.
         doc = ScheduleDocument.open(schedule, map_size=(grid.width, grid.height), now=now)
     else:
         if map_path is None:
