@@ -580,11 +580,6 @@ class ScheduleDocument:
         _yaml().dump(self.tree, buffer)
         return buffer.getvalue().encode("utf-8")
 
-    def changed_on_disk(self) -> bool:
-        from .safe_write import fingerprint
-
-        return self.path is not None and fingerprint(self.path) != self.read_as
-
     def save(self, path: str | os.PathLike | None = None, *, overwrite: bool = False) -> Path:
         """Write atomically; refuses (ConflictError) if the file changed since it was read, or if
         saving to a new path where a file already exists, unless ``overwrite``."""
