@@ -26,7 +26,7 @@ import time, asyncio
 t0 = time.perf_counter()  # after the interpreter itself has started
 from datetime import datetime
 from tvo_core.data import demo_schedule
-from tvo_core.timeparse import zone
+from tvo_core.schedules.timeparse import zone
 from tvo_tui.app import make_app
 from tvo_tui.widgets.map_view import MapView
 first = []
@@ -51,7 +51,7 @@ async def interactive() -> dict:
     from datetime import datetime
 
     from tvo_core.data import demo_schedule
-    from tvo_core.timeparse import zone
+    from tvo_core.schedules.timeparse import zone
     from tvo_tui.app import make_app
 
     app = make_app(schedule=demo_schedule(), now=datetime(2026, 12, 14, 11, 55, tzinfo=zone("Asia/Tokyo")), demo=True)

@@ -18,9 +18,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from benchmarks._common import ROOT, best_of, table  # noqa: E402
-from tvo_core.laser import UHG_08LX, scan  # noqa: E402
-from tvo_core.mapio import load_map  # noqa: E402
-from tvo_core.mapping import InverseModel, LogOddsMap  # noqa: E402
+from tvo_core.sensing.laser import UHG_08LX, scan  # noqa: E402
+from tvo_core.maps.mapio import load_map  # noqa: E402
+from tvo_core.sensing.mapping import InverseModel, LogOddsMap  # noqa: E402
 
 
 def per_cell(grid, s, model: InverseModel, laser) -> np.ndarray:

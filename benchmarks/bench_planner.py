@@ -23,10 +23,10 @@ import numpy as np
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent.parent))
 
 from benchmarks._common import ROOT, SHARED, best_of, table  # noqa: E402
-from tvo_core.closures import effective_blocked  # noqa: E402
-from tvo_core.mapio import load_map  # noqa: E402
-from tvo_core.planner import Planner, plan  # noqa: E402
-from tvo_core.schedule_file import load_schedule  # noqa: E402
+from tvo_core.schedules.merge import effective_blocked  # noqa: E402
+from tvo_core.maps.mapio import load_map  # noqa: E402
+from tvo_core.planning.planner import Planner, plan  # noqa: E402
+from tvo_core.schedules.schedule_file import load_schedule  # noqa: E402
 
 SQ2 = math.sqrt(2)
 MOVES = [(1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0), (1, 1, SQ2), (1, -1, SQ2), (-1, 1, SQ2), (-1, -1, SQ2)]
@@ -167,7 +167,7 @@ def first_search_fresh_process() -> float:
     code = (
         "import time; t0 = time.perf_counter()\n"
         "import numpy as np\n"
-        "from tvo_core.planner import plan\n"
+        "from tvo_core.planning.planner import plan\n"
         "b = np.zeros((200, 200), bool); b[50:150, 100] = True\n"
         "plan(b, (0, 100), (199, 100))\n"
         "print((time.perf_counter() - t0) * 1000)\n"
@@ -181,7 +181,7 @@ def load_memory(path) -> tuple[float, float]:
         "import time\n"
         "def peak():  # the process's high-water mark of resident memory, in kB\n"
         "    return int(open('/proc/self/status').read().split('VmHWM:')[1].split()[0])\n"
-        "from tvo_core.mapio import load_map\n"
+        "from tvo_core.maps.mapio import load_map\n"
         "import numpy, PIL.Image\n"
         "before = peak()\n"
         "t0 = time.perf_counter()\n"

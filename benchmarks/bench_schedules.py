@@ -18,11 +18,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from benchmarks._common import ROOT, best_of, table  # noqa: E402
-from tvo_core.closures import active, effective_blocked, timeline  # noqa: E402
-from tvo_core.geometry import Rect  # noqa: E402
-from tvo_core.mapio import load_map  # noqa: E402
-from tvo_core.schedule import AlwaysWindow, BetweenWindow, Closure, CronWindow, OneOffWindow  # noqa: E402
-from tvo_core.timeparse import parse_clock, parse_duration, zone  # noqa: E402
+from tvo_core.schedules.timeline import active, timeline  # noqa: E402
+from tvo_core.schedules.merge import effective_blocked  # noqa: E402
+from tvo_core.maps.geometry import Rect  # noqa: E402
+from tvo_core.maps.mapio import load_map  # noqa: E402
+from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow  # noqa: E402
+from tvo_core.schedules.closure import Closure  # noqa: E402
+from tvo_core.schedules.timeparse import parse_clock, parse_duration, zone  # noqa: E402
 
 TZ = zone("Asia/Tokyo")
 T0 = datetime(2026, 12, 14, tzinfo=TZ)

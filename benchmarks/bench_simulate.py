@@ -15,12 +15,12 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from benchmarks._common import ROOT, best_of, table  # noqa: E402
-from tvo_core.mapio import load_map  # noqa: E402
-from tvo_core.planner import plan  # noqa: E402
-from tvo_core.robot import PRESETS  # noqa: E402
-from tvo_core.schedule_file import load_schedule  # noqa: E402
-from tvo_core.simulate import simulate  # noqa: E402
-from tvo_core.timeparse import parse_instant  # noqa: E402
+from tvo_core.maps.mapio import load_map  # noqa: E402
+from tvo_core.planning.planner import plan  # noqa: E402
+from tvo_core.robot.model import PRESETS  # noqa: E402
+from tvo_core.schedules.schedule_file import load_schedule  # noqa: E402
+from tvo_core.robot.simulate import simulate  # noqa: E402
+from tvo_core.schedules.timeparse import parse_instant  # noqa: E402
 
 
 def run(schedule, grid, at, robot, rate):

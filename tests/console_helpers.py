@@ -7,7 +7,7 @@ from datetime import datetime
 from pathlib import Path
 
 from tvo_core.data import MAPS, SCHEDULES
-from tvo_core.timeparse import zone
+from tvo_core.schedules.timeparse import zone
 from tvo_tui.app import TvoApp, make_app
 
 TOKYO = zone("Asia/Tokyo")

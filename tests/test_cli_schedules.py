@@ -7,7 +7,7 @@ import json
 import numpy as np
 from PIL import Image
 
-from tvo_core.mapio import load_map
+from tvo_core.maps.mapio import load_map
 
 from .helpers import run_tvo
 

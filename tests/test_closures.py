@@ -7,11 +7,14 @@ from datetime import datetime
 import numpy as np
 import pytest
 
-from tvo_core.closures import active, effective_blocked, next_change, plan_at, timeline
+from tvo_core.schedules.timeline import active, next_change, timeline
+from tvo_core.schedules.merge import effective_blocked
+from tvo_core.planning.with_closures import plan_at
 from tvo_core.errors import NoPathError
-from tvo_core.geometry import Rect
-from tvo_core.schedule import AlwaysWindow, BetweenWindow, Closure, OneOffWindow
-from tvo_core.timeparse import parse_clock, zone
+from tvo_core.maps.geometry import Rect
+from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, OneOffWindow
+from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.timeparse import parse_clock, zone
 
 from .helpers import blocked_from
 

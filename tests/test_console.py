@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tvo_core.schedule_file import load_schedule
+from tvo_core.schedules.schedule_file import load_schedule
 from tvo_tui.screens.closure_dialog import ClosureDialog
 from tvo_tui.screens.help import HelpScreen
 from tvo_tui.screens.prompts import AskText, Choose
@@ -226,7 +226,7 @@ async def test_running_the_robot_moves_it_along_the_route():
 def test_downsampling_keeps_thin_walls_and_narrow_doors():
     import numpy as np
 
-    from tvo_core.grid import OccupancyGrid
+    from tvo_core.maps.grid import OccupancyGrid
     from tvo_tui import palette as P
     from tvo_tui.widgets.map_view import downsample
 
@@ -280,7 +280,7 @@ def test_console_command_line_refuses_bad_files_clearly(tmp_path):
 
 async def test_a_map_with_a_new_schedule_saves_it_where_asked(tmp_path):
     from tvo_core.data import MAPS
-    from tvo_core.schedule_file import load_schedule
+    from tvo_core.schedules.schedule_file import load_schedule
     from tvo_tui.app import make_app
 
     from .console_helpers import at

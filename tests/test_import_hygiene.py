@@ -1,29 +1,47 @@
-"""tvo_core must be usable with no terminal at all: importing it loads no UI library."""
+"""tvo_core must be usable with no terminal at all: importing it loads no UI library, and it
+never reads the wall clock (the time is passed in)."""
 
+import pathlib
+import re
 import subprocess
 import sys
+
+import tvo_core
+
+CORE = pathlib.Path(tvo_core.__path__[0])
 
 
 def test_core_imports_no_ui():
     code = (
         "import sys, pkgutil, importlib, tvo_core\n"
-        "for m in pkgutil.iter_modules(tvo_core.__path__):\n"
-        "    importlib.import_module('tvo_core.' + m.name)\n"
+        "for m in pkgutil.walk_packages(tvo_core.__path__, 'tvo_core.'):\n"
+        "    importlib.import_module(m.name)\n"
         "bad = sorted(n for n in sys.modules if n.split('.')[0] in ('textual', 'rich', 'tvo_tui'))\n"
-        "print(','.join(bad))\n"
+        "print(len([n for n in sys.modules if n.startswith('tvo_core')]), ','.join(bad))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "", f"tvo_core pulled in UI modules: {out.stdout}"
+    count, bad = out.stdout.split(" ", 1)
+    assert int(count) >= 30, "walk_packages did not reach the subpackages"
+    assert bad.strip() == "", f"tvo_core pulled in UI modules: {bad}"
+
+
+#: Reading a clock to tell the time is forbidden in the core; timing how long work takes is not.
+WALL_CLOCK = re.compile(r"datetime\.now\(|datetime\.utcnow\(|time\.time\(\)|date\.today\(|time\.localtime\(")
+ALLOWED_TIMERS = re.compile(r"time\.perf_counter\(|time\.monotonic\(")
 
 
 def test_core_reads_no_wall_clock():
-    import pathlib
-    import re
-
-    import tvo_core
-
-    pattern = re.compile(r"datetime\.now\(|time\.time\(\)|date\.today\(")
-    offenders = [
-        str(p) for p in pathlib.Path(tvo_core.__path__[0]).rglob("*.py") if pattern.search(p.read_text())
-    ]
+    offenders = [str(p) for p in CORE.rglob("*.py") if WALL_CLOCK.search(p.read_text())]
     assert offenders == []
+
+
+def test_only_duration_timers_are_used():
+    """Every use of the ``time`` module in the core is a duration timer, listed explicitly."""
+    uses = re.compile(r"\btime\.(\w+)\(")
+    found = {
+        (str(p.relative_to(CORE)), name)
+        for p in CORE.rglob("*.py")
+        for name in uses.findall(p.read_text())
+        if name not in ("perf_counter", "monotonic", "sleep")
+    }
+    assert found == set()

@@ -11,8 +11,8 @@ import pytest
 from PIL import Image
 
 from tvo_core.errors import MapError
-from tvo_core.grid import FREE, OCCUPIED, UNKNOWN
-from tvo_core.mapio import load_map, save_map
+from tvo_core.maps.grid import FREE, OCCUPIED, UNKNOWN
+from tvo_core.maps.mapio import load_map, save_map
 
 from .helpers import MAPS_REAL, needs_real_maps
 
@@ -149,7 +149,7 @@ def test_image_path_absolute_and_relative_with_dotdot(tmp_path):
 
 def test_save_and_load_round_trip(tmp_path):
     data = np.array([[0, 100, -1], [-1, 0, 100]], dtype=np.int8)
-    from tvo_core.grid import OccupancyGrid
+    from tvo_core.maps.grid import OccupancyGrid
 
     grid = OccupancyGrid(data, 0.05, (1.0, -2.0, 0.5))
     meta, _ = save_map(grid, tmp_path / "out" / "x")
@@ -159,7 +159,7 @@ def test_save_and_load_round_trip(tmp_path):
 
 
 def test_pixel_world_round_trip():
-    from tvo_core.grid import OccupancyGrid
+    from tvo_core.maps.grid import OccupancyGrid
 
     grid = OccupancyGrid(np.zeros((10, 20), np.int8), 0.1, (5.0, -3.0, 0.7))
     for px, py in [(0.5, 0.5), (19.5, 9.5), (3.25, 7.75)]:

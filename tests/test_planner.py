@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from tvo_core.errors import NoPathError
-from tvo_core.planner import inflate, path_length, plan
+from tvo_core.planning.planner import inflate, path_length, plan
 
 from .helpers import blocked_from, brute_dijkstra, find, fuzz_examples
 
@@ -162,7 +162,7 @@ def test_optimal_against_brute_force_dijkstra(algorithm, case):
 
 
 def test_heap_overflow_retries_transparently(monkeypatch):
-    from tvo_core import planner
+    from tvo_core.planning import planner
 
     monkeypatch.setattr(planner, "_HEAP_START", 4)
     blocked = np.zeros((40, 40), bool)
@@ -182,11 +182,11 @@ def test_inflation_by_radius():
 
 def test_jps_and_astar_agree_on_a_real_sized_map():
     """Big open rooms, speckle and a long detour: the two kernels find equal lengths."""
-    from tvo_core.closures import effective_blocked
+    from tvo_core.schedules.merge import effective_blocked
     from tvo_core.data import SCHEDULES
-    from tvo_core.mapio import load_map
-    from tvo_core.planner import Planner
-    from tvo_core.schedule_file import load_schedule
+    from tvo_core.maps.mapio import load_map
+    from tvo_core.planning.planner import Planner
+    from tvo_core.schedules.schedule_file import load_schedule
 
     schedule = load_schedule(SCHEDULES / "lunch.yaml")
     blocked = effective_blocked(load_map(schedule.map_path).blocked(), schedule.closures)

@@ -7,7 +7,7 @@ import math
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from tvo_core.robot import PRESETS, Pose, step, step_eq4_as_printed, step_eq4_corrected
+from tvo_core.robot.model import PRESETS, Pose, step, step_eq4_as_printed, step_eq4_corrected
 
 W = 0.33
 

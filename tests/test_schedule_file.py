@@ -15,10 +15,11 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings, strategies as st
 
 from tvo_core.errors import ConflictError, ScheduleError
-from tvo_core.geometry import Rect
-from tvo_core.schedule import BetweenWindow, Closure
-from tvo_core.schedule_file import ScheduleDocument, check_schedule, check_text, load_schedule
-from tvo_core.timeparse import UTC, parse_clock
+from tvo_core.maps.geometry import Rect
+from tvo_core.schedules.windows import BetweenWindow
+from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.schedule_file import ScheduleDocument, check_schedule, check_text, load_schedule
+from tvo_core.schedules.timeparse import UTC, parse_clock
 
 from .helpers import fuzz_examples
 
@@ -218,7 +219,7 @@ def test_save_as_refuses_existing_file_and_fixes_map_path(tmp_path):
 WRITER = """
 import sys, itertools
 from pathlib import Path
-from tvo_core.safe_write import atomic_write
+from tvo_core.schedules.safe_write import atomic_write
 path = Path(sys.argv[1])
 a, b = Path(sys.argv[2]).read_bytes(), Path(sys.argv[3]).read_bytes()
 print("ready", flush=True)

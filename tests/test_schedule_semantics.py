@@ -6,9 +6,10 @@ from datetime import datetime, timedelta
 
 import pytest
 
-from tvo_core.geometry import Rect
-from tvo_core.schedule import AlwaysWindow, BetweenWindow, Closure, CronWindow, OneOffWindow
-from tvo_core.timeparse import UTC, parse_clock, parse_duration, parse_instant, zone
+from tvo_core.maps.geometry import Rect
+from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow
+from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.timeparse import UTC, parse_clock, parse_duration, parse_instant, zone
 
 NY = zone("America/New_York")
 BERLIN = zone("Europe/Berlin")

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from tvo_core.data import MAPS
-from tvo_core.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from tvo_core.laser import UHG_08LX, LaserModel, scan
-from tvo_core.mapio import load_map
-from tvo_core.mapping import LogOddsMap
-from tvo_core.robot import PRESETS
-from tvo_core.survey import agreement, survey
+from tvo_core.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from tvo_core.sensing.laser import UHG_08LX, LaserModel, scan
+from tvo_core.maps.mapio import load_map
+from tvo_core.sensing.mapping import LogOddsMap
+from tvo_core.robot.model import PRESETS
+from tvo_core.sensing.survey import agreement, survey
 
 from .helpers import run_tvo
 

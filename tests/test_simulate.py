@@ -9,12 +9,13 @@ from datetime import datetime, timedelta
 import numpy as np
 import pytest
 
-from tvo_core.geometry import Rect
-from tvo_core.grid import OccupancyGrid
-from tvo_core.robot import PRESETS
-from tvo_core.schedule import AlwaysWindow, Closure, OneOffWindow
-from tvo_core.simulate import simulate
-from tvo_core.timeparse import zone
+from tvo_core.maps.geometry import Rect
+from tvo_core.maps.grid import OccupancyGrid
+from tvo_core.robot.model import PRESETS
+from tvo_core.schedules.windows import AlwaysWindow, OneOffWindow
+from tvo_core.schedules.closure import Closure
+from tvo_core.robot.simulate import simulate
+from tvo_core.schedules.timeparse import zone
 
 from .helpers import run_tvo
 

@@ -33,6 +33,22 @@ class ScheduleError(TvoError):
         super().__init__("\n".join(str(p) for p in problems))
 
 
+class PointError(TvoError):
+    """A point argument (pixels, metres or a place name) could not be understood."""
+
+
+class TimeFormatError(TvoError):
+    """A duration, time of day or instant is malformed."""
+
+
+class WindowError(TvoError):
+    """A window's cron expression or days are invalid."""
+
+
+class UsageError(TvoError):
+    """A command-line argument is malformed."""
+
+
 class ConflictError(TvoError):
     """A file changed on disk since it was read; saving would lose someone's edits."""
 

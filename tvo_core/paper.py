@@ -13,12 +13,12 @@ from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
 
-from .closures import plan_at
+from .planning.with_closures import plan_at
 from .data import SCHEDULES
-from .mapio import load_map
-from .places import places_passed
-from .schedule_file import Schedule, load_schedule
-from .timeparse import parse_instant
+from .maps.mapio import load_map
+from .planning.places import places_passed
+from .schedules.schedule_file import Schedule, load_schedule
+from .schedules.timeparse import parse_instant
 
 PAPER_TABLE_1 = {
     "without": {"nodes": ["S", "n5", "n1", "n2", "G"], "length": 2038},

@@ -9,10 +9,10 @@ from pathlib import Path
 from textual.app import App
 from textual.binding import Binding
 
-from tvo_core.grid import OccupancyGrid
-from tvo_core.mapio import load_map
+from tvo_core.maps.grid import OccupancyGrid
+from tvo_core.maps.mapio import load_map
 from tvo_core.errors import TvoError
-from tvo_core.schedule_file import ScheduleDocument, declared_map
+from tvo_core.schedules.schedule_file import ScheduleDocument, declared_map
 
 from .clock import SimClock
 from .commands import ConsoleCommands

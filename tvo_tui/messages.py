@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 from textual.message import Message
 
-from tvo_core.planner import Path
+from tvo_core.planning.planner import Path
 
 
 @dataclass

@@ -14,19 +14,10 @@ from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Label, Select, Static
 
 from tvo_core.errors import TvoError
-from tvo_core.geometry import Rect
-from tvo_core.schedule import (
-    AlwaysWindow,
-    BetweenWindow,
-    Closure,
-    CronWindow,
-    OneOffWindow,
-    Window,
-    check_cron,
-    days_to_cron,
-    next_occurrences,
-)
-from tvo_core.timeparse import format_duration, parse_between, parse_duration
+from tvo_core.maps.geometry import Rect
+from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow, Window, check_cron, days_to_cron, next_occurrences
+from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.timeparse import format_duration, parse_between, parse_duration
 
 KINDS = [
     ("Daily, between two times", "daily"),

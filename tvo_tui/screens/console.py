@@ -21,17 +21,19 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import Footer
 
-from tvo_core.closures import active as active_closures
-from tvo_core.closures import effective_blocked, plan_with, timeline
+from tvo_core.schedules.timeline import active as active_closures
+from tvo_core.schedules.merge import effective_blocked
+from tvo_core.planning.with_closures import plan_with
+from tvo_core.schedules.timeline import timeline
 from tvo_core.errors import ConflictError, NoPathError, TvoError
-from tvo_core.geometry import Rect
-from tvo_core.grid import OccupancyGrid
-from tvo_core.planner import plan
-from tvo_core.robot import PRESETS
-from tvo_core.schedule import Closure
-from tvo_core.schedule_file import ScheduleDocument
-from tvo_core.simulate import simulate
-from tvo_core.timeparse import parse_instant
+from tvo_core.maps.geometry import Rect
+from tvo_core.maps.grid import OccupancyGrid
+from tvo_core.planning.planner import plan
+from tvo_core.robot.model import PRESETS
+from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.schedule_file import ScheduleDocument
+from tvo_core.robot.simulate import simulate
+from tvo_core.schedules.timeparse import parse_instant
 
 from ..clock import SimClock
 from ..messages import ForecastReady, PathReady
@@ -217,7 +219,7 @@ class ConsoleScreen(Screen):
 
     def scan_points(self):
         """Where the laser's beams hit, seen from the robot (or from the start when idle)."""
-        from tvo_core.laser import scan
+        from tvo_core.sensing.laser import scan
 
         if self.robot_frame is not None:
             px, py, theta = self.robot_frame.x, self.robot_frame.y, self.robot_frame.theta
@@ -667,7 +669,7 @@ class ConsoleScreen(Screen):
     def _parse_time(self, text: str) -> datetime:
         text = text.strip()
         if len(text) <= 5 and ":" in text:
-            from tvo_core.timeparse import localize, parse_clock
+            from tvo_core.schedules.timeparse import localize, parse_clock
 
             today = self.clock.now.astimezone(self.tz).date()
             return localize(datetime.combine(today, parse_clock(text)), self.tz)

@@ -24,8 +24,8 @@ from textual.reactive import reactive
 from textual.scroll_view import ScrollView
 from textual.strip import Strip
 
-from tvo_core.geometry import Rect
-from tvo_core.grid import OccupancyGrid
+from tvo_core.maps.geometry import Rect
+from tvo_core.maps.grid import OccupancyGrid
 
 from .. import palette as P
 

@@ -11,13 +11,13 @@ from datetime import datetime, timezone
 
 import numpy as np
 
-from .errors import NoPathError
-from .grid import OccupancyGrid
+from ..errors import NoPathError
+from ..maps.grid import OccupancyGrid
 from .laser import UHG_08LX, LaserModel, scan
 from .mapping import InverseModel, LogOddsMap
-from .planner import Point
-from .robot import RobotModel
-from .simulate import simulate
+from ..planning.planner import Point
+from ..robot.model import RobotModel
+from ..robot.simulate import simulate
 
 SCAN_EVERY_S = 0.1
 _EPOCH = datetime(2026, 1, 1, tzinfo=timezone.utc)

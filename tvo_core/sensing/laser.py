@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .grid import OccupancyGrid
+from ..maps.grid import OccupancyGrid
 
 
 @dataclass(frozen=True)

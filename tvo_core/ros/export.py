@@ -15,10 +15,11 @@ from typing import Sequence
 
 import numpy as np
 
-from .closures import active, closure_mask
-from .grid import FREE, OCCUPIED, OccupancyGrid
-from .mapio import save_map
-from .schedule import Closure
+from ..schedules.timeline import active
+from ..schedules.merge import closure_mask
+from ..maps.grid import FREE, OCCUPIED, OccupancyGrid
+from ..maps.mapio import save_map
+from ..schedules.closure import Closure
 
 
 def keepout_mask(grid: OccupancyGrid, closures: Sequence[Closure]) -> OccupancyGrid:

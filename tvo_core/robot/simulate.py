@@ -23,13 +23,14 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from .closures import active, connects, next_change, to_blame
+from ..schedules.timeline import active, next_change
+from ..planning.with_closures import connects, to_blame
 from .control import TURN_IN_PLACE, Track, follow, lookahead_for
-from .errors import NoPathError
-from .grid import OccupancyGrid
-from .planner import Point, inflate, plan
-from .robot import Pose, RobotModel, step
-from .schedule import Closure
+from ..errors import NoPathError
+from ..maps.grid import OccupancyGrid
+from ..planning.planner import Point, inflate, plan
+from .model import Pose, RobotModel, step
+from ..schedules.closure import Closure
 
 GOAL_TOLERANCE = 0.10  # metres
 CAREFUL_TURN = math.radians(8)  # after an emergency stop: face the path before moving again

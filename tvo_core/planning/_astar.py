@@ -1,6 +1,6 @@
 """The A* inner loop, compiled by numba (cached on disk) and runnable as plain Python.
 
-Kept apart from :mod:`tvo_core.planner` so the same source serves both: ``astar`` is the
+Kept apart from :mod:`tvo_core.planning.planner` so the same source serves both: ``astar`` is the
 compiled function and ``astar.py_func`` the interpreted one, which the tests compare. numba is
 worth its weight here: the loop is pointer-chasing over a binary heap that numpy cannot
 vectorise, and compiled it runs about a hundred times faster than CPython.

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import NoPathError
-from .grid import OccupancyGrid
+from ..errors import NoPathError
+from ..maps.grid import OccupancyGrid
 
 SQRT2 = math.sqrt(2.0)
 #: Open-list entries to start with: two per cell, at most 64 M. ``np.empty`` is lazy, so only
@@ -76,7 +76,8 @@ FOUND, NOT_FOUND, HEAP_FULL = 1, 0, -1  # the kernels' status codes (see astar_k
 def _kernels():
     """The compiled search modules, imported on first use: numba's import and cache load cost
     a few hundred milliseconds that a console should not spend before its first frame."""
-    from . import astar_kernel, jps_kernel
+    from . import _astar as astar_kernel
+    from . import _jps as jps_kernel
 
     return astar_kernel, jps_kernel
 

@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 from PIL import Image, UnidentifiedImageError
 
-from .errors import MapError
+from ..errors import MapError
 from .grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 #: The most cells a map may have (8000 x 8000, 64 M cells, 64 MB as int8). Larger headers are

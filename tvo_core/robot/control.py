@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .robot import Pose, RobotModel
+from .model import Pose, RobotModel
 
 LATERAL_ACCEL = 0.4  # m/s^2: how hard the follower may corner
 TURN_IN_PLACE = math.radians(60)  # beyond this heading error, stop and turn on the spot

@@ -4,12 +4,8 @@ from __future__ import annotations
 
 import math
 
-from .errors import TvoError
-from .grid import OccupancyGrid
-
-
-class PointError(TvoError):
-    """A point argument could not be understood."""
+from ..errors import PointError
+from ..maps.grid import OccupancyGrid
 
 
 def parse_point(text: str, grid: OccupancyGrid, places: dict[str, tuple[int, int]] | None = None,

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from ..maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from .laser import LaserModel, Scan
 
 

@@ -11,13 +11,9 @@ import re
 from datetime import date, datetime, time, timedelta, timezone, tzinfo
 from zoneinfo import ZoneInfo, ZoneInfoNotFoundError
 
-from .errors import TvoError
+from ..errors import TimeFormatError
 
 UTC = timezone.utc
-
-
-class TimeFormatError(TvoError):
-    """A duration, time of day or instant is malformed."""
 
 
 MAX_DURATION_S = 366 * 86400

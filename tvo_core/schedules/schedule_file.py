@@ -21,21 +21,14 @@ from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError
 from ruamel.yaml.scalarstring import DoubleQuotedScalarString
 
-from .errors import Problem, ScheduleError, TvoError
-from .geometry import Rect
+from ..errors import Problem, ScheduleError, TvoError
+from ..maps.geometry import Rect
 from .safe_write import Fingerprint, atomic_write, fingerprint_bytes
-from .schedule import (
-    AlwaysWindow,
-    BetweenWindow,
-    Closure,
-    CronWindow,
-    OneOffWindow,
-    Window,
-    WindowError,
-    check_cron,
-    days_to_cron,
-)
-from .timeparse import UTC, TimeFormatError, parse_between, parse_duration, parse_instant, zone, format_duration
+from .windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow, Window, check_cron, days_to_cron
+from .closure import Closure
+from ..errors import WindowError
+from .timeparse import UTC, parse_between, parse_duration, parse_instant, zone, format_duration
+from ..errors import TimeFormatError
 
 TOP_KEYS = {"version", "timezone", "map", "closures", "places", "site", "notes"}
 CLOSURE_KEYS = {"id", "label", "rect", "windows", "enabled", "note"}

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .astar_kernel import FOUND, HEAP_FULL, NOT_FOUND, SQRT2, _octile, _pop, _push
+from ._astar import FOUND, HEAP_FULL, NOT_FOUND, SQRT2, _octile, _pop, _push
 
 EAST, WEST, SOUTH, NORTH = 0, 1, 2, 3  # +x, -x, +y (down the image), -y
 
@@ -142,7 +142,7 @@ def _jump_diagonal(blocked, table, x, y, dx, dy, gx, gy):
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def jps(blocked, table, sx, sy, gx, gy, parent, hf, hg, hn):
-    """Like :func:`tvo_core.astar_kernel.astar`, on a padded grid; ``parent`` links jump points.
+    """Like :func:`tvo_core.planning._astar.astar`, on a padded grid; ``parent`` links jump points.
 
     ``state`` (0 unseen, 1 open, 2 closed) is zeroed lazily by the OS, so a search costs what
     it touches, not the size of the map; ``g_cost`` is only read where ``state`` is set."""

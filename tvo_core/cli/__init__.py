@@ -1,0 +1,1 @@
+"""The tvo command line: one argparse tree; each command returns data that one place prints."""

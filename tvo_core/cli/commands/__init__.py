@@ -1,0 +1,1 @@
+"""The sub-commands, one module each: register(sub) and run(args) -> Outcome."""

@@ -1,0 +1,81 @@
+"""``tvo simulate``: drive a simulated robot from start to goal on the schedule."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ...errors import UsageError
+from ...maps.mapio import load_map
+from ...planning.points import parse_point
+from ...robot.model import PRESETS
+from ...robot.simulate import Frame, simulate
+from ...schedules.schedule_file import load_schedule
+from ...schedules.timeparse import iso, parse_instant
+from ..options import add_json, add_robot
+from ..output import EXIT_NEGATIVE, EXIT_OK, Outcome
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    sim = sub.add_parser("simulate", help="drive a simulated robot from start to goal on the schedule")
+    sim.add_argument("map", metavar="MAP.yaml")
+    sim.add_argument("--schedule", required=True, metavar="FILE")
+    sim.add_argument("--at", required=True, metavar="ISO", help="departure time")
+    sim.add_argument("--start", required=True, help="X,Y pixels, Xm,Ym metres, or a place name")
+    sim.add_argument("--goal", required=True, help="as --start")
+    add_robot(sim)
+    sim.add_argument("--rate", type=float, default=20.0, metavar="HZ", help="control rate (default 20)")
+    add_json(sim)
+    sim.add_argument("--trace", action="store_true", help="with --json: every control step's pose")
+    sim.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> Outcome:
+    if not (1.0 <= args.rate <= 1000.0):
+        raise UsageError(f"--rate must be between 1 and 1000 Hz, got {args.rate}")
+    grid = load_map(args.map)
+    schedule = load_schedule(args.schedule, map_size=(grid.width, grid.height), now=args.now)
+    places = schedule.place_cells()
+    start = parse_point(args.start, grid, places, "--start")
+    goal = parse_point(args.goal, grid, places, "--goal")
+    depart = parse_instant(args.at, schedule.tz)
+    robot = PRESETS[args.robot]
+    events: list[dict[str, Any]] = []
+    trace: list[list[float]] = []
+    last: Frame | None = None
+    replans = 0
+    for frame in simulate(grid, schedule.closures, schedule.tz, depart, start, goal, robot, rate_hz=args.rate):
+        last = frame
+        for event in frame.events:
+            events.append({"t_s": round(event.t_s, 3), "kind": event.kind, "detail": event.detail})
+            if event.kind == "replan":
+                replans += 1
+        if args.trace:
+            trace.append([round(frame.t_s, 3), round(frame.x, 4), round(frame.y, 4), round(frame.theta, 5)])
+    assert last is not None  # simulate always yields the departure frame
+    end = last
+    arrived = end.status == "arrived"
+    payload: dict[str, Any] = {
+        "arrived": arrived,
+        "arrival": iso(end.at, schedule.tz) if arrived else None,
+        "duration_s": round(end.t_s, 3),
+        "distance_m": round(end.distance_m, 3),
+        "replans": replans,
+        "robot": args.robot,
+        "events": events,
+    }
+    if args.trace:
+        payload["trace"] = trace
+
+    def text() -> str:
+        head = (
+            f"arrived at {payload['arrival']} after {end.t_s:.1f} s"
+            if arrived
+            else f"did not arrive ({end.status}) after {end.t_s:.1f} s"
+        )
+        lines = [f"{robot.name}: {head}, {end.distance_m:.1f} m driven, {replans} replan(s)"]
+        for event in events:
+            lines.append(f"  {event['t_s']:9.1f} s  {event['kind']:<9} {event['detail']}")
+        return "\n".join(lines)
+
+    return Outcome(payload, text, EXIT_OK if arrived else EXIT_NEGATIVE)

@@ -1,0 +1,116 @@
+"""The ``tvo`` command line: one argparse tree, with the console as its default command.
+
+Each command lives in ``commands/NAME.py`` as ``register(sub)`` and ``run(args) -> Outcome``;
+:func:`main` parses, runs, and prints the outcome in one place. Exit codes: 0 success, 1 the
+question has a negative answer (no path, the robot did not arrive), 2 bad input. Errors are one
+line on stderr naming the file and the reason, never a traceback.
+
+The console is registered by :mod:`tvo_tui` through ``extra``, so this package never imports
+the UI: ``tvo_core`` stays usable from a script or a ROS node with no terminal at all.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Callable, Sequence
+from datetime import datetime
+from pathlib import Path
+
+from .. import __version__
+from ..errors import NoPathError, TvoError
+from .commands import check, export, plan, reproduce, simulate, timeline
+from .commands import map as map_command
+from .options import Parser
+from .output import EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Outcome, emit
+
+COMMANDS = (map_command, plan, check, timeline, export, simulate, reproduce)
+DEFAULT_COMMAND = "console"
+Register = Callable[[argparse._SubParsersAction], None]
+
+
+class _Help(argparse.Action):
+    """``tvo --help``: the command list, then the default command's own options."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str = argparse.SUPPRESS, **kwargs: object) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, help="show this help and exit")
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: object, option_string: str | None = None) -> None:
+        parser.print_help()
+        default = getattr(parser, "default_parser", None)
+        if default is not None:
+            lines = default.format_help().splitlines()
+            body = lines[lines.index("") :] if "" in lines else []
+            usage = default.format_usage().replace(f"tvo {DEFAULT_COMMAND} ", "tvo [console] ").rstrip()
+            print(f"\nthe default command, '{DEFAULT_COMMAND}':\n{usage}")
+            print("\n".join(body))
+        parser.exit()
+
+
+def build_parser(extra: Sequence[Register] = ()) -> Parser:
+    """The whole tree: the core's commands plus those that ``extra`` registers (the console)."""
+    parser = Parser(
+        prog="tvo",
+        description="Transient Virtual Obstacles: close passages on a robot's map for a time window.",
+        epilog="With no command, tvo opens the console: 'tvo' on the bundled demo, 'tvo MAP.yaml "
+        "[--schedule FILE]' or 'tvo SCHEDULE.yaml' on your own files.",
+        add_help=False,
+    )
+    parser.add_argument("-h", "--help", action=_Help)
+    parser.add_argument("--version", action="version", version=f"tvo {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    for register in (*(extra or ()), *(c.register for c in COMMANDS)):
+        register(sub)
+    parser.default_parser = sub.choices.get(DEFAULT_COMMAND)  # type: ignore[attr-defined]
+    return parser
+
+
+def _with_default_command(argv: list[str], names: set[str]) -> list[str]:
+    """Put the console in front when no command is named: nothing, an option, or a file."""
+    if not argv:
+        return [DEFAULT_COMMAND]
+    first = argv[0]
+    if first in names or first in ("-h", "--help", "--version"):
+        return argv
+    if first.startswith("-") or _looks_like_file(first):
+        return [DEFAULT_COMMAND, *argv]
+    return argv  # argparse says "invalid choice"; main turns that into "unknown command"
+
+
+def _looks_like_file(word: str) -> bool:
+    return os.sep in word or Path(word).suffix.lower() in (".yaml", ".yml", ".pgm", ".png") or Path(word).exists()
+
+
+def main(argv: Sequence[str] | None = None, *, now: datetime | None = None, extra: Sequence[Register] = ()) -> int:
+    """Run one command. ``now`` is the current time, passed in by the entry point: the core
+    never reads the clock (it is used for warnings such as a one-off window in the past)."""
+    parser = build_parser(extra)
+    names = set(parser._subparsers._group_actions[0].choices)  # type: ignore[union-attr]
+    args_list = _with_default_command(list(sys.argv[1:] if argv is None else argv), names)
+    if args_list and not args_list[0].startswith("-") and args_list[0] not in names:
+        listed = ", ".join(sorted(names))
+        print(f"tvo: error: unknown command {args_list[0]!r} (commands: {listed}; "
+              "or give a map or schedule file to open the console)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    args = parser.parse_args(args_list)
+    args.now = now
+    run: Callable[[argparse.Namespace], Outcome] | None = getattr(args, "run", None)
+    if run is None:
+        parser.print_help()
+        return EXIT_OK
+    try:
+        return emit(run(args), as_json=bool(getattr(args, "json", False)))
+    except NoPathError as exc:
+        print(f"tvo: no path: {exc}", file=sys.stderr)
+        return EXIT_NEGATIVE
+    except TvoError as exc:
+        print(f"tvo: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:
+        # The reader went away (``tvo ... | head``): stop quietly, as Unix tools do.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK

@@ -1,0 +1,28 @@
+"""Arguments that several commands share, defined once."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..robot.model import PRESETS
+from .output import EXIT_BAD_INPUT
+
+DEFAULT_ROBOT = "turtlebot"
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with tvo's exit code for bad input and a short error line."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def add_robot(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--robot", default=DEFAULT_ROBOT, choices=sorted(PRESETS),
+                        help=f"the robot preset (default {DEFAULT_ROBOT})")
+
+
+def add_json(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print JSON")

@@ -1,0 +1,1 @@
+"""Maps: the occupancy grid, ROS map files and pixel geometry."""

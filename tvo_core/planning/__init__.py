@@ -1,0 +1,1 @@
+"""Planning: exact 8-connected shortest paths, with closures and blame; points and places."""

@@ -1,0 +1,1 @@
+"""The robot: the paper's diff-drive model, a path follower and missions on a schedule."""

@@ -1,0 +1,1 @@
+"""What ROS consumes: keepout masks and merged maps for Nav2 and map_server."""

@@ -1,0 +1,59 @@
+"""A closure: a region of the map closed during its windows (the paper's virtual obstacle)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from datetime import datetime, timedelta, tzinfo
+
+from ..maps.geometry import Rect
+from .timeparse import UTC
+from .windows import Interval, Window, merge_intervals
+
+
+@dataclass(frozen=True)
+class Closure:
+    """A rectangle closed during its windows; without windows it never applies."""
+
+    id: str
+    rect: Rect
+    label: str = ""
+    windows: tuple[Window, ...] = ()
+    enabled: bool = True
+    note: str = ""
+    line: int | None = field(default=None, compare=False)
+
+    @property
+    def title(self) -> str:
+        return self.label or self.id
+
+    def occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
+        """The merged intervals within [t0, t1) during which this closure applies."""
+        t0, t1 = t0.astimezone(UTC), t1.astimezone(UTC)
+        if not self.enabled or t1 <= t0:
+            return []
+        raw = [iv for w in self.windows for iv in w.occurrences(t0, t1, tz)]
+        clipped = [(max(s, t0), min(e, t1)) for s, e in raw]
+        return [iv for iv in merge_intervals(clipped) if iv[0] < iv[1]]
+
+    def next_interval(self, after: datetime, tz: tzinfo) -> Interval | None:
+        """The first merged occurrence that ends after ``after`` (looking ahead as far as needed)."""
+        if not self.enabled or not self.windows:
+            return None
+        span = timedelta(days=1)
+        while span <= timedelta(days=366 * 9):
+            found = self.occurrences(after, after + span, tz)
+            if found:
+                start, end = found[0]
+                if end >= after + span:  # it may run on past the look-ahead: see how far
+                    longer = self.occurrences(after, after + span * 8, tz)
+                    end = longer[0][1] if longer else end
+                return start, end
+            span *= 8
+        return None
+
+    def active_at(self, at: datetime, tz: tzinfo) -> bool:
+        if not self.enabled:
+            return False
+        at = at.astimezone(UTC)
+        tiny = at + timedelta(microseconds=1)
+        return any(s <= at < e for w in self.windows for s, e in w.occurrences(at, tiny, tz))

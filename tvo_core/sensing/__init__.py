@@ -1,0 +1,1 @@
+"""Sensing: a simulated laser and the paper's Algorithm 1 grid mapping."""
