@@ -47,9 +47,15 @@ def test_lifting_a_closure_never_erases_a_wall_under_it():
 
 def test_lifting_one_of_two_overlapping_closures_keeps_the_other():
     base = np.zeros((4, 8), bool)
+    a = Closure("a", Rect(0, 0, 5, 4), windows=(AlwaysWindow(),))
     b = Closure("b", Rect(3, 0, 8, 4), windows=(AlwaysWindow(),))
-    only_b = effective_blocked(base, [b])
+    both = effective_blocked(base, [a, b])
+    assert both.all()
+    only_b = effective_blocked(base, [b])  # lift a: the overlap [3, 5) stays closed because b covers it
     assert not only_b[:, 0:3].any() and only_b[:, 3:8].all()
+    only_a = effective_blocked(base, [a])
+    assert only_a[:, 0:5].all() and not only_a[:, 5:8].any()
+    assert not base.any()  # the base map is never written to
 
 
 def test_rect_is_top_left_inclusive_bottom_right_exclusive():

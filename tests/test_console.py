@@ -21,7 +21,7 @@ async def test_demo_at_noon_shows_the_detour():
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         screen = app.main_screen
-        assert screen.active_ids == ("cafeteria",)
+        assert screen.session.active_ids == ("cafeteria",)
         assert screen.path is not None and screen.path.length == pytest.approx(2451.1, abs=0.1)
         assert "+20.3 %" in screen.route_text()
 
@@ -31,14 +31,14 @@ async def test_clock_steps_open_and_close_the_window():
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         screen = app.main_screen
-        assert screen.active_ids == ()
+        assert screen.session.active_ids == ()
         await pilot.press("right_square_bracket", "right_square_bracket")  # 11:30
         await settle(pilot)
-        assert screen.active_ids == ("cafeteria",)
+        assert screen.session.active_ids == ("cafeteria",)
         assert screen.path.length > 2400
         await pilot.press(*["right_square_bracket"] * 8)  # 13:30
         await settle(pilot)
-        assert screen.active_ids == ()
+        assert screen.session.active_ids == ()
         assert screen.path.length == pytest.approx(2038.3, abs=0.1)
 
 
@@ -48,7 +48,7 @@ async def test_box_a_closure_attach_a_window_save_and_find_it_in_the_file(tmp_pa
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         screen = app.main_screen
-        screen._set_cursor((140, 600))  # in the west corridor
+        screen.map_view.move_to((140, 600))  # in the west corridor
         await pilot.press("n")
         await pilot.press("right", "right", "right", "right", "right", "right", "right", "right")
         await pilot.press("down", "down")
@@ -66,12 +66,12 @@ async def test_box_a_closure_attach_a_window_save_and_find_it_in_the_file(tmp_pa
         await pilot.press("ctrl+s")
         await settle(pilot)
         assert not isinstance(app.screen, ClosureDialog)
-        assert "wet-floor" in [c.id for c in screen.closures]
-        assert screen.dirty
-        assert screen.active_ids == ("wet-floor",)  # Monday 09:00
+        assert "wet-floor" in [c.id for c in screen.session.closures]
+        assert screen.session.dirty
+        assert screen.session.active_ids == ("wet-floor",)  # Monday 09:00
         await pilot.press("ctrl+s")
         await settle(pilot)
-        assert not screen.dirty
+        assert not screen.session.dirty
     saved = load_schedule(schedule)
     wet = saved.closure("wet-floor")
     assert wet.label == "Wet floor" and wet.windows[0].days == "mon-fri"
@@ -87,21 +87,21 @@ async def test_undo_restores_a_deleted_closure():
         await settle(pilot)
         screen = app.main_screen
         await pilot.press("c")  # select the first closure
-        assert screen.selected == "cafeteria"
+        assert screen.session.selected == "cafeteria"
         await pilot.press("d")
         await settle(pilot)
-        assert screen.closures == () and screen.active_ids == ()
+        assert screen.session.closures == () and screen.session.active_ids == ()
         assert screen.path.length == pytest.approx(2038.3, abs=0.1)
         await pilot.press("u")
         await settle(pilot)
-        assert [c.id for c in screen.closures] == ["cafeteria"]
-        assert screen.active_ids == ("cafeteria",) and not screen.dirty
+        assert [c.id for c in screen.session.closures] == ["cafeteria"]
+        assert screen.session.active_ids == ("cafeteria",) and not screen.session.dirty
         await pilot.press("x")  # disable
         await settle(pilot)
-        assert screen.active_ids == () and screen.dirty
+        assert screen.session.active_ids == () and screen.session.dirty
         await pilot.press("ctrl+z")
         await settle(pilot)
-        assert screen.active_ids == ("cafeteria",)
+        assert screen.session.active_ids == ("cafeteria",)
 
 
 async def test_a_bad_cron_is_refused_with_a_message():
@@ -124,7 +124,7 @@ async def test_a_bad_cron_is_refused_with_a_message():
         assert app.screen is dialog, "the dialog stays open"
         await pilot.press("escape")
         await pilot.pause()
-        assert [c.id for c in screen.closures] == ["cafeteria"]
+        assert [c.id for c in screen.session.closures] == ["cafeteria"]
 
 
 async def test_quitting_with_unsaved_work_asks():
@@ -183,7 +183,7 @@ async def test_start_goal_zoom_and_help():
         screen = app.main_screen
         view = app.screen.query_one(MapView)
         fit = view.scale
-        levels = screen.zoom_levels()
+        levels = screen.map_view.zoom_levels()
         assert levels[0] == 1 and levels[-1] == fit
         await pilot.press("z", "z")
         assert view.scale == levels[-3]
@@ -193,10 +193,10 @@ async def test_start_goal_zoom_and_help():
         assert view.scale == fit
         await pilot.press("z", "f")
         assert view.scale == fit
-        screen._set_cursor((152, 1187))
+        screen.map_view.move_to((152, 1187))
         await pilot.press("s")  # near n1: snaps to the place
         await settle(pilot)
-        assert screen.start == (152, 1187)
+        assert screen.session.start == (152, 1187)
         assert screen.path is not None and screen.path.start == (152, 1187)
         await pilot.press("question_mark")
         await pilot.pause()
@@ -250,16 +250,16 @@ async def test_the_laser_layer_shows_the_current_scan():
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         view = app.screen.query_one(MapView)
-        assert view.layers.scan is None
+        assert view.overlay.scan is None
         await pilot.press("v")
         await pilot.pause()
-        hits = view.layers.scan
+        hits = view.overlay.scan
         assert hits is not None and len(hits) > 300
-        start = app.main_screen.start
+        start = app.main_screen.session.start
         assert float(np.hypot(hits[:, 0] - start[0], hits[:, 1] - start[1]).max()) <= 8.0 / 0.05 + 1
         await pilot.press("v")
         await pilot.pause()
-        assert view.layers.scan is None
+        assert view.overlay.scan is None
 
 
 def test_console_command_line_refuses_bad_files_clearly(tmp_path):
@@ -290,7 +290,7 @@ async def test_a_map_with_a_new_schedule_saves_it_where_asked(tmp_path):
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         screen = app.main_screen
-        screen._set_cursor((20, 330))
+        screen.map_view.move_to((20, 330))
         await pilot.press("n", "right", "right", "enter")
         await pilot.pause()
         await pilot.press(*"Spill", "enter")
@@ -335,7 +335,7 @@ async def test_the_console_opens_real_maps(tmp_path):
             view = app.screen.query_one(MapView)
             assert view.scale >= 1 and app.main_screen.route_text().startswith("route: set start")
             await pilot.press("z", "f")
-            assert view.scale == app.main_screen.fit
+            assert view.scale == app.main_screen.map_view.fitted_scale
 
 
 async def test_resizing_refits_the_map():
@@ -347,7 +347,7 @@ async def test_resizing_refits_the_map():
         await pilot.resize_terminal(80, 24)
         await settle(pilot)
         assert view.scale > big, "a smaller terminal shows the whole map at a coarser scale"
-        assert view.scale == app.main_screen.fit
+        assert view.scale == app.main_screen.map_view.fitted_scale
         await pilot.resize_terminal(*SIZE)
         await settle(pilot)
         assert view.scale == big
@@ -359,18 +359,18 @@ async def test_redrawing_a_closures_box_keeps_its_windows_and_undoes():
         await settle(pilot)
         screen = app.main_screen
         await pilot.press("c")  # the cafeteria closure
-        before = screen.closures[0]
+        before = screen.session.closures[0]
         await pilot.press("r")
-        assert screen.anchor == (before.rect.x1, before.rect.y1)
+        assert screen.map_view.box_anchor == (before.rect.x1, before.rect.y1)
         await pilot.press("right", "right", "enter")
         await settle(pilot)
-        after = screen.closures[0]
+        after = screen.session.closures[0]
         assert after.id == "cafeteria" and after.windows == before.windows and after.label == before.label
         assert after.rect.x1 == before.rect.x1 and after.rect.x2 > before.rect.x2
-        assert screen.dirty and screen.active_ids == ("cafeteria",)
+        assert screen.session.dirty and screen.session.active_ids == ("cafeteria",)
         await pilot.press("u")
         await settle(pilot)
-        assert screen.closures[0].rect == before.rect and not screen.dirty
+        assert screen.session.closures[0].rect == before.rect and not screen.session.dirty
 
 
 async def test_the_route_error_names_the_closure_like_the_cli():
@@ -378,7 +378,7 @@ async def test_the_route_error_names_the_closure_like_the_cli():
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         screen = app.main_screen
-        screen._set_cursor((586, 1187))  # inside the active cafeteria closure
+        screen.map_view.move_to((586, 1187))  # inside the active cafeteria closure
         await pilot.press("s")
         await settle(pilot)
         assert screen.path is None

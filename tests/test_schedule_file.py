@@ -92,7 +92,6 @@ def test_closure_problems(tmp_path):
         shape: round
     """
     found = problems_of(tmp_path, text, map_size=(100, 100))
-    messages = {(l, m.split(":")[0] if False else m) for l, _, m in found}
     text_all = "\n".join(f"{l}: {m}" for l, _, m in found)
     assert "2: unknown timezone 'Mars/Olympus'" in text_all
     assert "5: rect [10, 10, 5, 20] is inverted" in text_all
@@ -100,7 +99,7 @@ def test_closure_problems(tmp_path):
     assert "7: rect [0, 0, 0, 5] is empty" in text_all
     assert "9: rect [0, 0, 900, 5] is outside the map (100 x 100 pixels)" in text_all
     assert "10: unknown key 'shape'" in text_all
-    assert messages
+    assert {severity for line, severity, _ in found if line in (2, 5, 6, 7, 9, 10)} == {"error"}
 
 
 def test_not_a_schedule_and_bad_yaml(tmp_path):

@@ -36,16 +36,16 @@ class TvoApp(App):
         self.demo = demo
         self.robot = robot
 
-    def on_mount(self) -> None:
+    def get_default_screen(self) -> ConsoleScreen:
         name = self.doc.path.name if self.doc.path else "new schedule"
         self.sub_title = f"{name}{' (demo)' if self.demo else ''}"
-        self.push_screen(ConsoleScreen(self.grid, self.doc, self.clock, demo=self.demo, robot=self.robot))
+        self._console = ConsoleScreen(self.grid, self.doc, self.clock, demo=self.demo, robot=self.robot)
+        return self._console
 
     @property
     def main_screen(self) -> ConsoleScreen:
-        screen = self.screen_stack[1] if len(self.screen_stack) > 1 else self.screen
-        assert isinstance(screen, ConsoleScreen)
-        return screen
+        """The console screen, whatever dialogs are open over it."""
+        return self._console
 
 
 def make_app(*, schedule: str | Path | None = None, map_path: str | Path | None = None,

@@ -11,27 +11,30 @@ class ConsoleCommands(Provider):
     """Offers each of the console screen's bindings, and the named places as start or goal."""
 
     def _entries(self):
+        from .app import TvoApp
         from .screens.console import ConsoleScreen
+        from .widgets.map_view import MapView
 
-        screen = self.app.screen_stack[1] if len(self.app.screen_stack) > 1 else None
-        if not isinstance(screen, ConsoleScreen):
+        if not isinstance(self.app, TvoApp):
             return []
+        screen = self.app.main_screen
         seen = set()
         entries = []
-        for binding in ConsoleScreen.BINDINGS:
+        for binding in [*MapView.BINDINGS, *ConsoleScreen.BINDINGS]:
             if binding.description in seen or binding.action.startswith("move_cursor"):
                 continue
             seen.add(binding.description)
             key = binding.key_display or binding.key
-            entries.append((f"{binding.description} ({key})", partial(screen.run_action, binding.action)))
-        for name, cell in screen.doc.schedule.places.items():
+            target = screen.map_view if binding in MapView.BINDINGS else screen
+            entries.append((f"{binding.description} ({key})", partial(target.run_action, binding.action)))
+        for name, cell in screen.session.places.items():
             entries.append((f"Start at place {name}", partial(self._place, screen, "start", cell)))
             entries.append((f"Goal at place {name}", partial(self._place, screen, "goal", cell)))
         return entries
 
     @staticmethod
     def _place(screen, which: str, cell) -> None:
-        setattr(screen, which, cell)
+        setattr(screen.session, which, cell)
         screen.update_all()
 
     async def discover(self) -> Hits:

@@ -1,28 +1,44 @@
-"""Messages that travel up from workers and widgets to the console screen."""
+"""Messages that travel up from the workers to the console screen (widgets nest their own)."""
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from dataclasses import dataclass, field
 
 from textual.message import Message
 
+from tvo_core.planning.forecast import Stretch
 from tvo_core.planning.planner import Path
+from tvo_core.robot.simulate import Frame
 
 
 @dataclass
 class PathReady(Message):
     """A planning worker finished; ``key`` says which request it answers."""
 
-    key: tuple
+    key: Hashable
     path: Path | None
     baseline: float | None
-    active: tuple[str, ...]
     error: str | None = None
 
 
 @dataclass
 class ForecastReady(Message):
-    """Route lengths over the coming day, one per stretch with a constant active set."""
+    """Route lengths over the span the timeline shows, one per stretch with one active set."""
 
-    key: tuple
-    points: list[tuple[float, float | None]] = field(default_factory=list)  # (hours from start, length)
+    key: Hashable
+    stretches: list[Stretch] = field(default_factory=list)
+
+
+@dataclass
+class RobotMoved(Message):
+    """The robot worker drove up to the clock: the frames it stepped through, in order."""
+
+    frames: list[Frame]
+
+
+@dataclass
+class RobotFailed(Message):
+    """The robot could not set off (its start or goal is blocked, say)."""
+
+    reason: str

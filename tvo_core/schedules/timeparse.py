@@ -134,3 +134,12 @@ def iso(dt: datetime, tz: tzinfo | None = None) -> str:
     if tz is not None:
         dt = dt.astimezone(tz)
     return dt.replace(microsecond=0).isoformat()
+
+
+def parse_when(text: str, tz: tzinfo, now: datetime) -> datetime:
+    """``HH:MM`` (that time on ``now``'s day, in ``tz``) or an ISO instant, as operators type them."""
+    stripped = text.strip()
+    if _CLOCK.match(stripped):
+        today = now.astimezone(tz).date()
+        return localize(datetime.combine(today, parse_clock(stripped)), tz)
+    return parse_instant(stripped, tz)

@@ -22,11 +22,16 @@ from tvo_core.schedules.timeparse import format_duration, parse_between, parse_d
 KINDS = [
     ("Daily, between two times", "daily"),
     ("Weekdays, between two times", "weekdays"),
+    ("Weekends, between two times", "weekends"),
+    ("Some days, between two times", "days"),
     ("Once, for N minutes from now", "oneoff"),
     ("Always, until removed", "always"),
     ("Cron expression with a duration", "cron"),
 ]
-FIELDS = {"daily": ("between",), "weekdays": ("between",), "oneoff": ("minutes",), "always": (), "cron": ("cron", "duration")}
+#: The days a between window keeps for each preset; "days" takes them from its own field.
+PRESET_DAYS = {"daily": "*", "weekdays": "mon-fri", "weekends": "sat,sun"}
+FIELDS = {"daily": ("between",), "weekdays": ("between",), "weekends": ("between",), "days": ("between", "days"),
+          "oneoff": ("minutes",), "always": (), "cron": ("cron", "duration")}
 
 
 @dataclass(frozen=True)
@@ -50,15 +55,14 @@ def unique_id(label: str, taken: set[str]) -> str:
 
 def window_fields(window: Window | None, now: datetime) -> dict[str, str]:
     """The dialog's fields for an existing window."""
-    values = {"kind": "daily", "between": "11:30-13:30", "minutes": "20", "cron": "30 11 * * 1-5", "duration": "2h"}
+    values = {"kind": "daily", "between": "11:30-13:30", "days": "mon,wed,fri", "minutes": "20",
+              "cron": "30 11 * * 1-5", "duration": "2h"}
     if isinstance(window, BetweenWindow):
-        values["kind"] = "weekdays" if window.days == "mon-fri" else "daily"
+        preset = next((kind for kind, days in PRESET_DAYS.items() if days == window.days), None)
+        values["kind"] = preset or "days"
         values["between"] = f"{window.start:%H:%M}-{window.end:%H:%M}"
-        if window.days not in ("*", "mon-fri"):
-            values.update(kind="cron", cron=f"{window.start.minute} {window.start.hour} * * {window.days}")
-            values["duration"] = format_duration(
-                (datetime.combine(now.date(), window.end) - datetime.combine(now.date(), window.start)) % timedelta(days=1)
-            )
+        if preset is None:
+            values["days"] = window.days
     elif isinstance(window, CronWindow):
         values.update(kind="cron", cron=window.cron, duration=format_duration(window.duration))
     elif isinstance(window, OneOffWindow):
@@ -71,9 +75,9 @@ def window_fields(window: Window | None, now: datetime) -> dict[str, str]:
 def build_window(values: dict[str, str], now: datetime) -> Window:
     """The window the fields describe; raises TvoError with what is wrong."""
     kind = values["kind"]
-    if kind in ("daily", "weekdays"):
+    if kind in FIELDS and "between" in FIELDS[kind]:
         start, end = parse_between(values["between"])
-        return BetweenWindow(start, end, days_to_cron("weekdays" if kind == "weekdays" else "daily"))
+        return BetweenWindow(start, end, days_to_cron(values["days"] if kind == "days" else PRESET_DAYS[kind]))
     if kind == "oneoff":
         text = values["minutes"].strip()
         if not text.isdigit() or int(text) <= 0:
@@ -113,6 +117,8 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             yield Select(KINDS, value=self.values["kind"], allow_blank=False, id="kind")
             yield Label("Between (HH:MM-HH:MM; an end before the start crosses midnight)", id="between-label", classes="field between")
             yield Input(value=self.values["between"], id="between", classes="field between")
+            yield Label("Days (mon-fri, sat,sun, mon,wed,fri or a cron day field like 1-5)", classes="field days")
+            yield Input(value=self.values["days"], id="days", classes="field days")
             yield Label("Minutes from now", classes="field minutes")
             yield Input(value=self.values["minutes"], id="minutes", classes="field minutes")
             yield Label("Cron (minute hour day month weekday, or @daily)", classes="field cron")
@@ -173,7 +179,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
 
     @on(Input.Changed)
     def _field_changed(self, event: Input.Changed) -> None:
-        if event.input.id in ("between", "minutes", "cron", "duration"):
+        if event.input.id in ("between", "days", "minutes", "cron", "duration"):
             self.values[event.input.id] = event.value
             self._validate()
 
@@ -199,6 +205,9 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         window = build_window(self.values, self.now)
         label = self.query_one("#label", Input).value.strip()
         if self.existing:
+            first = self.existing.windows[0] if self.existing.windows else None
+            if first is not None and window_fields(first, self.now) == self.values:
+                window = first  # untouched fields: keep the window exactly as it was (a one-off's start, say)
             closure = replace(self.existing, label=label, windows=(window, *self.existing.windows[1:]))
         else:
             closure = Closure(unique_id(label, self.taken), self.rect, label, (window,))

@@ -5,8 +5,11 @@ is an upper half block whose foreground is one square of map and background the 
 At scale ``s`` a square covers s x s pixels and is drawn as a wall when it holds at least ``s``
 occupied pixels, one pixel-line's worth: a one-pixel wall crossing the square always shows,
 while a door with wall on either side leaves fewer than ``s`` and stays open, at every zoom;
-lone speckles do not darken whole squares. Overlays (closures, the
-path, start, goal, the robot, the cursor and a box being drawn) come down as attributes.
+lone speckles do not darken whole squares.
+
+The view owns what is about looking and pointing: the cursor, the zoom and the box being drawn.
+It reports with messages (``CursorMoved``, ``BoxDrawn``, ``BoxCancelled``); what to draw over the
+map (closures, the path, start, goal, the robot) comes down as the ``overlay`` attribute.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import numpy as np
 from rich.segment import Segment
 from rich.style import Style
 from textual import events
+from textual.binding import Binding
 from textual.geometry import Size
 from textual.message import Message
 from textual.reactive import reactive
@@ -30,10 +34,15 @@ from tvo_core.maps.grid import OccupancyGrid
 from .. import palette as P
 
 ARROWS = "→↗↑↖←↙↓↘"
+STEP_BIG = 10
+
+
+def _move(key: str, dx: int, dy: int, name: str) -> Binding:
+    return Binding(key, f"move_cursor({dx},{dy})", name, show=False, id=f"move_cursor_{key.replace('+', '_')}")
 
 
 @dataclass(frozen=True, eq=False)
-class Layers:
+class Overlay:
     """What to draw over the map. Closures come as (rect, state) with state active/later/off."""
 
     closures: tuple[tuple[Rect, str], ...] = ()
@@ -42,7 +51,6 @@ class Layers:
     start: tuple[int, int] | None = None
     goal: tuple[int, int] | None = None
     robot: tuple[float, float, float] | None = None  # pixels x, y and heading (rad, y up)
-    box: Rect | None = None
     scan: np.ndarray | None = None  # (N, 2) pixels where the laser's beams hit
 
 
@@ -75,29 +83,133 @@ def fit_scale(grid: OccupancyGrid, width: int, height: int) -> int:
 
 
 class MapView(ScrollView, can_focus=True):
-    """The map widget. Set ``scale``, ``cursor`` and ``layers``; it posts ``Clicked``."""
+    """The map widget: set ``overlay``; it owns ``cursor``, ``scale`` and the box being drawn."""
 
     DEFAULT_CSS = """
     MapView { scrollbar-size: 1 1; }
     """
 
+    BINDINGS = [
+        _move("up", 0, -1, "Cursor up"), _move("down", 0, 1, "Cursor down"),
+        _move("left", -1, 0, "Cursor left"), _move("right", 1, 0, "Cursor right"),
+        _move("k", 0, -1, "Cursor up"), _move("j", 0, 1, "Cursor down"),
+        _move("h", -1, 0, "Cursor left"), _move("l", 1, 0, "Cursor right"),
+        _move("shift+up", 0, -STEP_BIG, "Cursor up fast"), _move("shift+down", 0, STEP_BIG, "Cursor down fast"),
+        _move("shift+left", -STEP_BIG, 0, "Cursor left fast"), _move("shift+right", STEP_BIG, 0, "Cursor right fast"),
+        _move("K", 0, -STEP_BIG, "Cursor up fast"), _move("J", 0, STEP_BIG, "Cursor down fast"),
+        _move("H", -STEP_BIG, 0, "Cursor left fast"), _move("L", STEP_BIG, 0, "Cursor right fast"),
+        Binding("n", "new_box", "New", id="new_box"),
+        Binding("enter", "confirm_box", "Confirm box", id="confirm_box"),
+        Binding("escape", "cancel_box", "Cancel box", id="cancel_box"),
+        Binding("z", "zoom(1)", "Zoom in", show=False, id="zoom_in"),
+        Binding("Z", "zoom(-1)", "Zoom out", show=False, id="zoom_out"),
+        Binding("f", "fit", "Fit map", show=False, id="fit"),
+    ]
+
     scale: reactive[int] = reactive(4)
     cursor: reactive[tuple[int, int]] = reactive((0, 0))
-    layers: reactive[Layers] = reactive(Layers, always_update=True)
+    overlay: reactive[Overlay] = reactive(Overlay, always_update=True)
+    box_anchor: reactive[tuple[int, int] | None] = reactive(None)
 
     @dataclass
-    class Clicked(Message):
-        """The operator clicked a map pixel."""
+    class CursorMoved(Message):
+        """The cursor is on pixel (x, y); ``box`` is the box being drawn, if any."""
 
         x: int
         y: int
+        box: Rect | None
+
+    @dataclass
+    class BoxDrawn(Message):
+        """The operator confirmed a box (clipped to the map)."""
+
+        rect: Rect
+
+    @dataclass
+    class BoxCancelled(Message):
+        """The operator dropped the box being drawn."""
 
     def __init__(self, grid: OccupancyGrid, **kwargs) -> None:
         super().__init__(**kwargs)
         self.grid = grid
+        self.fitted_scale = 1
+        self._zoomed = False  # until the operator zooms, the map keeps fitting the widget
         self._base_cache: dict[int, np.ndarray] = {}
         self._codes: np.ndarray = np.zeros((1, 1), np.uint8)
         self._glyphs: dict[tuple[int, int], tuple[str, Style]] = {}
+
+    @property
+    def box(self) -> Rect | None:
+        return Rect.from_corners(*self.box_anchor, *self.cursor) if self.box_anchor is not None else None
+
+    # -- pointing -------------------------------------------------------------------------------
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        if action in ("confirm_box", "cancel_box"):  # shown in the footer only while a box is drawn
+            return self.box_anchor is not None
+        return True
+
+    def move_to(self, cell: tuple[int, int]) -> None:
+        """Put the cursor on ``cell`` (clamped to the map) and say so."""
+        x = min(max(0, int(cell[0])), self.grid.width - 1)
+        y = min(max(0, int(cell[1])), self.grid.height - 1)
+        self.cursor = (x, y)
+        self.post_message(self.CursorMoved(x, y, self.box))
+
+    def action_move_cursor(self, dx: int, dy: int) -> None:
+        self.move_to((self.cursor[0] + dx * self.scale, self.cursor[1] + dy * self.scale))
+
+    def action_new_box(self) -> None:
+        self.begin_box(self.cursor)
+
+    def begin_box(self, anchor: tuple[int, int], cursor: tuple[int, int] | None = None) -> None:
+        """Start a box at ``anchor``; ``cursor`` (the opposite corner) defaults to where it is."""
+        self.box_anchor = anchor
+        self.refresh_bindings()
+        self.move_to(cursor or self.cursor)
+
+    def action_confirm_box(self) -> None:
+        box = self.box
+        if box is None:
+            return
+        self.box_anchor = None
+        self.refresh_bindings()
+        self.post_message(self.BoxDrawn(box.clipped(self.grid.width, self.grid.height)))
+
+    def action_cancel_box(self) -> None:
+        if self.box_anchor is None:
+            return
+        self.box_anchor = None
+        self.refresh_bindings()
+        self.post_message(self.BoxCancelled())
+        self.post_message(self.CursorMoved(*self.cursor, None))
+
+    # -- zoom -----------------------------------------------------------------------------------
+
+    def zoom_levels(self) -> list[int]:
+        """Scales from 1:1 up to the whole map: powers of two and the fitting scale."""
+        fit = self.fitted_scale
+        return sorted({1, fit} | {2**k for k in range(1, 16) if 2**k < fit})
+
+    def action_zoom(self, direction: int) -> None:
+        self._zoomed = True
+        levels = self.zoom_levels()
+        if direction > 0:
+            smaller = [s for s in levels if s < self.scale]
+            self.scale = smaller[-1] if smaller else levels[0]
+        else:
+            larger = [s for s in levels if s > self.scale]
+            self.scale = larger[0] if larger else levels[-1]
+        self.move_to(self.cursor)
+
+    def action_fit(self) -> None:
+        # The whole widget, not the part beside the scrollbars: fitted, the map needs none.
+        self.fitted_scale = fit_scale(self.grid, *self.size)
+        self.scale = self.fitted_scale
+
+    def on_resize(self) -> None:
+        if self.scale == self.fitted_scale or not self._zoomed:
+            self.action_fit()
 
     # -- attributes down ------------------------------------------------------------------------
 
@@ -110,13 +222,17 @@ class MapView(ScrollView, can_focus=True):
         self._rebuild()
         self.scroll_to_cursor(animate=False)
 
-    def watch_layers(self) -> None:
+    def watch_overlay(self) -> None:
+        self._rebuild()
+
+    def watch_box_anchor(self) -> None:
         self._rebuild()
 
     def on_mount(self) -> None:
         self.virtual_size = Size(math.ceil(self.grid.width / self.scale),
                                  math.ceil(math.ceil(self.grid.height / self.scale) / 2))
         self._rebuild()
+        self.call_after_refresh(self.action_fit)
 
     def base(self, scale: int) -> np.ndarray:
         if scale not in self._base_cache:
@@ -164,29 +280,30 @@ class MapView(ScrollView, can_focus=True):
     def _rebuild(self) -> None:
         base = self.base(self.scale)
         codes = base.copy()
-        layers = self.layers
-        for rect, state in layers.closures:
+        overlay = self.overlay
+        for rect, state in overlay.closures:
             fill, wall = P.STATE_CODES[state]
             self._paint_rect(codes, base, rect, fill, wall)
-        if layers.selected is not None:
-            self._outline(codes, layers.selected, P.SELECTED)
-        if layers.path is not None and len(layers.path):
-            squares = np.unique(layers.path // self.scale, axis=0)
+        if overlay.selected is not None:
+            self._outline(codes, overlay.selected, P.SELECTED)
+        if overlay.path is not None and len(overlay.path):
+            squares = np.unique(overlay.path // self.scale, axis=0)
             codes[squares[:, 1], squares[:, 0]] = P.PATH
-        if layers.scan is not None and len(layers.scan):
-            squares = (layers.scan // self.scale).astype(np.int64)
+        if overlay.scan is not None and len(overlay.scan):
+            squares = (overlay.scan // self.scale).astype(np.int64)
             keep = (squares[:, 0] >= 0) & (squares[:, 1] >= 0) & (squares[:, 0] < codes.shape[1]) & (squares[:, 1] < codes.shape[0])
             squares = squares[keep]
             codes[squares[:, 1], squares[:, 0]] = P.SCAN
-        if layers.box is not None:
-            self._outline(codes, layers.box, P.BOX)
-        for point, code in ((layers.start, P.START), (layers.goal, P.GOAL)):
+        box = self.box
+        if box is not None:
+            self._outline(codes, box, P.BOX)
+        for point, code in ((overlay.start, P.START), (overlay.goal, P.GOAL)):
             if point is not None:
                 qx, qy = self.square_of(*point)
                 codes[qy, qx] = code
         glyphs: dict[tuple[int, int], tuple[str, Style]] = {}
-        if layers.robot is not None:
-            rx, ry, heading = layers.robot
+        if overlay.robot is not None:
+            rx, ry, heading = overlay.robot
             qx, qy = self.square_of(rx, ry)
             codes[qy, qx] = P.ROBOT
             arrow = ARROWS[int(round((heading % (2 * math.pi)) / (math.pi / 4))) % 8]
@@ -237,6 +354,4 @@ class MapView(ScrollView, can_focus=True):
         sx, sy = self.scroll_offset
         qx = sx + offset.x
         qy = (sy + offset.y) * 2
-        x = min(self.grid.width - 1, qx * self.scale + self.scale // 2)
-        y = min(self.grid.height - 1, qy * self.scale + self.scale // 2)
-        self.post_message(self.Clicked(int(x), int(y)))
+        self.move_to((qx * self.scale + self.scale // 2, qy * self.scale + self.scale // 2))

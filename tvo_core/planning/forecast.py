@@ -1,0 +1,44 @@
+"""The route over a span of time: its length for each stretch during which one set of closures applies.
+
+Each distinct active set is planned once, however often it recurs in the span.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from datetime import datetime, tzinfo
+
+import numpy as np
+
+from ..errors import NoPathError
+from ..schedules.closure import Closure
+from ..schedules.merge import effective_blocked
+from ..schedules.timeline import timeline
+from .planner import Point, plan
+
+
+@dataclass(frozen=True)
+class Stretch:
+    """``[start, end)`` with the closures ``active`` then, and the route's length (None: no route)."""
+
+    start: datetime
+    end: datetime
+    active: tuple[str, ...]
+    length: float | None
+
+
+def forecast(base: np.ndarray, closures: Sequence[Closure], start: Point, goal: Point,
+             t0: datetime, t1: datetime, tz: tzinfo) -> list[Stretch]:
+    """The route from ``start`` to ``goal`` over ``[t0, t1)``, one :class:`Stretch` per segment."""
+    lengths: dict[tuple[str, ...], float | None] = {}
+    out = []
+    for segment in timeline(closures, t0, t1, tz):
+        if segment.active not in lengths:
+            on = [c for c in closures if c.id in segment.active]
+            try:
+                lengths[segment.active] = plan(effective_blocked(base, on), start, goal).length
+            except NoPathError:
+                lengths[segment.active] = None
+        out.append(Stretch(segment.start, segment.end, segment.active, lengths[segment.active]))
+    return out

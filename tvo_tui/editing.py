@@ -1,0 +1,177 @@
+"""The console's editing state, with no Textual in it: unit tests drive it directly.
+
+It holds what the operator is working on: the schedule document, undo history and whether there
+are unsaved changes, the selected closure, the route's two ends and the clock. The screen turns
+keys into calls here and pushes the results down to the widgets; nothing here draws.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from datetime import datetime, tzinfo
+
+from tvo_core.maps.geometry import Rect
+from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.schedule_file import ScheduleDocument
+from tvo_core.schedules.timeline import active
+
+from .clock import SimClock
+
+Cell = tuple[int, int]
+
+
+@dataclasses.dataclass(frozen=True)
+class Change:
+    """What moving the clock did: closures whose windows opened and closed, at ``at``."""
+
+    at: datetime
+    opened: tuple[str, ...] = ()
+    closed: tuple[str, ...] = ()
+
+    def __bool__(self) -> bool:
+        return bool(self.opened or self.closed)
+
+
+class EditSession:
+    """One schedule being edited. Every edit is undoable; ``dirty`` compares with what was saved."""
+
+    def __init__(self, doc: ScheduleDocument, clock: SimClock, *, demo: bool = False) -> None:
+        self.doc = doc
+        self.clock = clock
+        self.demo = demo
+        self.saved: tuple[Closure, ...] = doc.schedule.closures
+        self.history: list[tuple[Closure, ...]] = []
+        self.selected: str | None = None
+        self.reshaping: str | None = None  # the closure whose box is being redrawn
+        places = doc.schedule.places
+        self.start: Cell | None = places.get("S")
+        self.goal: Cell | None = places.get("G")
+        #: Bumped on every edit, so cached plans and forecasts know they are stale.
+        self.generation = 0
+        self.active_ids: tuple[str, ...] = self._active_now()
+
+    # -- what is there ------------------------------------------------------------------------
+
+    @property
+    def closures(self) -> tuple[Closure, ...]:
+        return self.doc.schedule.closures
+
+    @property
+    def tz(self) -> tzinfo:
+        return self.doc.schedule.tz
+
+    @property
+    def places(self) -> dict[str, Cell]:
+        return self.doc.schedule.places
+
+    @property
+    def dirty(self) -> bool:
+        return self.closures != self.saved
+
+    def closure(self, closure_id: str | None) -> Closure | None:
+        return next((c for c in self.closures if c.id == closure_id), None)
+
+    @property
+    def selected_closure(self) -> Closure | None:
+        return self.closure(self.selected)
+
+    def state_of(self, closure: Closure) -> str:
+        """``active``, ``later`` or ``off``: how the map and the list colour it."""
+        if not closure.enabled:
+            return "off"
+        return "active" if closure.id in self.active_ids else "later"
+
+    def active_closures(self) -> list[Closure]:
+        return [c for c in self.closures if c.id in self.active_ids]
+
+    # -- edits (each undoable) ----------------------------------------------------------------
+
+    def _edit(self, edit: Callable[[], None]) -> None:
+        self.history.append(self.closures)
+        edit()
+        self._changed()
+
+    def _changed(self) -> None:
+        self.generation += 1
+        self.active_ids = self._active_now()
+        if self.selected not in {c.id for c in self.closures}:
+            self.selected = None
+
+    def put(self, closure: Closure) -> None:
+        """Add a closure, or replace the one with its id; it becomes the selection."""
+        self._edit(lambda: self.doc.put(closure))
+        self.selected = closure.id
+
+    def remove(self, closure_id: str) -> None:
+        self._edit(lambda: self.doc.remove(closure_id))
+        self.selected = None
+
+    def toggle_enabled(self, closure_id: str) -> None:
+        closure = self.closure(closure_id)
+        if closure is not None:
+            self.put(dataclasses.replace(closure, enabled=not closure.enabled))
+
+    def reshape(self, closure_id: str, rect: Rect) -> None:
+        closure = self.closure(closure_id)
+        if closure is not None:
+            self.put(dataclasses.replace(closure, rect=rect))
+
+    def undo(self) -> bool:
+        """Go back one edit; False when there is nothing to undo."""
+        if not self.history:
+            return False
+        previous = self.history.pop()
+        returning = {c.id for c in previous} - {c.id for c in self.closures}
+        self.doc.set_closures(previous)
+        if len(returning) == 1:  # a deleted closure comes back selected, as it left
+            self.selected = returning.pop()
+        self._changed()
+        return True
+
+    def mark_saved(self) -> None:
+        self.saved = self.closures
+        self.demo = False
+
+    # -- selection and the route's ends ---------------------------------------------------------
+
+    def select(self, closure_id: str | None) -> None:
+        self.selected = closure_id if self.closure(closure_id) is not None else None
+
+    def select_next(self) -> Closure | None:
+        if not self.closures:
+            return None
+        ids = [c.id for c in self.closures]
+        index = (ids.index(self.selected) + 1) % len(ids) if self.selected in ids else 0
+        self.selected = ids[index]
+        return self.closures[index]
+
+    def select_under(self, cell: Cell) -> bool:
+        """Select the topmost closure under ``cell``; True if the selection changed."""
+        under = [c for c in self.closures if c.rect.contains(*cell)]
+        if under and under[-1].id != self.selected:
+            self.selected = under[-1].id
+            return True
+        return False
+
+    def snap(self, cell: Cell, reach: float) -> tuple[Cell, str | None]:
+        """The named place within ``reach`` pixels of ``cell`` (and its name), or ``cell`` itself."""
+        best: tuple[float, Cell, str] | None = None
+        for name, (px, py) in self.places.items():
+            d = math.hypot(px - cell[0], py - cell[1])
+            if d <= reach and (best is None or d < best[0]):
+                best = (d, (px, py), name)
+        return (best[1], best[2]) if best else (cell, None)
+
+    # -- the clock ------------------------------------------------------------------------------
+
+    def _active_now(self) -> tuple[str, ...]:
+        return tuple(c.id for c in active(self.closures, self.clock.now, self.tz))
+
+    def time_moved(self) -> Change:
+        """Recompute what is active at the clock's time; says what opened and closed."""
+        before = set(self.active_ids)
+        self.active_ids = self._active_now()
+        after = set(self.active_ids)
+        return Change(self.clock.now, tuple(sorted(after - before)), tuple(sorted(before - after)))

@@ -1,0 +1,55 @@
+"""How the console says things: times relative to the clock, when a closure applies, the route.
+
+Plain functions over plain data, so the words are unit-tested without a terminal.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime, timedelta, tzinfo
+
+from tvo_core.planning.planner import Path
+from tvo_core.schedules.closure import Closure
+
+
+def clock_text(at: datetime, now: datetime, tz: tzinfo) -> str:
+    """``13:30``, ``13:30 tomorrow`` or ``Tue 15 Dec 13:30``, read from ``now``."""
+    local, today = at.astimezone(tz), now.astimezone(tz)
+    if local.date() == today.date():
+        return f"{local:%H:%M}"
+    if local.date() == (today + timedelta(days=1)).date():
+        return f"{local:%H:%M} tomorrow"
+    return f"{local:%a %d %b %H:%M}"
+
+
+def when_text(closure: Closure, now: datetime, tz: tzinfo) -> str:
+    """What the closure does next: ``closed until 13:30``, ``closes 11:30 tomorrow``."""
+    if not closure.enabled:
+        return "disabled"
+    if not closure.windows:
+        return "no window: never applies"
+    interval = closure.next_interval(now, tz)
+    if interval is None:
+        return "no further windows"
+    start, end = interval
+    if start <= now:
+        return f"closed until {clock_text(end, now, tz)}"
+    return f"closes {clock_text(start, now, tz)}"
+
+
+def windows_text(closure: Closure) -> str:
+    return "; ".join(w.describe() for w in closure.windows) or "no window"
+
+
+def route_text(path: Path | None, error: str | None, baseline: float | None, resolution: float,
+               *, ends_set: bool) -> str:
+    """The status bar's route: length in pixels and metres, and the change against no closures."""
+    if not ends_set:
+        return "route: set start (s) and goal (g)"
+    if error:
+        return f"no route: {error}"
+    if path is None:
+        return "route: planning…"
+    text = f"{path.length:.0f} px ({path.length * resolution:.1f} m)"
+    if baseline:
+        text += f", {(path.length / baseline - 1) * 100:+.1f} %"
+    return text
