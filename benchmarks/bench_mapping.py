@@ -18,36 +18,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from benchmarks._common import ROOT, best_of, table  # noqa: E402
+from tests.references import per_cell  # noqa: E402
 from tvo_core.sensing.laser import UHG_08LX, scan  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.sensing.mapping import InverseModel, LogOddsMap  # noqa: E402
-
-
-def per_cell(grid, s, model: InverseModel, laser) -> np.ndarray:
-    """Algorithm 1 literally: a Python loop over the cells in reach."""
-    res, height = grid.resolution, grid.height
-    out = np.zeros(grid.shape, np.float32)
-    reach = int(math.ceil(laser.max_range / res)) + 1
-    px, py = int(s.x / res), int(height - s.y / res)
-    for y in range(max(0, py - reach), min(grid.height, py + reach + 1)):
-        for x in range(max(0, px - reach), min(grid.width, px + reach + 1)):
-            cx, cy = (x + 0.5) * res, (height - y - 0.5) * res
-            r = math.hypot(cx - s.x, cy - s.y)
-            phi = (math.atan2(cy - s.y, cx - s.x) - s.theta + math.pi) % (2 * math.pi) - math.pi
-            k = int(round((phi - s.angles[0]) / laser.increment))
-            if not 0 <= k < len(s.angles):
-                continue
-            z = s.ranges[k]
-            if r > min(laser.max_range, z + model.thickness / 2) or abs(phi - s.angles[k]) > laser.increment / 2:
-                p = model.l0
-            elif z < laser.max_range and abs(r - z) < model.thickness / 2:
-                p = model.l_occupied
-            elif r <= z:
-                p = model.l_free
-            else:
-                p = model.l0
-            out[y, x] += p - model.l0
-    return out
 
 
 def main() -> None:

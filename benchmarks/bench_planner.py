@@ -23,13 +23,12 @@ import numpy as np
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent.parent))
 
 from benchmarks._common import ROOT, SHARED, best_of, table  # noqa: E402
+from tests.references import MOVES, SQ2, csr_graph, grid_edges, scipy_solve  # noqa: E402
 from tvo_core.schedules.merge import effective_blocked  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.planning.planner import Planner, plan  # noqa: E402
 from tvo_core.schedules.schedule_file import load_schedule  # noqa: E402
 
-SQ2 = math.sqrt(2)
-MOVES = [(1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0), (1, 1, SQ2), (1, -1, SQ2), (-1, 1, SQ2), (-1, -1, SQ2)]
 
 
 def python_astar(blocked: np.ndarray, start, goal) -> float:
@@ -64,43 +63,6 @@ def python_astar(blocked: np.ndarray, start, goal) -> float:
                 g[(nx, ny)] = nc
                 heapq.heappush(heap, (nc + octile(nx, ny), nc, (nx, ny)))
     return math.inf
-
-
-def grid_edges(blocked: np.ndarray, moves):
-    """For each move (dx, dy, cost): the arrays of legal steps (x, y) -> (nx, ny) and the cost,
-    with the planner's rules (into free cells, diagonals only past two free neighbours)."""
-    h, w = blocked.shape
-    free = ~blocked
-    for dx, dy, step in moves:
-        ys, xs = np.nonzero(free)
-        nx, ny = xs + dx, ys + dy
-        ok = (nx >= 0) & (ny >= 0) & (nx < w) & (ny < h)
-        xs, ys, nx, ny = xs[ok], ys[ok], nx[ok], ny[ok]
-        ok = free[ny, nx]
-        if dx and dy:
-            ok &= free[ys, nx] & free[ny, xs]
-        yield xs[ok], ys[ok], nx[ok], ny[ok], step
-
-
-def csr_graph(blocked: np.ndarray):
-    """The grid graph as a scipy CSR matrix over cell indices (free cells only)."""
-    from scipy.sparse import csr_matrix
-
-    h, w = blocked.shape
-    rows, cols, data = [], [], []
-    for xs, ys, nx, ny, step in grid_edges(blocked, MOVES):
-        rows.append(ys * w + xs)
-        cols.append(ny * w + nx)
-        data.append(np.full(len(xs), step))
-    return csr_matrix((np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w, h * w))
-
-
-def scipy_solve(graph, blocked, start, goal) -> float:
-    from scipy.sparse.csgraph import dijkstra
-
-    w = blocked.shape[1]
-    dist = dijkstra(graph, indices=start[1] * w + start[0])
-    return float(dist[goal[1] * w + goal[0]])
 
 
 def networkx_graph(blocked: np.ndarray):

@@ -126,3 +126,9 @@ def scan(grid: OccupancyGrid, x: float, y: float, theta: float, *, model: LaserM
         noise = np.clip(rng.normal(0.0, bound / 3.0), -bound, bound)
         ranges = np.where(hit, np.clip(ranges + noise, 0.0, model.max_range), ranges)
     return Scan(x, y, theta, angles, ranges, model.max_range)
+
+
+def hits_in_pixels(grid: OccupancyGrid, px: float, py: float, theta: float) -> np.ndarray:
+    """(N, 2) fractional pixels where an exact scan from pixel (px, py) hits, for drawing."""
+    hits = scan(grid, *grid.pixel_to_map(px, py), theta).hits()
+    return np.column_stack(grid.map_to_pixel(hits[:, 0], hits[:, 1]))

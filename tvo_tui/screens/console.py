@@ -9,41 +9,36 @@ up from them and from the workers.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from datetime import datetime, timedelta
-from pathlib import Path
-from typing import Any
 
 import numpy as np
-from textual import on, work
+from textual import on
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import Footer
 
-from tvo_core.errors import ConflictError, NoPathError, TvoError
+from tvo_core.errors import TvoError
 from tvo_core.maps.grid import OccupancyGrid
-from tvo_core.planning.forecast import forecast
 from tvo_core.planning.planner import Path as Route
-from tvo_core.planning.planner import plan
-from tvo_core.planning.with_closures import plan_with
 from tvo_core.robot.model import PRESETS
-from tvo_core.robot.simulate import Frame, simulate
 from tvo_core.schedules.schedule_file import ScheduleDocument
 from tvo_core.schedules.timeparse import parse_when
 
+from .. import keys
 from ..clock import SimClock
 from ..editing import Change, EditSession
 from ..formatting import route_text, when_text, windows_text
-from ..messages import ForecastReady, PathReady, RobotFailed, RobotMoved
 from ..widgets.closure_list import ClosureList, Row
 from ..widgets.map_view import MapView, Overlay
-from ..widgets.status_bar import StatusBar
+from ..widgets.robot_driver import RobotDriver
+from ..widgets.route_planner import RoutePlanner
+from ..widgets.status_bar import Status, StatusBar
 from ..widgets.timeline import Lane, Timeline
 from .closure_dialog import ClosureDialog, DialogResult
 from .help import HelpScreen
-from .prompts import AskText, Choose
+from .prompts import AskText
+from .saving import SaveFlow
 
 PLACE_SNAP = 3  # squares: s/g near a named place pick the place
 ROBOT_NEWS = ("replan", "blocked", "escape", "arrived", "resume", "stuck", "stopped")
@@ -52,28 +47,7 @@ ROBOT_NEWS = ("replan", "blocked", "escape", "arrived", "resume", "stuck", "stop
 class ConsoleScreen(Screen):
     """The main screen."""
 
-    BINDINGS = [
-        Binding("e", "edit", "Edit", id="edit"),
-        Binding("r", "reshape", "Redraw box", show=False, id="reshape"),
-        Binding("d", "delete", "Del", id="delete"),
-        Binding("x", "toggle_enabled", "On/off", id="toggle_enabled"),
-        Binding("u", "undo", "Undo", id="undo"),
-        Binding("ctrl+z", "undo", "Undo", show=False, id="undo_z"),
-        Binding("ctrl+s", "save", "Save", id="save"),
-        # Help and quit come before the route keys: on an 80-column terminal the footer is cut.
-        Binding("question_mark", "help", "Help", key_display="?", id="help"),
-        Binding("q", "quit", "Quit", id="quit"),
-        Binding("s", "set_end('start')", "Start", id="set_start"),
-        Binding("g", "set_end('goal')", "Goal", id="set_goal"),
-        Binding("space", "run_pause", "Run", id="run_pause"),
-        Binding("left_square_bracket", "clock_step(-15)", "-15 min", show=False, key_display="[", id="clock_back"),
-        Binding("right_square_bracket", "clock_step(15)", "+15 min", show=False, key_display="]", id="clock_forward"),
-        Binding("t", "jump_time", "Time", id="jump_time"),
-        Binding("plus", "faster", "Faster", show=False, key_display="+", id="faster"),
-        Binding("minus", "slower", "Slower", show=False, key_display="-", id="slower"),
-        Binding("c", "next_closure", "Next closure", show=False, id="next_closure"),
-        Binding("v", "toggle_scan", "Laser layer", show=False, id="toggle_scan"),
-    ]
+    BINDINGS = keys.CONSOLE
 
     def __init__(self, grid: OccupancyGrid, doc: ScheduleDocument, clock: SimClock, *, demo: bool = False,
                  robot: str = "turtlebot") -> None:
@@ -82,16 +56,9 @@ class ConsoleScreen(Screen):
         self.session = EditSession(doc, clock, demo=demo)
         self.robot = PRESETS[robot]
         self.base = grid.blocked()
-        self.path: Route | None = None
-        self.route_error: str | None = None
-        self.baseline: dict[tuple[Any, Any], float | None] = {}
-        self._plan_key: tuple[Any, ...] | None = None
-        self._forecast_key: tuple[Any, ...] | None = None
         self._started = False
-        self.sim: Any = None  # the robot's simulation, a generator of frames, touched only by its worker
-        self.robot_frame: Frame | None = None
-        self._robot_busy = False
         self.show_scan = False
+        self.saving = SaveFlow(self, self.session, self.update_list)
         self._last_tick = time.monotonic()
 
     @property
@@ -102,6 +69,18 @@ class ConsoleScreen(Screen):
     def map_view(self) -> MapView:
         return self.query_one(MapView)
 
+    @property
+    def planner(self) -> RoutePlanner:
+        return self.query_one(RoutePlanner)
+
+    @property
+    def driver(self) -> RobotDriver:
+        return self.query_one(RobotDriver)
+
+    @property
+    def robot_frame(self):  # noqa: ANN201 - the frame the robot is at, for the map and the tests
+        return self.driver.frame
+
     def compose(self) -> ComposeResult:
         with Horizontal(id="main"):
             yield MapView(self.grid, id="map")
@@ -110,6 +89,8 @@ class ConsoleScreen(Screen):
         yield Timeline(id="timeline")
         yield StatusBar(id="status")
         yield Footer(compact=True)
+        yield RobotDriver(self.grid, self.robot)
+        yield RoutePlanner(self.base)
 
     def on_mount(self) -> None:
         view = self.map_view
@@ -137,7 +118,7 @@ class ConsoleScreen(Screen):
         s = self.session
         selected = s.selected_closure
         frame = self.robot_frame
-        path = frame.path if frame is not None and self.sim is not None else (self.path.cells if self.path else None)
+        path = frame.path if frame is not None and self.driver.driving else (self.path.cells if self.path else None)
         self.map_view.overlay = Overlay(
             closures=tuple((c.rect, s.state_of(c)) for c in s.closures),
             selected=selected.rect if selected else None, path=path, start=s.start, goal=s.goal,
@@ -147,16 +128,12 @@ class ConsoleScreen(Screen):
 
     def scan_points(self) -> np.ndarray | None:
         """Where the laser's beams hit, seen from the robot (or from the start when idle)."""
-        from tvo_core.sensing.laser import scan
+        from tvo_core.sensing.laser import hits_in_pixels
 
-        if self.robot_frame is not None:
-            px, py, theta = self.robot_frame.x, self.robot_frame.y, self.robot_frame.theta
-        elif self.session.start is not None:
-            px, py, theta = self.session.start[0] + 0.5, self.session.start[1] + 0.5, 0.0
-        else:
-            return None
-        hits = scan(self.grid, *self.grid.pixel_to_map(px, py), theta).hits()
-        return np.column_stack(self.grid.map_to_pixel(hits[:, 0], hits[:, 1]))
+        frame, start = self.robot_frame, self.session.start
+        if frame is not None:
+            return hits_in_pixels(self.grid, frame.x, frame.y, frame.theta)
+        return hits_in_pixels(self.grid, start[0] + 0.5, start[1] + 0.5, 0.0) if start is not None else None
 
     def update_list(self) -> None:
         s, widget = self.session, self.query_one(ClosureList)
@@ -185,98 +162,43 @@ class ConsoleScreen(Screen):
         )
         widget.start_hour = start.hour
         widget.now_frac = (self.clock.now - start).total_seconds() / span
-        self.request_forecast(start, end)
+        if self._started:
+            ends = (s.start, s.goal) if s.start is not None and s.goal is not None else None
+            widget.request_forecast((ends, start, s.generation), self.base, s.closures, ends, start, end, s.tz)
 
     def update_status(self) -> None:
-        bar, s = self.query_one(StatusBar), self.session
-        x, y = self.map_view.cursor
-        wx, wy = self.grid.cell_centre_world(x, y)
-        local = self.clock.now.astimezone(s.tz)
-        if self.size.width >= 100:
-            bar.cursor = f"x {x} y {y} px · {wx:.2f} m, {wy:.2f} m"
-            bar.clock = f"{local:%a %d %b %H:%M:%S} {self.clock.label()}"
-        else:  # a small terminal: the same facts, shorter
-            bar.cursor = f"{x},{y}"
-            bar.clock = f"{local:%a %H:%M} {self.clock.label()}"
-        bar.active = ", ".join(s.active_ids)
-        box = self.map_view.box
+        s, view, frame = self.session, self.map_view, self.robot_frame
+        box = view.box
         if box is not None:
-            verb = f"REDRAW {s.reshaping}" if s.reshaping else "BOX"
-            bar.mode = f"{verb} {box.width} x {box.height} px"
-        elif self.sim is not None and self.robot_frame is not None:
-            bar.mode = f"ROBOT {self.robot_frame.status} {self.robot_frame.speed:.2f} m/s"
+            mode = f"{f'REDRAW {s.reshaping}' if s.reshaping else 'BOX'} {box.width} x {box.height} px"
+        elif self.driver.driving and frame is not None:
+            mode = f"ROBOT {frame.status} {frame.speed:.2f} m/s"
         else:
-            bar.mode = ""
-        bar.route = self.route_text()
+            mode = ""
+        self.query_one(StatusBar).status = Status(
+            view.cursor, self.grid.cell_centre_world(*view.cursor), self.clock.now.astimezone(s.tz),
+            self.clock.label(), s.active_ids, mode, self.route_text())
+
+    @property
+    def path(self) -> Route | None:
+        return self.planner.path
 
     def route_text(self) -> str:
-        s = self.session
-        return route_text(self.path, self.route_error, self.baseline.get((s.start, s.goal)), self.grid.resolution,
+        s, planner = self.session, self.planner
+        return route_text(planner.path, planner.error, planner.baseline_for(s.start, s.goal), self.grid.resolution,
                           ends_set=s.start is not None and s.goal is not None)
 
     # -- workers: the route, the day's forecast, the robot ---------------------------------------
 
     def request_plan(self) -> None:
         s = self.session
-        if not self._started:
-            return
-        if s.start is None or s.goal is None:
-            self.path, self.route_error = None, None
-            return
-        key = (s.start, s.goal, s.active_ids, s.generation)
-        if key != self._plan_key:
-            self._plan_key = key
-            self._plan_worker(key, s.start, s.goal, s.active_closures())
+        if self._started:
+            self.planner.request((s.start, s.goal, s.active_ids, s.generation), s.start, s.goal, s.active_closures())
 
-    @work(thread=True, exclusive=True, group="plan")
-    def _plan_worker(self, key: tuple[Any, ...], start: tuple[int, int], goal: tuple[int, int], active: list) -> None:
-        baseline = self.baseline.get((start, goal))
-        if (start, goal) not in self.baseline:
-            try:
-                baseline = plan(self.base, start, goal).length
-            except NoPathError:
-                baseline = None
-        try:
-            path, error = plan_with(self.base, active, start, goal), None
-        except NoPathError as exc:  # the same words as 'tvo plan': which end, which closures
-            path, error = None, str(exc)
-        self.post_message(PathReady(key, path, baseline, error))
-
-    @on(PathReady)
-    def _path_ready(self, message: PathReady) -> None:
-        if message.key != self._plan_key:
-            return
-        s = self.session
-        self.baseline[(s.start, s.goal)] = message.baseline
-        self.path, self.route_error = message.path, message.error
+    @on(RoutePlanner.Ready)
+    def _route_ready(self) -> None:
         self.update_map()
         self.update_status()
-
-    def request_forecast(self, start: datetime, end: datetime) -> None:
-        s = self.session
-        if not self._started:
-            return
-        if s.start is None or s.goal is None:
-            self.query_one(Timeline).forecast = ()
-            return
-        key = (s.start, s.goal, start, s.generation)
-        if key != self._forecast_key:
-            self._forecast_key = key
-            self._forecast_worker(key, s.start, s.goal, start, end, s.closures)
-
-    @work(thread=True, exclusive=True, group="forecast")
-    def _forecast_worker(self, key: tuple[Any, ...], a: tuple[int, int], b: tuple[int, int],
-                         start: datetime, end: datetime, closures: tuple) -> None:
-        self.post_message(ForecastReady(key, forecast(self.base, closures, a, b, start, end, self.session.tz)))
-
-    @on(ForecastReady)
-    def _forecast_ready(self, message: ForecastReady) -> None:
-        if message.key != self._forecast_key:
-            return
-        start, end = self._day_shown()
-        span = (end - start).total_seconds()
-        self.query_one(Timeline).forecast = tuple(
-            ((st.start - start).total_seconds() / span, st.length) for st in message.stretches)
 
     def _tick(self) -> None:
         now = time.monotonic()
@@ -285,55 +207,22 @@ class ConsoleScreen(Screen):
             return
         self.clock.advance(min(elapsed, 0.5))
         self._time_moved(notify=True)
-        if self.sim is not None and not self._robot_busy:
-            self._robot_busy = True
-            self._drive_worker(self.clock.now)
+        self.driver.drive_to(self.clock.now)
         self.update_status()
 
-    @work(thread=True, exclusive=True, group="robot")
-    def _drive_worker(self, until: datetime) -> None:
-        """Step the simulation up to ``until``; the first call also sets off (and plans)."""
-        frames: list[Frame] = []
-        try:
-            if self.sim is None:
-                return
-            while not frames or (frames[-1].at < until and frames[-1].status not in ("arrived", "stopped")):
-                frames.append(next(self.sim))
-        except StopIteration:
-            pass
-        self.post_message(RobotMoved(frames))
-
-    @work(thread=True, exclusive=True, group="robot")
-    def _depart_worker(self, session_closures: tuple, start: tuple[int, int], goal: tuple[int, int],
-                       at: datetime) -> None:
-        try:
-            self.sim = simulate(self.grid, session_closures, self.session.tz, at, start, goal, self.robot)
-            frames = [next(self.sim)]
-        except NoPathError as exc:
-            self.sim = None
-            self.post_message(RobotFailed(str(exc)))
-            return
-        self.post_message(RobotMoved(frames))
-
-    @on(RobotMoved)
-    def _robot_moved(self, message: RobotMoved) -> None:
-        self._robot_busy = False
+    @on(RobotDriver.Moved)
+    def _robot_moved(self, message: RobotDriver.Moved) -> None:
         for frame in message.frames:
             for event in frame.events:
                 if event.kind in ROBOT_NEWS:
                     warn = event.kind in ("blocked", "stuck", "stopped")
                     self.notify(event.detail, title=f"Robot: {event.kind}", markup=False,
                                 severity="warning" if warn else "information")
-        if message.frames:
-            self.robot_frame = message.frames[-1]
-            if self.robot_frame.status in ("arrived", "stopped"):
-                self.sim = None
         self.update_map()
         self.update_status()
 
-    @on(RobotFailed)
-    def _robot_failed(self, message: RobotFailed) -> None:
-        self._robot_busy = False
+    @on(RobotDriver.Failed)
+    def _robot_failed(self, message: RobotDriver.Failed) -> None:
         self.notify(message.reason, title="Robot cannot start", severity="warning", markup=False)
 
     def _time_moved(self, *, notify: bool) -> None:
@@ -486,9 +375,8 @@ class ConsoleScreen(Screen):
         s = self.session
         self.clock.running = not self.clock.running
         self._last_tick = time.monotonic()
-        if self.clock.running and self.sim is None and s.start and s.goal and not self._robot_busy:
-            self._robot_busy = True
-            self._depart_worker(s.closures, s.start, s.goal, self.clock.now)
+        if self.clock.running and s.start and s.goal:
+            self.driver.depart(s.closures, s.tz, self.clock.now, s.start, s.goal)
         self.update_status()
 
     def action_jump_time(self) -> None:
@@ -518,64 +406,8 @@ class ConsoleScreen(Screen):
 
     # -- saving and quitting --------------------------------------------------------------------
 
-    def action_save(self, then: Callable[[], object] | None = None) -> None:
-        s = self.session
-        if s.demo or s.doc.path is None:
-            name = s.doc.path.name if s.doc.path else "schedule.yaml"
-            self.app.push_screen(
-                AskText("Save schedule as", str(Path.cwd() / name), _check_path,
-                        hint="The bundled demo is never overwritten; choose where to keep your copy."),
-                lambda value: value and self._save_to(Path(value).expanduser(), then=then),
-            )
-            return
-        self._save_to(s.doc.path, then=then)
-
-    def _save_to(self, path: Path, *, overwrite: bool = False, then: Callable[[], object] | None = None) -> None:
-        try:
-            written = self.session.doc.save(path, overwrite=overwrite)
-        except ConflictError as exc:
-            choices = [("overwrite", "Overwrite it"), ("saveas", "Save as…"), ("cancel", "Cancel")]
-            self.app.push_screen(Choose("Not saved: the file changed on disk", choices, str(exc)),
-                                 lambda choice: self._conflict(choice, path, then))
-            return
-        except (OSError, TvoError) as exc:
-            self.notify(str(exc), title="Not saved", severity="error", markup=False)
-            return
-        self.session.mark_saved()
-        self.update_list()
-        self.notify(f"{written}", title="Saved", markup=False)
-        if then:
-            then()
-
-    def _conflict(self, choice: str | None, path: Path, then: Callable[[], object] | None) -> None:
-        if choice == "overwrite":
-            self._save_to(path, overwrite=True, then=then)
-        elif choice == "saveas":
-            self.app.push_screen(AskText("Save schedule as", str(path.with_name(path.stem + "-mine.yaml")), _check_path),
-                                 lambda value: value and self._save_to(Path(value).expanduser(), then=then))
+    def action_save(self) -> None:
+        self.saving.save()
 
     def action_quit(self) -> None:
-        if not self.session.dirty:
-            self.app.exit()
-            return
-        choices = [("save", "Save"), ("discard", "Quit without saving"), ("cancel", "Cancel")]
-        self.app.push_screen(Choose("Save changes before quitting?", choices,
-                                    f"{len(self.session.history)} unsaved change(s) to the closures."),
-                             self._quit_choice)
-
-    def _quit_choice(self, choice: str | None) -> None:
-        if choice == "save":
-            self.action_save(then=self.app.exit)
-        elif choice == "discard":
-            self.app.exit()
-
-
-def _check_path(text: str) -> str | None:
-    if not text.strip():
-        return "give a file name"
-    path = Path(text).expanduser()
-    if path.is_dir():
-        return "that is a folder; add a file name"
-    if path.suffix not in (".yaml", ".yml"):
-        return "use a .yaml file name"
-    return None
+        self.saving.quit()

@@ -9,12 +9,8 @@ from textual.containers import VerticalScroll
 from textual.screen import ModalScreen
 from textual.widgets import Static
 
-GROUPS = [
-    ("Map", ["move_cursor", "zoom_in", "zoom_out", "fit", "next_closure", "toggle_scan"]),
-    ("Closures", ["new_box", "confirm", "cancel", "edit", "reshape", "delete", "toggle", "undo", "undo_z", "save"]),
-    ("Route and time", ["set_start", "set_goal", "clock_back", "clock_forward", "jump_time", "run_pause", "faster", "slower"]),
-    ("Console", ["help", "command_palette", "quit"]),
-]
+from ..keys import GROUPS
+
 
 
 class HelpScreen(ModalScreen[None]):

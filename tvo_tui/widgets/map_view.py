@@ -21,7 +21,6 @@ import numpy as np
 from rich.segment import Segment
 from rich.style import Style
 from textual import events
-from textual.binding import Binding
 from textual.geometry import Size
 from textual.message import Message
 from textual.reactive import reactive
@@ -31,14 +30,10 @@ from textual.strip import Strip
 from tvo_core.maps.geometry import Rect
 from tvo_core.maps.grid import OccupancyGrid
 
+from .. import keys
 from .. import palette as P
 
 ARROWS = "→↗↑↖←↙↓↘"
-STEP_BIG = 10
-
-
-def _move(key: str, dx: int, dy: int, name: str) -> Binding:
-    return Binding(key, f"move_cursor({dx},{dy})", name, show=False, id=f"move_cursor_{key.replace('+', '_')}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -89,22 +84,7 @@ class MapView(ScrollView, can_focus=True):
     MapView { scrollbar-size: 1 1; }
     """
 
-    BINDINGS = [
-        _move("up", 0, -1, "Cursor up"), _move("down", 0, 1, "Cursor down"),
-        _move("left", -1, 0, "Cursor left"), _move("right", 1, 0, "Cursor right"),
-        _move("k", 0, -1, "Cursor up"), _move("j", 0, 1, "Cursor down"),
-        _move("h", -1, 0, "Cursor left"), _move("l", 1, 0, "Cursor right"),
-        _move("shift+up", 0, -STEP_BIG, "Cursor up fast"), _move("shift+down", 0, STEP_BIG, "Cursor down fast"),
-        _move("shift+left", -STEP_BIG, 0, "Cursor left fast"), _move("shift+right", STEP_BIG, 0, "Cursor right fast"),
-        _move("K", 0, -STEP_BIG, "Cursor up fast"), _move("J", 0, STEP_BIG, "Cursor down fast"),
-        _move("H", -STEP_BIG, 0, "Cursor left fast"), _move("L", STEP_BIG, 0, "Cursor right fast"),
-        Binding("n", "new_box", "New", id="new_box"),
-        Binding("enter", "confirm_box", "Confirm box", id="confirm_box"),
-        Binding("escape", "cancel_box", "Cancel box", id="cancel_box"),
-        Binding("z", "zoom(1)", "Zoom in", show=False, id="zoom_in"),
-        Binding("Z", "zoom(-1)", "Zoom out", show=False, id="zoom_out"),
-        Binding("f", "fit", "Fit map", show=False, id="fit"),
-    ]
+    BINDINGS = keys.MAP
 
     scale: reactive[int] = reactive(4)
     cursor: reactive[tuple[int, int]] = reactive((0, 0))

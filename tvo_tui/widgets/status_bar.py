@@ -2,30 +2,49 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from datetime import datetime
+
 from rich.text import Text
 from textual.reactive import reactive
 from textual.widget import Widget
 
+#: Narrower than this, the bar says the same facts in fewer words.
+WIDE = 100
+
+
+@dataclass(frozen=True)
+class Status:
+    """What the bar shows; it picks the words to fit its width."""
+
+    cell: tuple[int, int] = (0, 0)
+    world: tuple[float, float] = (0.0, 0.0)
+    local: datetime | None = None  # the clock, in the schedule's zone
+    clock_label: str = ""
+    active: tuple[str, ...] = ()
+    mode: str = ""  # "BOX 12 x 4 px", "ROBOT driving 0.70 m/s"
+    route: str = ""
+
 
 class StatusBar(Widget):
-    cursor: reactive[str] = reactive("")
-    clock: reactive[str] = reactive("")
-    active: reactive[str] = reactive("")
-    route: reactive[str] = reactive("")
-    mode: reactive[str] = reactive("")
+    status: reactive[Status] = reactive(Status)
 
     def render(self) -> Text:
+        s = self.status
+        narrow = self.size.width < WIDE
         text = Text(no_wrap=True, overflow="ellipsis")
-        if self.mode:
-            text.append(f" {self.mode} ", style="bold reverse")
+        if s.mode:
+            text.append(f" {s.mode} ", style="bold reverse")
             text.append(" ")
-        narrow = self.size.width < 100
         bar = " │ " if narrow else "  │  "
-        text.append(self.clock, style="bold")
+        if s.local is not None:
+            clock = f"{s.local:%a %H:%M}" if narrow else f"{s.local:%a %d %b %H:%M:%S}"
+            text.append(f"{clock} {s.clock_label}", style="bold")
         text.append(bar)
-        text.append(self.cursor)
+        x, y = s.cell
+        text.append(f"{x},{y}" if narrow else f"x {x} y {y} px · {s.world[0]:.2f} m, {s.world[1]:.2f} m")
         text.append(f"{bar}{'' if narrow else 'closed: '}", style="dim")
-        text.append(self.active or ("open" if narrow else "none"), style="bold")
+        text.append(", ".join(s.active) or ("open" if narrow else "none"), style="bold")
         text.append(bar)
-        text.append(self.route)
+        text.append(s.route)
         return text

@@ -3,11 +3,19 @@ how long the route is in each stretch of the day."""
 
 from __future__ import annotations
 
+from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
+from datetime import datetime, tzinfo
 
+import numpy as np
 from rich.text import Text
+from textual import work
+from textual.message import Message
 from textual.reactive import reactive
 from textual.widget import Widget
+
+from tvo_core.planning.forecast import Stretch, forecast
+from tvo_core.schedules.closure import Closure
 
 from .. import palette as P
 
@@ -29,6 +37,39 @@ class Timeline(Widget):
     now_frac: reactive[float] = reactive(0.0)
     start_hour: reactive[int] = reactive(0)
     forecast: reactive[tuple[tuple[float, float | None], ...]] = reactive(tuple)
+
+    @dataclass
+    class ForecastReady(Message):
+        """The route over the day came back from the worker; ``key`` names the request."""
+
+        key: Hashable
+        start: datetime
+        end: datetime
+        stretches: list[Stretch]
+
+    _forecast_key: Hashable = None
+
+    def request_forecast(self, key: Hashable, base: np.ndarray, closures: Sequence[Closure],
+                         ends: tuple[tuple[int, int], tuple[int, int]] | None, start: datetime, end: datetime,
+                         tz: tzinfo) -> None:
+        """Plan the route for each stretch of ``[start, end)`` in a worker; ``key`` skips repeats."""
+        if ends is None:
+            self._forecast_key, self.forecast = None, ()
+        elif key != self._forecast_key:
+            self._forecast_key = key
+            self._forecast(key, base, tuple(closures), ends, start, end, tz)
+
+    @work(thread=True, exclusive=True, group="forecast")
+    def _forecast(self, key: Hashable, base: np.ndarray, closures: tuple[Closure, ...],
+                  ends: tuple[tuple[int, int], tuple[int, int]], start: datetime, end: datetime, tz: tzinfo) -> None:
+        self.post_message(self.ForecastReady(key, start, end, forecast(base, closures, *ends, start, end, tz)))
+
+    def on_timeline_forecast_ready(self, message: ForecastReady) -> None:
+        message.stop()
+        if message.key == self._forecast_key:
+            span = (message.end - message.start).total_seconds()
+            self.forecast = tuple(((st.start - message.start).total_seconds() / span, st.length)
+                                  for st in message.stretches)
 
     def get_content_height(self, container, viewport, width: int) -> int:
         return 2 + max(1, len(self.lanes))

@@ -1,0 +1,131 @@
+"""Reference implementations, slow and plain, that the tests hold tvo to and the benchmarks race.
+
+Each is the obvious way to compute the same answer: scipy's Dijkstra on the same 8-connected
+graph, Algorithm 1 as a loop over cells, the paper's Algorithm 2 loops (with ``j`` reset per row),
+and the schedule polled minute by minute.
+"""
+
+from __future__ import annotations
+
+import math
+from datetime import datetime, timedelta
+
+import numpy as np
+
+from tvo_core.maps.geometry import Rect
+from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.timeparse import parse_clock, parse_duration, zone
+from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow
+from tvo_core.sensing.mapping import InverseModel
+
+SQ2 = math.sqrt(2.0)
+MOVES = [(1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0), (1, 1, SQ2), (1, -1, SQ2), (-1, 1, SQ2), (-1, -1, SQ2)]
+TZ = zone("Asia/Tokyo")
+T0 = datetime(2026, 12, 14, tzinfo=TZ)
+
+
+def grid_edges(blocked: np.ndarray, moves):
+    """For each move (dx, dy, cost): the arrays of legal steps (x, y) -> (nx, ny) and the cost,
+    with the planner's rules (into free cells, diagonals only past two free neighbours)."""
+    h, w = blocked.shape
+    free = ~blocked
+    for dx, dy, step in moves:
+        ys, xs = np.nonzero(free)
+        nx, ny = xs + dx, ys + dy
+        ok = (nx >= 0) & (ny >= 0) & (nx < w) & (ny < h)
+        xs, ys, nx, ny = xs[ok], ys[ok], nx[ok], ny[ok]
+        ok = free[ny, nx]
+        if dx and dy:
+            ok &= free[ys, nx] & free[ny, xs]
+        yield xs[ok], ys[ok], nx[ok], ny[ok], step
+
+
+def csr_graph(blocked: np.ndarray):
+    """The grid graph as a scipy CSR matrix over cell indices (free cells only)."""
+    from scipy.sparse import csr_matrix
+
+    h, w = blocked.shape
+    rows, cols, data = [], [], []
+    for xs, ys, nx, ny, step in grid_edges(blocked, MOVES):
+        rows.append(ys * w + xs)
+        cols.append(ny * w + nx)
+        data.append(np.full(len(xs), step))
+    return csr_matrix((np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w, h * w))
+
+
+def scipy_solve(graph, blocked, start, goal) -> float:
+    from scipy.sparse.csgraph import dijkstra
+
+    w = blocked.shape[1]
+    dist = dijkstra(graph, indices=start[1] * w + start[0])
+    return float(dist[goal[1] * w + goal[0]])
+
+
+def per_cell(grid, s, model: InverseModel, laser) -> np.ndarray:
+    """Algorithm 1 literally: a Python loop over the cells in reach."""
+    res, height = grid.resolution, grid.height
+    out = np.zeros(grid.shape, np.float32)
+    reach = int(math.ceil(laser.max_range / res)) + 1
+    px, py = int(s.x / res), int(height - s.y / res)
+    for y in range(max(0, py - reach), min(grid.height, py + reach + 1)):
+        for x in range(max(0, px - reach), min(grid.width, px + reach + 1)):
+            cx, cy = (x + 0.5) * res, (height - y - 0.5) * res
+            r = math.hypot(cx - s.x, cy - s.y)
+            phi = (math.atan2(cy - s.y, cx - s.x) - s.theta + math.pi) % (2 * math.pi) - math.pi
+            k = int(round((phi - s.angles[0]) / laser.increment))
+            if not 0 <= k < len(s.angles):
+                continue
+            z = s.ranges[k]
+            if r > min(laser.max_range, z + model.thickness / 2) or abs(phi - s.angles[k]) > laser.increment / 2:
+                p = model.l0
+            elif z < laser.max_range and abs(r - z) < model.thickness / 2:
+                p = model.l_occupied
+            elif r <= z:
+                p = model.l_free
+            else:
+                p = model.l0
+            out[y, x] += p - model.l0
+    return out
+
+
+def random_closures(n: int, rng) -> list[Closure]:
+    """``n`` closures of the four window kinds, spread over a 1279 x 1327 map and a week."""
+    out = []
+    for i in range(n):
+        x, y = int(rng.integers(0, 1200)), int(rng.integers(0, 1250))
+        rect = Rect(x, y, x + int(rng.integers(5, 60)), y + int(rng.integers(5, 60)))
+        kind = i % 4
+        if kind == 0:
+            h = int(rng.integers(0, 23))
+            window = BetweenWindow(parse_clock(f"{h:02d}:00"), parse_clock(f"{h + 1:02d}:30"))
+        elif kind == 1:
+            window = CronWindow(f"{int(rng.integers(0, 59))} */3 * * 1-5", parse_duration("45m"))
+        elif kind == 2:
+            start = T0 + timedelta(hours=int(rng.integers(0, 160)))
+            window = OneOffWindow(start, start + timedelta(minutes=20))
+        else:
+            window = AlwaysWindow()
+        out.append(Closure(f"c{i}", rect, windows=(window,)))
+    return out
+
+
+def paper_merge(base: np.ndarray, rects: list[Rect]) -> np.ndarray:
+    """The paper's Algorithm 2 as loops, fixed: as printed it never resets ``j <- x1`` for each
+    row, so it would fill only row ``y1``. Here ``j`` starts at ``x1`` on every row."""
+    grid = base.copy()
+    for r in rects:
+        i = r.y1
+        while i < r.y2:
+            j = r.x1
+            while j < r.x2:
+                grid[i, j] = True
+                j += 1
+            i += 1
+    return grid
+
+
+
+
+def poll_active(closures: list[Closure], t0: datetime, minutes: int, tz) -> list[tuple[str, ...]]:
+    """The active ids at every minute from ``t0``, asking each closure one at a time."""
+    return [tuple(c.id for c in closures if c.active_at(t0 + timedelta(minutes=k), tz)) for k in range(minutes)]

@@ -1,0 +1,55 @@
+"""The ``tvo`` command tree: the console is the default command, and every command is listed."""
+
+from __future__ import annotations
+
+from .helpers import ROOT, run_tvo
+
+COMMANDS = ("console", "map", "plan", "check", "timeline", "export", "simulate", "reproduce")
+
+
+def test_help_lists_every_command_and_the_consoles_options():
+    out = run_tvo("--help")
+    assert out.returncode == 0
+    for name in COMMANDS:
+        assert f"    {name}" in out.stdout
+    for option in ("--schedule FILE", "--at", "--robot {p3dx,turtlebot}"):
+        assert option in out.stdout, option
+
+
+def test_version():
+    from tvo_core import __version__
+
+    out = run_tvo("--version")
+    assert out.returncode == 0 and out.stdout.strip() == f"tvo {__version__}"
+
+
+def test_an_unknown_word_is_an_unknown_command_with_the_list():
+    out = run_tvo("frob")
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert "unknown command 'frob'" in out.stderr and "plan" in out.stderr and "console" in out.stderr
+
+
+def test_a_missing_file_is_still_a_file():
+    out = run_tvo("no/such/site.yaml")
+    assert out.returncode == 2 and "no/such/site.yaml: file not found" in out.stderr
+
+
+def test_console_options_without_a_file_go_to_the_console():
+    out = run_tvo("--robot", "roomba")  # the console's own option, checked by the console's parser
+    assert out.returncode == 2 and "invalid choice: 'roomba'" in out.stderr and "'p3dx', 'turtlebot'" in out.stderr
+
+
+def test_console_options_after_the_map_argument_are_parsed_by_the_console():
+    out = run_tvo(str(ROOT / "maps" / "building.yaml"), "--at", "not-a-time")
+    assert out.returncode == 2 and "not-a-time" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_subcommand_help_and_the_robot_choices_are_shared():
+    for command in ("simulate", "map build"):
+        out = run_tvo(*command.split(), "--help")
+        assert out.returncode == 0 and "{p3dx,turtlebot}" in out.stdout
+
+
+def test_map_needs_an_action():
+    out = run_tvo("map")
+    assert out.returncode == 2 and "ACTION" in out.stderr

@@ -1,0 +1,77 @@
+"""The route between the start and the goal, planned off the event loop whenever its inputs change.
+
+A widget with nothing to draw: it keeps the latest answer (``path`` or ``error``) and the length
+of the route with no closures (``baseline``) for each pair of ends, and posts ``Ready`` when a
+new answer arrives. Answers to superseded requests are dropped.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from textual import work
+from textual.message import Message
+from textual.widget import Widget
+
+from tvo_core.errors import NoPathError
+from tvo_core.planning.planner import Path, Point, plan
+from tvo_core.planning.with_closures import plan_with
+from tvo_core.schedules.closure import Closure
+
+
+class RoutePlanner(Widget):
+    """Call :meth:`request`; read ``path``, ``error`` and :meth:`baseline_for`."""
+
+    DEFAULT_CSS = "RoutePlanner { display: none; }"
+
+    @dataclass
+    class Ready(Message):
+        """A new answer is in ``path`` / ``error``."""
+
+        key: Hashable
+        path: Path | None
+        error: str | None
+        baseline: float | None
+
+    def __init__(self, base: np.ndarray, **kwargs: object) -> None:
+        super().__init__(**kwargs)  # type: ignore[arg-type]
+        self.base = base
+        self.path: Path | None = None
+        self.error: str | None = None
+        self._baselines: dict[tuple[Point, Point], float | None] = {}
+        self._key: Hashable = None
+
+    def baseline_for(self, start: Point | None, goal: Point | None) -> float | None:
+        return self._baselines.get((start, goal)) if start and goal else None
+
+    def request(self, key: Hashable, start: Point | None, goal: Point | None, active: Sequence[Closure]) -> None:
+        """Plan from ``start`` to ``goal`` with ``active`` closed, unless ``key`` was asked already."""
+        if start is None or goal is None:
+            self._key, self.path, self.error = None, None, None
+        elif key != self._key:
+            self._key = key
+            self._plan(key, start, goal, tuple(active))
+
+    @work(thread=True, exclusive=True, group="plan")
+    def _plan(self, key: Hashable, start: Point, goal: Point, active: tuple[Closure, ...]) -> None:
+        if (start, goal) in self._baselines:
+            baseline = self._baselines[(start, goal)]
+        else:
+            try:
+                baseline = plan(self.base, start, goal).length
+            except NoPathError:
+                baseline = None
+        try:
+            path, error = plan_with(self.base, active, start, goal), None
+        except NoPathError as exc:  # the same words as 'tvo plan': which end, which closures
+            path, error = None, str(exc)
+        self._baselines[(start, goal)] = baseline
+        self.post_message(self.Ready(key, path, error, baseline))
+
+    def on_route_planner_ready(self, message: Ready) -> None:
+        if message.key != self._key:
+            message.stop()  # a superseded answer: nobody needs to hear it
+            return
+        self.path, self.error = message.path, message.error
