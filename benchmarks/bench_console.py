@@ -59,9 +59,12 @@ async def interactive() -> dict:
     async with app.run_test(size=(120, 40)) as pilot:
         await pilot.pause()
         await app.workers.wait_for_complete()
-        for name, keys in (("baseline: an unbound key (the pilot's own cost)", ["w"] * 30),
-                           ("cursor move (l)", ["l"] * 30), ("zoom in / out (z, Z)", ["z", "Z"] * 8),
-                           ("clock step (])", ["right_square_bracket"] * 10)):
+        for name, keys in (
+            ("baseline: an unbound key (the pilot's own cost)", ["w"] * 30),
+            ("cursor move (l)", ["l"] * 30),
+            ("zoom in / out (z, Z)", ["z", "Z"] * 8),
+            ("clock step (])", ["right_square_bracket"] * 10),
+        ):
             times = []
             for key in keys:
                 t0 = time.perf_counter()
@@ -101,14 +104,21 @@ def main() -> None:
         firsts.append((float(frame_ms), float(planned_ms)))
     result = asyncio.run(interactive())
     frame, planned = min(firsts)
-    rows = [["first frame of the demo, fresh process", f"{frame:.0f} ms", "< 1000 ms"],
-            ["  ... and the route planned and drawn", f"{planned:.0f} ms", "-"]]
+    rows = [
+        ["first frame of the demo, fresh process", f"{frame:.0f} ms", "< 1000 ms"],
+        ["  ... and the route planned and drawn", f"{planned:.0f} ms", "-"],
+    ]
     base = result["baseline: an unbound key (the pilot's own cost)"]
     rows.append(["pilot press + pause, unbound key (subtracted below)", f"{base:.1f} ms", "-"])
     for key in ("cursor move (l)", "zoom in / out (z, Z)", "clock step (])"):
         rows.append([f"repaint after a key: {key}", f"{result[key] - base:.1f} ms (raw {result[key]:.0f})", "< 50 ms"])
-    rows.append(["robot animation at 600x", f"{result['ticks per second']:.1f} ticks/s, {result['tick ms (median)']:.1f} ms each",
-                 ">= 20 per second"])
+    rows.append(
+        [
+            "robot animation at 600x",
+            f"{result['ticks per second']:.1f} ticks/s, {result['tick ms (median)']:.1f} ms each",
+            ">= 20 per second",
+        ]
+    )
     print(table(rows, ["what", "measured", "target"]))
     print(f"\n(the robot drove {result['robot distance m']:.0f} m during the animation run)")
 

@@ -19,9 +19,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from benchmarks._common import ROOT, best_of, table  # noqa: E402
 from tests.references import per_cell  # noqa: E402
-from tvo_core.sensing.laser import UHG_08LX, scan  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
-from tvo_core.sensing.mapping import InverseModel, LogOddsMap  # noqa: E402
+from tvo_core.sensing.laser import UHG_08LX, scan  # noqa: E402
+from tvo_core.sensing.mapping import LogOddsMap  # noqa: E402
 
 
 def main() -> None:

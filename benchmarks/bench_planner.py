@@ -24,11 +24,10 @@ sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent.par
 
 from benchmarks._common import ROOT, SHARED, best_of, table  # noqa: E402
 from tests.references import MOVES, SQ2, csr_graph, grid_edges, scipy_solve  # noqa: E402
-from tvo_core.schedules.merge import effective_blocked  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.planning.planner import Planner, plan  # noqa: E402
+from tvo_core.schedules.merge import effective_blocked  # noqa: E402
 from tvo_core.schedules.schedule_file import load_schedule  # noqa: E402
-
 
 
 def python_astar(blocked: np.ndarray, start, goal) -> float:
@@ -71,7 +70,9 @@ def networkx_graph(blocked: np.ndarray):
 
     graph = nx.Graph()
     for xs, ys, nx_, ny_, step in grid_edges(blocked, MOVES[:4:2] + MOVES[4:6]):
-        graph.add_weighted_edges_from(zip(zip(xs.tolist(), ys.tolist()), zip(nx_.tolist(), ny_.tolist()), [step] * len(xs)))
+        graph.add_weighted_edges_from(
+            zip(zip(xs.tolist(), ys.tolist()), zip(nx_.tolist(), ny_.tolist()), [step] * len(xs))
+        )
     return graph
 
 
@@ -173,7 +174,9 @@ def main() -> None:
         scipy_ms, scipy_len = best_of(lambda: scipy_solve(graph, blocked, start, goal), 2)
         graph = None  # free it before the next peer builds its own
         big = blocked.size > 5_000_000
-        py_ms, py_len = (best_of(lambda: python_astar(blocked, start, goal), 1) if not (args.quick and big) else (math.nan, math.nan))
+        py_ms, py_len = (
+            best_of(lambda: python_astar(blocked, start, goal), 1) if not (args.quick and big) else (math.nan, math.nan)
+        )
         if not args.quick:
             nxg = networkx_graph(blocked)
             nx_ms, nx_len = best_of(lambda: networkx_solve(nxg, start, goal), 1)
@@ -184,15 +187,38 @@ def main() -> None:
         lengths = [path.length, astar_path.length, scipy_len, py_len, nx_len, pf_len]
         exact = all(math.isnan(v) or abs(v - path.length) < 1e-6 for v in lengths)
         entry = {
-            "map": name, "length": round(path.length, 3), "expanded": path.expanded, "tvo_ms": round(tvo_ms, 1),
-            "tvo_tables_ms": round(prep_ms, 1), "tvo_astar_ms": round(astar_ms, 1), "tvo_astar_expanded": astar_path.expanded,
-            "python_astar_ms": round(py_ms, 1), "scipy_solve_ms": round(scipy_ms, 1), "scipy_build_ms": round(build_ms),
-            "networkx_ms": round(nx_ms, 1), "pathfinding_ms": round(pf_ms, 1), "exact": exact,
+            "map": name,
+            "length": round(path.length, 3),
+            "expanded": path.expanded,
+            "tvo_ms": round(tvo_ms, 1),
+            "tvo_tables_ms": round(prep_ms, 1),
+            "tvo_astar_ms": round(astar_ms, 1),
+            "tvo_astar_expanded": astar_path.expanded,
+            "python_astar_ms": round(py_ms, 1),
+            "scipy_solve_ms": round(scipy_ms, 1),
+            "scipy_build_ms": round(build_ms),
+            "networkx_ms": round(nx_ms, 1),
+            "pathfinding_ms": round(pf_ms, 1),
+            "exact": exact,
         }
         report.append(entry)
-        rows.append([name, f"{path.length:.1f}", f"{path.expanded:,}", f"{tvo_ms:.1f}", f"{prep_ms:.1f}", f"{astar_ms:.0f}",
-                     f"{py_ms:.0f}", f"{py_ms / tvo_ms:.0f}x",
-                     f"{scipy_ms:.0f}", f"{scipy_ms / tvo_ms:.1f}x", f"{nx_ms:.0f}", f"{pf_ms:.0f}", "yes" if exact else "NO"])
+        rows.append(
+            [
+                name,
+                f"{path.length:.1f}",
+                f"{path.expanded:,}",
+                f"{tvo_ms:.1f}",
+                f"{prep_ms:.1f}",
+                f"{astar_ms:.0f}",
+                f"{py_ms:.0f}",
+                f"{py_ms / tvo_ms:.0f}x",
+                f"{scipy_ms:.0f}",
+                f"{scipy_ms / tvo_ms:.1f}x",
+                f"{nx_ms:.0f}",
+                f"{pf_ms:.0f}",
+                "yes" if exact else "NO",
+            ]
+        )
         print(f"  done: {name}", file=sys.stderr, flush=True)
     first = first_search_fresh_process()
     memory = None
@@ -201,12 +227,31 @@ def main() -> None:
     if args.json:
         print(json.dumps({"searches": report, "first_search_ms": first, "warehouse_load": memory}, indent=2))
         return
-    print(table(rows, ["map", "length", "JPS expanded", "tvo JPS ms", "tables ms", "tvo A* ms", "heapq A* ms", "vs heapq",
-                       "scipy solve ms", "vs scipy",
-                       "networkx ms", "pathfinding ms", "same length"]))
+    print(
+        table(
+            rows,
+            [
+                "map",
+                "length",
+                "JPS expanded",
+                "tvo JPS ms",
+                "tables ms",
+                "tvo A* ms",
+                "heapq A* ms",
+                "vs heapq",
+                "scipy solve ms",
+                "vs scipy",
+                "networkx ms",
+                "pathfinding ms",
+                "same length",
+            ],
+        )
+    )
     print(f"\nfirst search in a fresh process, imports and JIT cache load included: {first:.0f} ms")
     if memory:
-        print(f"4000 x 4000 warehouse PNG: loads in {memory[0]:.0f} ms, peak {memory[1]:.2f} bytes per cell above the baseline")
+        print(
+            f"4000 x 4000 warehouse PNG: loads in {memory[0]:.0f} ms, peak {memory[1]:.2f} bytes per cell above the baseline"
+        )
 
 
 if __name__ == "__main__":

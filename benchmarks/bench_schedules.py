@@ -10,23 +10,20 @@ loops, as Algorithm 2 does) for the merge, and one ``active_at`` call per minute
 from __future__ import annotations
 
 import sys
-from datetime import datetime, timedelta
+from datetime import timedelta
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from tests.references import T0, TZ, paper_merge, random_closures  # noqa: E402
 from benchmarks._common import ROOT, best_of, table  # noqa: E402
-from tvo_core.schedules.timeline import active, timeline  # noqa: E402
-from tvo_core.schedules.merge import effective_blocked  # noqa: E402
-from tvo_core.maps.geometry import Rect  # noqa: E402
+from tests.references import T0, TZ, paper_merge, random_closures  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
-from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow  # noqa: E402
 from tvo_core.schedules.closure import Closure  # noqa: E402
-from tvo_core.schedules.timeparse import parse_clock, parse_duration, zone  # noqa: E402
-
+from tvo_core.schedules.merge import effective_blocked  # noqa: E402
+from tvo_core.schedules.timeline import active, timeline  # noqa: E402
+from tvo_core.schedules.windows import AlwaysWindow  # noqa: E402
 
 
 def main() -> None:
@@ -41,9 +38,18 @@ def main() -> None:
     minutes = [T0 + timedelta(minutes=m) for m in range(0, 7 * 24 * 60, 60)]  # hourly, then scaled
     poll_ms, _ = best_of(lambda: [active(two_hundred, t, TZ) for t in minutes], 1)
     rows = [
-        ["effective grid, 100 active closures, 1279x1327", f"{merge_ms:.2f} ms", f"{paper_ms:.0f} ms (Algorithm 2 loops)", "< 5 ms"],
-        ["timeline, 200 closures, one week", f"{week_ms:.0f} ms ({len(segments)} segments)",
-         f"{poll_ms * 60:.0f} ms (active_at every minute, extrapolated from hourly)", "< 200 ms"],
+        [
+            "effective grid, 100 active closures, 1279x1327",
+            f"{merge_ms:.2f} ms",
+            f"{paper_ms:.0f} ms (Algorithm 2 loops)",
+            "< 5 ms",
+        ],
+        [
+            "timeline, 200 closures, one week",
+            f"{week_ms:.0f} ms ({len(segments)} segments)",
+            f"{poll_ms * 60:.0f} ms (active_at every minute, extrapolated from hourly)",
+            "< 200 ms",
+        ],
     ]
     print(table(rows, ["what", "tvo", "peer in the same run", "target"]))
 

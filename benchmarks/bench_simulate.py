@@ -18,16 +18,24 @@ from benchmarks._common import ROOT, best_of, table  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.planning.planner import plan  # noqa: E402
 from tvo_core.robot.model import PRESETS  # noqa: E402
-from tvo_core.schedules.schedule_file import load_schedule  # noqa: E402
 from tvo_core.robot.simulate import simulate  # noqa: E402
+from tvo_core.schedules.schedule_file import load_schedule  # noqa: E402
 from tvo_core.schedules.timeparse import parse_instant  # noqa: E402
 
 
 def run(schedule, grid, at, robot, rate):
     last = None
     steps = 0
-    for frame in simulate(grid, schedule.closures, schedule.tz, parse_instant(at, schedule.tz),
-                         schedule.places["S"], schedule.places["G"], PRESETS[robot], rate_hz=rate):
+    for frame in simulate(
+        grid,
+        schedule.closures,
+        schedule.tz,
+        parse_instant(at, schedule.tz),
+        schedule.places["S"],
+        schedule.places["G"],
+        PRESETS[robot],
+        rate_hz=rate,
+    ):
         last = frame
         steps += 1
     return last, steps

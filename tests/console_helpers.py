@@ -28,8 +28,9 @@ def site_copy(tmp: Path) -> Path:
 
 
 def demo_app(hour: int = 11, minute: int = 0, *, schedule: Path | None = None) -> TvoApp:
-    app = make_app(schedule=schedule or SCHEDULES / "lunch.yaml", now=at(hour, minute), running=False,
-                   demo=schedule is None)
+    app = make_app(
+        schedule=schedule or SCHEDULES / "lunch.yaml", now=at(hour, minute), running=False, demo=schedule is None
+    )
     app.animation_level = "none"
     return app
 

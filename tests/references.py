@@ -124,8 +124,6 @@ def paper_merge(base: np.ndarray, rects: list[Rect]) -> np.ndarray:
     return grid
 
 
-
-
 def poll_active(closures: list[Closure], t0: datetime, minutes: int, tz) -> list[tuple[str, ...]]:
     """The active ids at every minute from ``t0``, asking each closure one at a time."""
     return [tuple(c.id for c in closures if c.active_at(t0 + timedelta(minutes=k), tz)) for k in range(minutes)]

@@ -27,8 +27,13 @@ def test_map_info_json(tmp_path):
     assert out.returncode == 0, out.stderr
     info = json.loads(out.stdout)
     assert info == {
-        "width": 30, "height": 20, "resolution": 0.1, "origin": [-1.0, 2.0, 0.0],
-        "free": 30 * 20 - 15 - 20, "occupied": 15, "unknown": 20,
+        "width": 30,
+        "height": 20,
+        "resolution": 0.1,
+        "origin": [-1.0, 2.0, 0.0],
+        "free": 30 * 20 - 15 - 20,
+        "occupied": 15,
+        "unknown": 20,
     }
 
 

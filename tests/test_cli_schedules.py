@@ -80,7 +80,11 @@ def test_timeline_json(tmp_path):
     assert intervals[0]["start"] == "2026-12-14T00:00:00+01:00"
     assert intervals[-1]["end"] == "2026-12-15T00:00:00+01:00"
     assert [i["active"] for i in intervals] == [[], ["spill"], [], ["left"], []]
-    assert intervals[1] == {"start": "2026-12-14T09:00:00+01:00", "end": "2026-12-14T09:20:00+01:00", "active": ["spill"]}
+    assert intervals[1] == {
+        "start": "2026-12-14T09:00:00+01:00",
+        "end": "2026-12-14T09:20:00+01:00",
+        "active": ["spill"],
+    }
 
 
 def test_plan_with_schedule_adds_active_and_detours(tmp_path):
@@ -91,20 +95,52 @@ def test_plan_with_schedule_adds_active_and_detours(tmp_path):
     lunch = run_tvo(*args, "--at", "2026-12-14T12:00")
     assert lunch.returncode == 1
     assert "start (0, 8) is inside active closure 'left' (Left passage)" in lunch.stderr
-    around = json.loads(run_tvo("plan", str(map_path), "--start", "3,9", "--goal", "3,0", "--schedule", str(sched),
-                                "--json", "--at", "2026-12-14T12:00+01:00").stdout)
+    around = json.loads(
+        run_tvo(
+            "plan",
+            str(map_path),
+            "--start",
+            "3,9",
+            "--goal",
+            "3,0",
+            "--schedule",
+            str(sched),
+            "--json",
+            "--at",
+            "2026-12-14T12:00+01:00",
+        ).stdout
+    )
     assert around["active"] == ["left"] and around["path"][1][0] >= 3  # goes right, not left
 
 
 def test_export_keepout_and_effective_load_back(tmp_path):
     map_path, sched = site(tmp_path)
-    out = run_tvo("export", str(map_path), "--schedule", str(sched), "--at", "2026-12-14T12:00", "-o", str(tmp_path / "out" / "keepout"))
+    out = run_tvo(
+        "export",
+        str(map_path),
+        "--schedule",
+        str(sched),
+        "--at",
+        "2026-12-14T12:00",
+        "-o",
+        str(tmp_path / "out" / "keepout"),
+    )
     assert out.returncode == 0, out.stderr
     mask = load_map(tmp_path / "out" / "keepout.yaml")
     expected = np.zeros((10, 10), np.int8)
     expected[0:10, 0:2] = 100
     assert np.array_equal(mask.data, expected)
-    out = run_tvo("export", str(map_path), "--schedule", str(sched), "--at", "2026-12-14T12:00", "-o", str(tmp_path / "eff"), "--effective")
+    out = run_tvo(
+        "export",
+        str(map_path),
+        "--schedule",
+        str(sched),
+        "--at",
+        "2026-12-14T12:00",
+        "-o",
+        str(tmp_path / "eff"),
+        "--effective",
+    )
     assert out.returncode == 0, out.stderr
     merged = load_map(tmp_path / "eff.yaml")
     base = load_map(map_path)

@@ -7,14 +7,14 @@ from datetime import datetime
 import numpy as np
 import pytest
 
-from tvo_core.schedules.timeline import active, next_change, timeline
-from tvo_core.schedules.merge import effective_blocked
-from tvo_core.planning.with_closures import plan_at
 from tvo_core.errors import NoPathError
 from tvo_core.maps.geometry import Rect
-from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, OneOffWindow
+from tvo_core.planning.with_closures import plan_at
 from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.merge import effective_blocked
+from tvo_core.schedules.timeline import active, next_change, timeline
 from tvo_core.schedules.timeparse import parse_clock, zone
+from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, OneOffWindow
 
 from .helpers import blocked_from
 
@@ -73,7 +73,11 @@ def test_timeline_is_contiguous_and_merges_equal_sets():
     for left, right in zip(segments, segments[1:]):
         assert left.end == right.start and left.active != right.active
     assert [(s.start.astimezone(TZ).strftime("%H:%M"), s.active) for s in segments] == [
-        ("00:00", ()), ("11:30", ("lunch",)), ("12:00", ("lunch", "noon")), ("12:30", ("lunch",)), ("13:30", ()),
+        ("00:00", ()),
+        ("11:30", ("lunch",)),
+        ("12:00", ("lunch", "noon")),
+        ("12:30", ("lunch",)),
+        ("13:30", ()),
     ]
 
 

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import re
-import zlib
 import struct
+import zlib
 
 import numpy as np
 import pytest
@@ -93,6 +93,7 @@ def test_stata_origin_yaw_pi_flips_axes():
 
 # --- Nav2's rules on tiny synthetic images ---------------------------------------------------
 
+
 def test_trinary_thresholds_are_strict(tmp_path):
     # occ = 1 - v/255. 205 -> 0.19608 (not < 0.196: unknown); 206 -> 0.1922 free;
     # 89 -> 0.651 occupied; 90 -> 0.647 unknown.
@@ -176,6 +177,7 @@ def test_pixel_world_round_trip():
 
 # --- bad input: a MapError naming the file and the reason -----------------------------------
 
+
 def _yaml(tmp_path, text):
     path = tmp_path / "bad.yaml"
     path.write_text(text)
@@ -186,11 +188,26 @@ def _yaml(tmp_path, text):
     "text, reason",
     [
         ("image: x.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\n", "missing field"),
-        ("image: x.pgm\nresolution: fast\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n", "'resolution' must be a number"),
-        ("image: x.pgm\nresolution: 0.05\norigin: [0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n", "3 numbers"),
-        ("image: x.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.2\nfree_thresh: 0.65\n", "out of order"),
-        ("image: x.pgm\nresolution: -1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n", "positive"),
-        ("image: x.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\nmode: fancy\n", "'mode'"),
+        (
+            "image: x.pgm\nresolution: fast\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n",
+            "'resolution' must be a number",
+        ),
+        (
+            "image: x.pgm\nresolution: 0.05\norigin: [0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n",
+            "3 numbers",
+        ),
+        (
+            "image: x.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.2\nfree_thresh: 0.65\n",
+            "out of order",
+        ),
+        (
+            "image: x.pgm\nresolution: -1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n",
+            "positive",
+        ),
+        (
+            "image: x.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\nmode: fancy\n",
+            "'mode'",
+        ),
         ("image: [x\n", "does not parse"),
         ("- just\n- a list\n", "not a map YAML"),
     ],

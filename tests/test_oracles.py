@@ -37,7 +37,12 @@ def test_planner_matches_scipy_on_the_building_with_and_without_the_lunch_closur
     grid = load_map(MAPS / "building.yaml")
     schedule = load_schedule(SCHEDULES / "lunch.yaml")
     places = schedule.place_cells()
-    pairs = [(places["S"], places["G"]), ((152, 700), (1150, 400)), ((900, 500), (560, 1187)), ((560, 1187), (620, 1187))]
+    pairs = [
+        (places["S"], places["G"]),
+        ((152, 700), (1150, 400)),
+        ((900, 500), (560, 1187)),
+        ((560, 1187), (620, 1187)),
+    ]
     base = grid.blocked()
     _lengths_agree(base, pairs)
     _lengths_agree(effective_blocked(base, schedule.closures), pairs)

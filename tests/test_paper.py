@@ -7,10 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from tvo_core.schedules.merge import effective_blocked
 from tvo_core.data import MAPS, SCHEDULES, demo_schedule
 from tvo_core.maps.mapio import load_map
 from tvo_core.paper import reproduce
+from tvo_core.schedules.merge import effective_blocked
 from tvo_core.schedules.schedule_file import load_schedule
 
 from .helpers import ROOT, run_tvo

@@ -6,7 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tvo_core.errors import NoPathError
 from tvo_core.planning.planner import inflate, path_length, plan
@@ -182,10 +183,10 @@ def test_inflation_by_radius():
 
 def test_jps_and_astar_agree_on_a_real_sized_map():
     """Big open rooms, speckle and a long detour: the two kernels find equal lengths."""
-    from tvo_core.schedules.merge import effective_blocked
     from tvo_core.data import SCHEDULES
     from tvo_core.maps.mapio import load_map
     from tvo_core.planning.planner import Planner
+    from tvo_core.schedules.merge import effective_blocked
     from tvo_core.schedules.schedule_file import load_schedule
 
     schedule = load_schedule(SCHEDULES / "lunch.yaml")

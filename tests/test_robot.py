@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tvo_core.robot.model import PRESETS, Pose, step, step_eq4_as_printed, step_eq4_corrected
 

@@ -12,14 +12,15 @@ import time
 from datetime import datetime
 
 import pytest
-from hypothesis import HealthCheck, example, given, settings, strategies as st
+from hypothesis import HealthCheck, example, given, settings
+from hypothesis import strategies as st
 
 from tvo_core.errors import ConflictError, ScheduleError
 from tvo_core.maps.geometry import Rect
-from tvo_core.schedules.windows import BetweenWindow
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.schedule_file import ScheduleDocument, check_schedule, check_text, load_schedule
 from tvo_core.schedules.timeparse import UTC, parse_clock
+from tvo_core.schedules.windows import BetweenWindow
 
 from .helpers import fuzz_examples
 
@@ -63,13 +64,13 @@ def test_good_file_loads(tmp_path):
     "snippet, line, words",
     [
         ('      - cron: "61 * * * *"\n        duration: 2h\n', 7, "cron '61 * * * *' is not valid"),
-        ("      - cron: \"0 9 * * *\"\n        duration: 2 hours\n", 8, "duration '2 hours'"),
-        ("      - between: \"25:00-26:00\"\n", 7, "not a time of day"),
+        ('      - cron: "0 9 * * *"\n        duration: 2 hours\n', 8, "duration '2 hours'"),
+        ('      - between: "25:00-26:00"\n', 7, "not a time of day"),
         ("      - start: 2026-13-45T09:00\n        duration: 1h\n", 7, "not ISO 8601"),
         ("      - start: 2026-12-14T09:00\n        end: 2026-12-14T08:00\n", 8, "not after start"),
-        ("      - between: \"09:00-10:00\"\n        colour: red\n", 8, "unknown key 'colour'"),
+        ('      - between: "09:00-10:00"\n        colour: red\n', 8, "unknown key 'colour'"),
         ("      - always: false\n", 7, "always must be true"),
-        ("      - between: \"09:00-10:00\"\n        days: someday\n", 8, "days 'someday'"),
+        ('      - between: "09:00-10:00"\n        days: someday\n', 8, "days 'someday'"),
     ],
 )
 def test_window_problems_name_the_line(tmp_path, snippet, line, words):
@@ -105,7 +106,7 @@ def test_closure_problems(tmp_path):
 def test_not_a_schedule_and_bad_yaml(tmp_path):
     assert problems_of(tmp_path, "- a\n- b\n")[0][2].startswith("not a tvo schedule")
     assert problems_of(tmp_path, "image: map.pgm\nresolution: 0.05\n")[0][2].startswith("not a tvo schedule")
-    (line, _, message), = problems_of(tmp_path, "version: 1\nclosures: [\n")
+    ((line, _, message),) = problems_of(tmp_path, "version: 1\nclosures: [\n")
     assert "YAML does not parse" in message and line == 3
     (tmp_path / "bin.yaml").write_bytes(b"\xff\xfe\x00garbage")
     _, problems = check_schedule(tmp_path / "bin.yaml")
@@ -116,7 +117,7 @@ def test_not_a_schedule_and_bad_yaml(tmp_path):
 
 def test_absurd_durations_and_dates_are_problems(tmp_path):
     base = "version: 1\ntimezone: UTC\nclosures:\n  - id: a\n    rect: [0, 0, 4, 4]\n    windows:\n"
-    found = problems_of(tmp_path, base + "      - cron: \"0 9 * * *\"\n        duration: 999999999d\n")
+    found = problems_of(tmp_path, base + '      - cron: "0 9 * * *"\n        duration: 999999999d\n')
     assert any("longer than a year" in m for _, _, m in found)
     found = problems_of(tmp_path, base + "      - start: 9999-12-31T00:00\n        duration: 300d\n")
     assert any("after the year 9999" in m for _, _, m in found)
@@ -140,12 +141,20 @@ def test_load_raises_with_every_error(tmp_path):
 
 # --- editing and saving ------------------------------------------------------------------
 
+
 def test_edit_keeps_comments_order_and_quotes(tmp_path):
     path = write(tmp_path, GOOD)
     doc = ScheduleDocument.open(path)
     caf = doc.schedule.closure("cafeteria")
     doc.put(dataclasses.replace(caf, enabled=False))
-    doc.put(Closure("new", Rect(1, 2, 3, 4), "A new one", (BetweenWindow(parse_clock("08:00"), parse_clock("09:00"), "mon-fri"),)))
+    doc.put(
+        Closure(
+            "new",
+            Rect(1, 2, 3, 4),
+            "A new one",
+            (BetweenWindow(parse_clock("08:00"), parse_clock("09:00"), "mon-fri"),),
+        )
+    )
     doc.save()
     text = path.read_text()
     assert "# times in this file are wall-clock times there" in text
@@ -236,8 +245,11 @@ def test_a_writer_killed_mid_save_leaves_old_or_new(tmp_path):
     target.write_bytes(big_a)
     env = dict(os.environ, PYTHONPATH=str(__import__("pathlib").Path(__file__).resolve().parents[1]))
     for delay in (0.05, 0.11, 0.17, 0.23, 0.31):
-        proc = subprocess.Popen([sys.executable, "-c", WRITER, str(target), str(tmp_path / "a.bin"), str(tmp_path / "b.bin")],
-                                stdout=subprocess.PIPE, env=env)
+        proc = subprocess.Popen(
+            [sys.executable, "-c", WRITER, str(target), str(tmp_path / "a.bin"), str(tmp_path / "b.bin")],
+            stdout=subprocess.PIPE,
+            env=env,
+        )
         assert proc.stdout.readline().strip() == b"ready"
         time.sleep(delay)
         proc.send_signal(signal.SIGKILL)
@@ -249,6 +261,7 @@ def test_a_writer_killed_mid_save_leaves_old_or_new(tmp_path):
 
 # --- fuzzing ------------------------------------------------------------------------------
 
+
 @settings(max_examples=fuzz_examples(200), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.binary(max_size=400))
 def test_random_bytes_never_crash(tmp_path, data):
@@ -259,16 +272,47 @@ def test_random_bytes_never_crash(tmp_path, data):
 def _garble(text: str, cuts: list[tuple[int, str]]) -> str:
     for pos, insert in cuts:
         pos = pos % (len(text) + 1)
-        text = text[:pos] + insert + text[pos + 1:]
+        text = text[:pos] + insert + text[pos + 1 :]
     return text
 
 
 @settings(max_examples=fuzz_examples(300), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @example(cuts=[(366, "99999"), (366, "99999"), (366, "99999")])  # a duration too large for timedelta
 @example(cuts=[(366, "99999"), (366, "99999")])  # a one-off ending after the year 9999
-@given(st.lists(st.tuples(st.integers(0, 10_000), st.sampled_from(
-    ["", ":", "-", "[", "]", "{", "}", "'", '"', "*", "&a", "!!int", "\t", "\n", " ", "x", "0", "99999", "~", "true", "- ", "#"]
-)), max_size=6))
+@given(
+    st.lists(
+        st.tuples(
+            st.integers(0, 10_000),
+            st.sampled_from(
+                [
+                    "",
+                    ":",
+                    "-",
+                    "[",
+                    "]",
+                    "{",
+                    "}",
+                    "'",
+                    '"',
+                    "*",
+                    "&a",
+                    "!!int",
+                    "\t",
+                    "\n",
+                    " ",
+                    "x",
+                    "0",
+                    "99999",
+                    "~",
+                    "true",
+                    "- ",
+                    "#",
+                ]
+            ),
+        ),
+        max_size=6,
+    )
+)
 def test_garbled_schedules_give_problems_not_crashes(tmp_path, cuts):
     text = _garble(GOOD, cuts)
     schedule, _, problems = check_text(tmp_path / "f.yaml", text.encode())

@@ -7,9 +7,9 @@ from datetime import datetime, timedelta
 import pytest
 
 from tvo_core.maps.geometry import Rect
-from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.timeparse import UTC, parse_clock, parse_duration, parse_instant, zone
+from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow
 
 NY = zone("America/New_York")
 BERLIN = zone("Europe/Berlin")
@@ -64,7 +64,7 @@ def test_days_apply_to_the_start_of_a_midnight_window():
 @pytest.mark.parametrize("tz, day", [(NY, (2026, 3, 8)), (BERLIN, (2026, 3, 29))])
 def test_spring_forward_cron_start_moves_to_first_valid_minute(tz, day):
     window = CronWindow("30 2 * * *", parse_duration("1h"))
-    (start, end), = window.occurrences(at(tz, *day), at(tz, *day) + timedelta(hours=20), tz)
+    ((start, end),) = window.occurrences(at(tz, *day), at(tz, *day) + timedelta(hours=20), tz)
     assert start.astimezone(tz).replace(tzinfo=None) == datetime(*day, 3, 0)
     assert end - start == timedelta(hours=1)  # a duration is elapsed time
 
@@ -72,14 +72,14 @@ def test_spring_forward_cron_start_moves_to_first_valid_minute(tz, day):
 @pytest.mark.parametrize("tz, day", [(NY, (2026, 11, 1)), (BERLIN, (2026, 10, 25))])
 def test_fall_back_between_ends_at_wall_clock(tz, day):
     # 00:30-03:30 on a fall-back day lasts four hours of elapsed time.
-    (start, end), = closure(between("00:30-03:30")).occurrences(at(tz, *day), at(tz, *day) + timedelta(hours=23), tz)
+    ((start, end),) = closure(between("00:30-03:30")).occurrences(at(tz, *day), at(tz, *day) + timedelta(hours=23), tz)
     assert end - start == timedelta(hours=4)
     assert end.astimezone(tz).replace(tzinfo=None) == datetime(*day, 3, 30)
 
 
 @pytest.mark.parametrize("tz, day", [(NY, (2026, 3, 8)), (BERLIN, (2026, 3, 29))])
 def test_spring_forward_between_is_an_hour_shorter(tz, day):
-    (start, end), = closure(between("00:30-03:30")).occurrences(at(tz, *day), at(tz, *day) + timedelta(hours=20), tz)
+    ((start, end),) = closure(between("00:30-03:30")).occurrences(at(tz, *day), at(tz, *day) + timedelta(hours=20), tz)
     assert end - start == timedelta(hours=2)
 
 
@@ -108,7 +108,7 @@ def test_duration_longer_than_period_merges_into_one_occurrence():
 
 def test_overlapping_windows_union():
     c = closure(between("09:00-11:00"), between("10:00-12:00"))
-    (start, end), = c.occurrences(at(TOKYO, 2026, 12, 14), at(TOKYO, 2026, 12, 15), TOKYO)
+    ((start, end),) = c.occurrences(at(TOKYO, 2026, 12, 14), at(TOKYO, 2026, 12, 15), TOKYO)
     assert (start.astimezone(TOKYO).hour, end.astimezone(TOKYO).hour) == (9, 12)
 
 

@@ -9,10 +9,10 @@ import pytest
 
 from tvo_core.data import MAPS
 from tvo_core.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from tvo_core.sensing.laser import UHG_08LX, LaserModel, scan
 from tvo_core.maps.mapio import load_map
-from tvo_core.sensing.mapping import LogOddsMap
 from tvo_core.robot.model import PRESETS
+from tvo_core.sensing.laser import UHG_08LX, LaserModel, scan
+from tvo_core.sensing.mapping import LogOddsMap
 from tvo_core.sensing.survey import agreement, survey
 
 from .helpers import run_tvo
@@ -96,12 +96,28 @@ def test_surveyed_lab_agrees_with_the_ground_truth_and_knows_the_route():
 
 
 def test_map_build_cli_writes_a_loadable_map(tmp_path):
-    out = run_tvo("map", "build", str(MAPS / "lab.yaml"), "--waypoints", "64,435", "66,240",
-                  "-o", str(tmp_path / "built"), "--seed", "1", "--json")
+    out = run_tvo(
+        "map",
+        "build",
+        str(MAPS / "lab.yaml"),
+        "--waypoints",
+        "64,435",
+        "66,240",
+        "-o",
+        str(tmp_path / "built"),
+        "--seed",
+        "1",
+        "--json",
+    )
     assert out.returncode == 0, out.stderr
     built = load_map(tmp_path / "built.yaml")
     truth = load_map(MAPS / "lab.yaml")
-    assert (built.width, built.height, built.resolution, built.origin) == (truth.width, truth.height, truth.resolution, truth.origin)
+    assert (built.width, built.height, built.resolution, built.origin) == (
+        truth.width,
+        truth.height,
+        truth.resolution,
+        truth.origin,
+    )
     import json
 
     report = json.loads(out.stdout)

@@ -12,10 +12,10 @@ import pytest
 from tvo_core.maps.geometry import Rect
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.robot.model import PRESETS
-from tvo_core.schedules.windows import AlwaysWindow, OneOffWindow
-from tvo_core.schedules.closure import Closure
 from tvo_core.robot.simulate import simulate
+from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.timeparse import zone
+from tvo_core.schedules.windows import AlwaysWindow, OneOffWindow
 
 from .helpers import run_tvo
 
@@ -67,7 +67,9 @@ def test_speed_and_acceleration_limits():
 
 def test_replans_when_a_closure_starts_on_the_way():
     grid = ring_map()
-    top = Closure("top", Rect(55, 1, 65, 20), windows=(OneOffWindow(T0 + timedelta(seconds=3), T0 + timedelta(hours=1)),))
+    top = Closure(
+        "top", Rect(55, 1, 65, 20), windows=(OneOffWindow(T0 + timedelta(seconds=3), T0 + timedelta(hours=1)),)
+    )
     frames, events = run(grid, [top], (10, 40), (110, 40))
     kinds = [e.kind for e in events]
     assert "closures" in kinds and "replan" in kinds and frames[-1].status == "arrived"
@@ -79,7 +81,9 @@ def test_replans_when_a_closure_starts_on_the_way():
 
 def test_escapes_a_closure_that_starts_over_it():
     grid = ring_map()
-    around_start = Closure("spill", Rect(5, 30, 20, 50), windows=(OneOffWindow(T0 + timedelta(seconds=1), T0 + timedelta(hours=1)),))
+    around_start = Closure(
+        "spill", Rect(5, 30, 20, 50), windows=(OneOffWindow(T0 + timedelta(seconds=1), T0 + timedelta(hours=1)),)
+    )
     # Leave towards the goal on the right, the closure drops over the robot after one second.
     frames, events = run(grid, [around_start], (12, 40), (110, 40))
     escape = [e for e in events if e.kind == "escape"]
@@ -90,8 +94,10 @@ def test_escapes_a_closure_that_starts_over_it():
 def test_waits_while_cut_off_and_resumes_when_the_window_ends():
     grid = ring_map()
     ends = T0 + timedelta(minutes=10)
-    both = [Closure("top", Rect(55, 1, 65, 20), windows=(OneOffWindow(T0, ends),)),
-            Closure("bottom", Rect(55, 70, 65, 79), windows=(OneOffWindow(T0, ends),))]
+    both = [
+        Closure("top", Rect(55, 1, 65, 20), windows=(OneOffWindow(T0, ends),)),
+        Closure("bottom", Rect(55, 70, 65, 79), windows=(OneOffWindow(T0, ends),)),
+    ]
     frames, events = run(grid, both, (10, 40), (110, 40))
     blocked = next(e for e in events if e.kind == "blocked")
     assert "'top'" in blocked.detail and "waiting for the next change at 09:10:00" in blocked.detail
@@ -113,8 +119,20 @@ def test_stops_when_the_goal_can_never_be_reached():
 def test_simulate_cli_on_the_lunch_schedule(tmp_path):
     from tvo_core.data import MAPS, SCHEDULES
 
-    out = run_tvo("simulate", str(MAPS / "building.yaml"), "--schedule", str(SCHEDULES / "lunch.yaml"),
-                  "--at", "2026-12-14T11:29:00", "--start", "S", "--goal", "G", "--json", "--trace")
+    out = run_tvo(
+        "simulate",
+        str(MAPS / "building.yaml"),
+        "--schedule",
+        str(SCHEDULES / "lunch.yaml"),
+        "--at",
+        "2026-12-14T11:29:00",
+        "--start",
+        "S",
+        "--goal",
+        "G",
+        "--json",
+        "--trace",
+    )
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert data["arrived"] is True and data["replans"] >= 1

@@ -37,7 +37,9 @@ class Canvas:
 
     def room(self, x1, y1, x2, y2, wall=3):
         """A room whose free inside is [x1, x2) x [y1, y2), with walls just outside it."""
-        self.px[y1 - wall:y2 + wall, x1 - wall:x2 + wall][self.px[y1 - wall:y2 + wall, x1 - wall:x2 + wall] != FREE] = WALL
+        self.px[y1 - wall : y2 + wall, x1 - wall : x2 + wall][
+            self.px[y1 - wall : y2 + wall, x1 - wall : x2 + wall] != FREE
+        ] = WALL
         self.fill(x1, y1, x2, y2, FREE)
 
     def corridors(self, boxes, wall=3):
@@ -73,7 +75,7 @@ class Canvas:
         noise = self.rng.random(self.px.shape)
         clear = np.zeros(self.px.shape, bool)
         for x1, y1, x2, y2 in self.keep_clear:
-            clear[max(0, y1):y2, max(0, x1):x2] = True
+            clear[max(0, y1) : y2, max(0, x1) : x2] = True
         self.px[(self.px == FREE) & ~clear & (noise < amount)] = UNKNOWN
 
     def save(self, name: str, origin=(0.0, 0.0, 0.0)) -> None:
@@ -108,25 +110,27 @@ def lab() -> None:
 
 # Experiment 2: a loop of corridors, 45 px (2.25 m) wide. Node coordinates are centre lines.
 W = 45
-WEST_X = 130          # west corridor x 130..175: n5 and n1 on x = 152
-SERVICE_Y = 60        # service corridor y 60..105, from S west to the west corridor
-TOP_Y = 380           # main corridor y 380..425: n5 .. n4
-BOTTOM_Y = 1165       # cafeteria passage y 1165..1210: n1 .. n2 .. n3
-EAST_X = 979          # east corridor x 979..1024: n4 and n3 on x = 1001
-N2_X = 760            # n2: where the door down to the goal's room opens
-S_X = 499             # S: the east end of the service corridor
+WEST_X = 130  # west corridor x 130..175: n5 and n1 on x = 152
+SERVICE_Y = 60  # service corridor y 60..105, from S west to the west corridor
+TOP_Y = 380  # main corridor y 380..425: n5 .. n4
+BOTTOM_Y = 1165  # cafeteria passage y 1165..1210: n1 .. n2 .. n3
+EAST_X = 979  # east corridor x 979..1024: n4 and n3 on x = 1001
+N2_X = 760  # n2: where the door down to the goal's room opens
+S_X = 499  # S: the east end of the service corridor
 G_Y = 1255
 
 
 def building() -> None:
     c = Canvas(1279, 1327, seed=2)
-    c.corridors([
-        (WEST_X, SERVICE_Y, WEST_X + W, BOTTOM_Y + W),
-        (WEST_X, SERVICE_Y, S_X + 30, SERVICE_Y + W),
-        (WEST_X, TOP_Y, EAST_X + W, TOP_Y + W),
-        (EAST_X, TOP_Y, EAST_X + W, BOTTOM_Y + W),
-        (WEST_X, BOTTOM_Y, EAST_X + W, BOTTOM_Y + W),
-    ])
+    c.corridors(
+        [
+            (WEST_X, SERVICE_Y, WEST_X + W, BOTTOM_Y + W),
+            (WEST_X, SERVICE_Y, S_X + 30, SERVICE_Y + W),
+            (WEST_X, TOP_Y, EAST_X + W, TOP_Y + W),
+            (EAST_X, TOP_Y, EAST_X + W, BOTTOM_Y + W),
+            (WEST_X, BOTTOM_Y, EAST_X + W, BOTTOM_Y + W),
+        ]
+    )
     for x, y in ((S_X, 82), (N2_X, G_Y)):
         c.clear(x, y)
 

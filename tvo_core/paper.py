@@ -13,12 +13,14 @@ from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
 
-from .planning.with_closures import plan_at
 from .data import SCHEDULES
+from .errors import TvoError
 from .maps.mapio import load_map
 from .planning.places import places_passed
+from .planning.with_closures import plan_at
 from .schedules.schedule_file import Schedule, load_schedule
 from .schedules.timeparse import parse_instant
+from .schedules.windows import OneOffWindow
 
 PAPER_TABLE_1 = {
     "without": {"nodes": ["S", "n5", "n1", "n2", "G"], "length": 2038},
@@ -35,11 +37,18 @@ class Route:
     cells: int
 
     def as_json(self) -> dict[str, Any]:
-        return {"at": self.at.isoformat(), "length": round(self.length, 3), "nodes": self.nodes,
-                "active": list(self.active), "cells": self.cells}
+        return {
+            "at": self.at.isoformat(),
+            "length": round(self.length, 3),
+            "nodes": self.nodes,
+            "active": list(self.active),
+            "cells": self.cells,
+        }
 
 
 def _route(schedule: Schedule, at: datetime) -> Route:
+    if schedule.map_path is None:
+        raise TvoError(f"{schedule.path}: the schedule names no map")
     grid = load_map(schedule.map_path)
     places = schedule.place_cells()
     result = plan_at(grid.blocked(), schedule.closures, at, places["S"], places["G"], schedule.tz)
@@ -49,12 +58,20 @@ def _route(schedule: Schedule, at: datetime) -> Route:
 
 def experiment1(folder: Path = SCHEDULES) -> dict[str, Any]:
     schedule = load_schedule(folder / "experiment1.yaml")
-    placed = schedule.closure("left-corridor").windows[0].start  # t = 0
+    window = schedule.closure("left-corridor").windows[0]
+    if not isinstance(window, OneOffWindow):
+        raise TvoError(f"{schedule.path}: Experiment 1's closure must be a one-off window (the paper's t = 0)")
+    placed = window.start  # t = 0
     at5 = _route(schedule, placed + timedelta(minutes=5))
     at25 = _route(schedule, placed + timedelta(minutes=25))
     places = schedule.place_cells()
-    return {"start": list(places["S"]), "goal": list(places["G"]), "placed": placed.astimezone(schedule.tz).isoformat(),
-            "t5": at5.as_json(), "t25": at25.as_json()}
+    return {
+        "start": list(places["S"]),
+        "goal": list(places["G"]),
+        "placed": placed.astimezone(schedule.tz).isoformat(),
+        "t5": at5.as_json(),
+        "t25": at25.as_json(),
+    }
 
 
 def experiment2(folder: Path = SCHEDULES, day: str = "2026-12-14") -> dict[str, Any]:
@@ -66,8 +83,12 @@ def experiment2(folder: Path = SCHEDULES, day: str = "2026-12-14") -> dict[str, 
         "start": list(places["S"]),
         "goal": list(places["G"]),
         "without": {"length": round(without.length, 3), "nodes": without.nodes, "at": without.at.isoformat()},
-        "with": {"length": round(with_.length, 3), "nodes": with_.nodes, "at": with_.at.isoformat(),
-                 "active": list(with_.active)},
+        "with": {
+            "length": round(with_.length, 3),
+            "nodes": with_.nodes,
+            "at": with_.at.isoformat(),
+            "active": list(with_.active),
+        },
         "ratio": round(with_.length / without.length, 4),
         "paper": {**PAPER_TABLE_1, "ratio": round(2450 / 2038, 4)},
     }

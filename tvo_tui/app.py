@@ -9,9 +9,9 @@ from pathlib import Path
 from textual.app import App
 from textual.binding import Binding
 
+from tvo_core.errors import TvoError
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.mapio import load_map
-from tvo_core.errors import TvoError
 from tvo_core.schedules.schedule_file import ScheduleDocument, declared_map
 
 from .clock import SimClock
@@ -27,8 +27,15 @@ class TvoApp(App):
     COMMANDS = App.COMMANDS | {ConsoleCommands}
     BINDINGS = [Binding("ctrl+p", "command_palette", "Commands", id="command_palette", show=False)]
 
-    def __init__(self, grid: OccupancyGrid, doc: ScheduleDocument, clock: SimClock, *, demo: bool = False,
-                 robot: str = "turtlebot") -> None:
+    def __init__(
+        self,
+        grid: OccupancyGrid,
+        doc: ScheduleDocument,
+        clock: SimClock,
+        *,
+        demo: bool = False,
+        robot: str = "turtlebot",
+    ) -> None:
         super().__init__()
         self.grid = grid
         self.doc = doc
@@ -48,9 +55,16 @@ class TvoApp(App):
         return self._console
 
 
-def make_app(*, schedule: str | Path | None = None, map_path: str | Path | None = None,
-             now: datetime, running: bool = False, demo: bool = False, robot: str = "turtlebot",
-             new_schedule: str | Path | None = None) -> TvoApp:
+def make_app(
+    *,
+    schedule: str | Path | None = None,
+    map_path: str | Path | None = None,
+    now: datetime,
+    running: bool = False,
+    demo: bool = False,
+    robot: str = "turtlebot",
+    new_schedule: str | Path | None = None,
+) -> TvoApp:
     """Open a schedule (and its map, or ``map_path``); raises TvoError subclasses on bad files.
 
     ``now`` is where the clock starts; ``running`` whether it ticks on its own. With a map and

@@ -1,41 +1,38 @@
-"""The command palette (ctrl+p): every console action, by name."""
+"""The command palette (ctrl+p): every console action, and every named place as start or goal."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import partial
 
 from textual.command import DiscoveryHit, Hit, Hits, Provider
 
+Entry = tuple[str, Callable[[], object]]
+
 
 class ConsoleCommands(Provider):
-    """Offers each of the console screen's bindings, and the named places as start or goal."""
+    """Offers each binding of the map and the console screen, and the named places."""
 
-    def _entries(self):
-        from .app import TvoApp
+    def _entries(self) -> list[Entry]:
+        from . import keys
         from .screens.console import ConsoleScreen
-        from .widgets.map_view import MapView
 
-        if not isinstance(self.app, TvoApp):
+        screen = getattr(self.app, "main_screen", None)  # the app registers this provider: no import back
+        if not isinstance(screen, ConsoleScreen):
             return []
-        screen = self.app.main_screen
-        seen = set()
-        entries = []
-        for binding in [*MapView.BINDINGS, *ConsoleScreen.BINDINGS]:
+        seen: set[str] = set()
+        entries: list[Entry] = []
+        for binding in [*keys.MAP, *keys.CONSOLE]:
             if binding.description in seen or binding.action.startswith("move_cursor"):
                 continue
             seen.add(binding.description)
+            target = screen.map_view if binding in keys.MAP else screen
             key = binding.key_display or binding.key
-            target = screen.map_view if binding in MapView.BINDINGS else screen
             entries.append((f"{binding.description} ({key})", partial(target.run_action, binding.action)))
         for name, cell in screen.session.places.items():
-            entries.append((f"Start at place {name}", partial(self._place, screen, "start", cell)))
-            entries.append((f"Goal at place {name}", partial(self._place, screen, "goal", cell)))
+            entries.append((f"Start at place {name}", partial(screen.set_end, "start", cell)))
+            entries.append((f"Goal at place {name}", partial(screen.set_end, "goal", cell)))
         return entries
-
-    @staticmethod
-    def _place(screen, which: str, cell) -> None:
-        setattr(screen.session, which, cell)
-        screen.update_all()
 
     async def discover(self) -> Hits:
         for text, callback in self._entries():

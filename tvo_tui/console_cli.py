@@ -67,7 +67,14 @@ def run(options: argparse.Namespace) -> Outcome:
         now = parse_instant(options.at, found.tz if found else UTC)
     from .app import make_app
 
-    app = make_app(schedule=schedule, map_path=map_path, now=now, running=running, demo=demo,
-                   robot=options.robot, new_schedule=new_schedule)
+    app = make_app(
+        schedule=schedule,
+        map_path=map_path,
+        now=now,
+        running=running,
+        demo=demo,
+        robot=options.robot,
+        new_schedule=new_schedule,
+    )
     app.run()
     return Outcome(code=EXIT_OK)

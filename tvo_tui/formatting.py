@@ -40,8 +40,9 @@ def windows_text(closure: Closure) -> str:
     return "; ".join(w.describe() for w in closure.windows) or "no window"
 
 
-def route_text(path: Path | None, error: str | None, baseline: float | None, resolution: float,
-               *, ends_set: bool) -> str:
+def route_text(
+    path: Path | None, error: str | None, baseline: float | None, resolution: float, *, ends_set: bool
+) -> str:
     """The status bar's route: length in pixels and metres, and the change against no closures."""
     if not ends_set:
         return "route: set start (s) and goal (g)"

@@ -16,15 +16,23 @@ def _move(key: str, dx: int, dy: int, name: str) -> Binding:
 
 
 #: Keys of the map view: pointing, zooming, drawing a box.
-MAP = [
-    _move("up", 0, -1, "Cursor up"), _move("down", 0, 1, "Cursor down"),
-    _move("left", -1, 0, "Cursor left"), _move("right", 1, 0, "Cursor right"),
-    _move("k", 0, -1, "Cursor up"), _move("j", 0, 1, "Cursor down"),
-    _move("h", -1, 0, "Cursor left"), _move("l", 1, 0, "Cursor right"),
-    _move("shift+up", 0, -STEP_BIG, "Cursor up fast"), _move("shift+down", 0, STEP_BIG, "Cursor down fast"),
-    _move("shift+left", -STEP_BIG, 0, "Cursor left fast"), _move("shift+right", STEP_BIG, 0, "Cursor right fast"),
-    _move("K", 0, -STEP_BIG, "Cursor up fast"), _move("J", 0, STEP_BIG, "Cursor down fast"),
-    _move("H", -STEP_BIG, 0, "Cursor left fast"), _move("L", STEP_BIG, 0, "Cursor right fast"),
+MAP: list[Binding] = [
+    _move("up", 0, -1, "Cursor up"),
+    _move("down", 0, 1, "Cursor down"),
+    _move("left", -1, 0, "Cursor left"),
+    _move("right", 1, 0, "Cursor right"),
+    _move("k", 0, -1, "Cursor up"),
+    _move("j", 0, 1, "Cursor down"),
+    _move("h", -1, 0, "Cursor left"),
+    _move("l", 1, 0, "Cursor right"),
+    _move("shift+up", 0, -STEP_BIG, "Cursor up fast"),
+    _move("shift+down", 0, STEP_BIG, "Cursor down fast"),
+    _move("shift+left", -STEP_BIG, 0, "Cursor left fast"),
+    _move("shift+right", STEP_BIG, 0, "Cursor right fast"),
+    _move("K", 0, -STEP_BIG, "Cursor up fast"),
+    _move("J", 0, STEP_BIG, "Cursor down fast"),
+    _move("H", -STEP_BIG, 0, "Cursor left fast"),
+    _move("L", STEP_BIG, 0, "Cursor right fast"),
     Binding("n", "new_box", "New", id="new_box"),
     Binding("enter", "confirm_box", "Confirm box", id="confirm_box"),
     Binding("escape", "cancel_box", "Cancel box", id="cancel_box"),
@@ -34,7 +42,7 @@ MAP = [
 ]
 
 #: Keys of the console screen: editing closures, the route, the clock, saving.
-CONSOLE = [
+CONSOLE: list[Binding] = [
     Binding("e", "edit", "Edit", id="edit"),
     Binding("r", "reshape", "Redraw box", show=False, id="reshape"),
     Binding("d", "delete", "Del", id="delete"),
@@ -59,7 +67,24 @@ CONSOLE = [
 
 GROUPS = [
     ("Map", ["move_cursor", "zoom_in", "zoom_out", "fit", "next_closure", "toggle_scan"]),
-    ("Closures", ["new_box", "confirm_box", "cancel_box", "edit", "reshape", "delete", "toggle_enabled", "undo", "undo_z", "save"]),
-    ("Route and time", ["set_start", "set_goal", "clock_back", "clock_forward", "jump_time", "run_pause", "faster", "slower"]),
+    (
+        "Closures",
+        [
+            "new_box",
+            "confirm_box",
+            "cancel_box",
+            "edit",
+            "reshape",
+            "delete",
+            "toggle_enabled",
+            "undo",
+            "undo_z",
+            "save",
+        ],
+    ),
+    (
+        "Route and time",
+        ["set_start", "set_goal", "clock_back", "clock_forward", "jump_time", "run_pause", "faster", "slower"],
+    ),
     ("Console", ["help", "command_palette", "quit"]),
 ]

@@ -36,8 +36,13 @@ class _Help(argparse.Action):
     def __init__(self, option_strings: Sequence[str], dest: str = argparse.SUPPRESS, **kwargs: object) -> None:
         super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, help="show this help and exit")
 
-    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
-                 values: object, option_string: str | None = None) -> None:
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: object,
+        option_string: str | None = None,
+    ) -> None:
         parser.print_help()
         default = getattr(parser, "default_parser", None)
         if default is not None:
@@ -63,7 +68,8 @@ def build_parser(extra: Sequence[Register] = ()) -> Parser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     for register in (*(extra or ()), *(c.register for c in COMMANDS)):
         register(sub)
-    parser.default_parser = sub.choices.get(DEFAULT_COMMAND)  # type: ignore[attr-defined]
+    parser.command_names = frozenset(sub.choices)
+    parser.default_parser = sub.choices.get(DEFAULT_COMMAND)
     return parser
 
 
@@ -87,12 +93,15 @@ def main(argv: Sequence[str] | None = None, *, now: datetime | None = None, extr
     """Run one command. ``now`` is the current time, passed in by the entry point: the core
     never reads the clock (it is used for warnings such as a one-off window in the past)."""
     parser = build_parser(extra)
-    names = set(parser._subparsers._group_actions[0].choices)  # type: ignore[union-attr]
+    names = set(parser.command_names)
     args_list = _with_default_command(list(sys.argv[1:] if argv is None else argv), names)
     if args_list and not args_list[0].startswith("-") and args_list[0] not in names:
         listed = ", ".join(sorted(names))
-        print(f"tvo: error: unknown command {args_list[0]!r} (commands: {listed}; "
-              "or give a map or schedule file to open the console)", file=sys.stderr)
+        print(
+            f"tvo: error: unknown command {args_list[0]!r} (commands: {listed}; "
+            "or give a map or schedule file to open the console)",
+            file=sys.stderr,
+        )
         return EXIT_BAD_INPUT
     args = parser.parse_args(args_list)
     args.now = now

@@ -14,14 +14,19 @@ DEFAULT_ROBOT = "turtlebot"
 class Parser(argparse.ArgumentParser):
     """argparse with tvo's exit code for bad input and a short error line."""
 
+    #: Set on the top-level parser by ``build_parser``: the commands, and the default one's parser.
+    command_names: frozenset[str] = frozenset()
+    default_parser: argparse.ArgumentParser | None = None
+
     def error(self, message: str) -> None:  # type: ignore[override]
         self.print_usage(sys.stderr)
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
 def add_robot(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--robot", default=DEFAULT_ROBOT, choices=sorted(PRESETS),
-                        help=f"the robot preset (default {DEFAULT_ROBOT})")
+    parser.add_argument(
+        "--robot", default=DEFAULT_ROBOT, choices=sorted(PRESETS), help=f"the robot preset (default {DEFAULT_ROBOT})"
+    )
 
 
 def add_json(parser: argparse.ArgumentParser) -> None:

@@ -10,8 +10,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 import numpy as np
+
+#: A coordinate: one float, or an array of them (the transforms work on both).
+Coord = TypeVar("Coord", float, np.ndarray)
 
 FREE = 0
 OCCUPIED = 100
@@ -42,7 +46,7 @@ class OccupancyGrid:
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.data.shape  # type: ignore[return-value]
+        return self.data.shape
 
     def counts(self) -> dict[str, int]:
         """Free / occupied / unknown cell counts; 1..99 cells are counted as ``partial``."""
@@ -69,12 +73,12 @@ class OccupancyGrid:
 
     # --- pixel <-> world (ROS: origin is the pose of the lower-left pixel's corner, y up) ---
 
-    def pixel_to_map(self, px, py):
+    def pixel_to_map(self, px: Coord, py: Coord) -> tuple[Coord, Coord]:
         """Map-frame metres of fractional pixels: x to the right, y up, from the image's
         lower-left corner (the ROS map frame before its origin is applied). Arrays work too."""
         return px * self.resolution, (self.height - py) * self.resolution
 
-    def map_to_pixel(self, mx, my):
+    def map_to_pixel(self, mx: Coord, my: Coord) -> tuple[Coord, Coord]:
         """Fractional pixels of map-frame metres; the inverse of :meth:`pixel_to_map`."""
         return mx / self.resolution, self.height - my / self.resolution
 

@@ -28,8 +28,9 @@ class Stretch:
     length: float | None
 
 
-def forecast(base: np.ndarray, closures: Sequence[Closure], start: Point, goal: Point,
-             t0: datetime, t1: datetime, tz: tzinfo) -> list[Stretch]:
+def forecast(
+    base: np.ndarray, closures: Sequence[Closure], start: Point, goal: Point, t0: datetime, t1: datetime, tz: tzinfo
+) -> list[Stretch]:
     """The route from ``start`` to ``goal`` over ``[t0, t1)``, one :class:`Stretch` per segment."""
     lengths: dict[tuple[str, ...], float | None] = {}
     out = []

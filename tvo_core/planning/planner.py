@@ -170,8 +170,7 @@ class Planner:
         return Path(cells=cells, length=path_length(cells), expanded=int(expanded), elapsed_ms=elapsed)
 
 
-def plan(blocked: np.ndarray, start: Point, goal: Point, *, compiled: bool = True,
-         algorithm: str = "jps") -> Path:
+def plan(blocked: np.ndarray, start: Point, goal: Point, *, compiled: bool = True, algorithm: str = "jps") -> Path:
     """The shortest path from ``start`` to ``goal`` avoiding ``blocked`` (bool, H x W).
 
     Raises :class:`NoPathError` naming the end that is off the map or blocked, or saying that
@@ -198,8 +197,9 @@ def blocked_for(grid: OccupancyGrid, *, radius_m: float = 0.0, allow_unknown: bo
     return blocked
 
 
-def explain_endpoint(grid: OccupancyGrid, blocked: np.ndarray, point: Point, which: str,
-                     *, allow_unknown: bool = False) -> None:
+def explain_endpoint(
+    grid: OccupancyGrid, blocked: np.ndarray, point: Point, which: str, *, allow_unknown: bool = False
+) -> None:
     """Like :func:`check_endpoint`, but says whether the cell is occupied, unknown or too close."""
     h, w = blocked.shape
     x, y = point

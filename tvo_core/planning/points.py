@@ -8,8 +8,9 @@ from ..errors import PointError
 from ..maps.grid import OccupancyGrid
 
 
-def parse_point(text: str, grid: OccupancyGrid, places: dict[str, tuple[int, int]] | None = None,
-                what: str = "point") -> tuple[int, int]:
+def parse_point(
+    text: str, grid: OccupancyGrid, places: dict[str, tuple[int, int]] | None = None, what: str = "point"
+) -> tuple[int, int]:
     """Pixel cell of ``text``: ``X,Y`` (pixels), ``Xm,Ym`` (world metres) or a place name."""
     raw = text.strip()
     places = places or {}

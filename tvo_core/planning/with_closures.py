@@ -66,12 +66,14 @@ def plan_with(base: np.ndarray, now_active: Sequence[Closure], start: Point, goa
         else:
             culprits = [c.id for c in now_active]
             hint = "only lifting several of the active closures together would restore one"
-        raise NoPathError(f"no path from {start} to {goal} while closures are active: {hint}",
-                          blocking=tuple(culprits)) from None
+        raise NoPathError(
+            f"no path from {start} to {goal} while closures are active: {hint}", blocking=tuple(culprits)
+        ) from None
 
 
-def plan_at(base: np.ndarray, closures: Sequence[Closure], at: datetime, start: Point, goal: Point,
-            tz: tzinfo) -> TimedPlan:
+def plan_at(
+    base: np.ndarray, closures: Sequence[Closure], at: datetime, start: Point, goal: Point, tz: tzinfo
+) -> TimedPlan:
     """Plan on the map as it is at ``at``; errors name the closures that are in the way."""
     now_active = active(closures, at, tz)
     return TimedPlan(plan_with(base, now_active, start, goal), tuple(c.id for c in now_active), at)

@@ -58,8 +58,16 @@ def lookahead_for(robot: RobotModel) -> float:
     return max(0.35, 2.0 * robot.radius)
 
 
-def follow(pose: Pose, speed: float, track: Track, progress: int, robot: RobotModel, dt: float,
-           lookahead: float | None = None, turn_threshold: float = TURN_IN_PLACE) -> Command:
+def follow(
+    pose: Pose,
+    speed: float,
+    track: Track,
+    progress: int,
+    robot: RobotModel,
+    dt: float,
+    lookahead: float | None = None,
+    turn_threshold: float = TURN_IN_PLACE,
+) -> Command:
     """Pure pursuit on ``track`` from ``pose`` moving at ``speed``; returns the next command.
 
     When the path lies more than ``turn_threshold`` off the heading the robot brakes in a
@@ -68,7 +76,7 @@ def follow(pose: Pose, speed: float, track: Track, progress: int, robot: RobotMo
     lookahead = lookahead or lookahead_for(robot)
     pts = track.points
     # Nearest point, searched a little ahead of the last one (paths do not double back fast).
-    window = pts[progress:progress + 80]
+    window = pts[progress : progress + 80]
     nearest = progress + int(np.argmin(np.hypot(window[:, 0] - pose.x, window[:, 1] - pose.y)))
     target_arc = track.arc[nearest] + lookahead
     target = int(np.searchsorted(track.arc, target_arc))

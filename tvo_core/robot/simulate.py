@@ -23,14 +23,14 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from ..schedules.timeline import active, next_change
-from ..planning.with_closures import connects, to_blame
-from .control import TURN_IN_PLACE, Track, follow, lookahead_for
 from ..errors import NoPathError
 from ..maps.grid import OccupancyGrid
 from ..planning.planner import Point, inflate, plan
-from .model import Pose, RobotModel, step
+from ..planning.with_closures import connects, to_blame
 from ..schedules.closure import Closure
+from ..schedules.timeline import active, next_change
+from .control import TURN_IN_PLACE, Track, follow, lookahead_for
+from .model import Pose, RobotModel, step
 
 GOAL_TOLERANCE = 0.10  # metres
 CAREFUL_TURN = math.radians(8)  # after an emergency stop: face the path before moving again
@@ -66,13 +66,13 @@ def _escape(walls: np.ndarray, blocked: np.ndarray, start: Point) -> list[Point]
     ``blocked``; [] when none (the robot is walled in)."""
     h, w = blocked.shape
     sx, sy = start
-    parent = {start: None}
+    parent: dict[Point, Point | None] = {start: None}
     queue = deque([start])
     while queue:
         x, y = queue.popleft()
         if not blocked[y, x]:
-            out = []
-            node = (x, y)
+            out: list[Point] = []
+            node: Point | None = (x, y)
             while node is not None:
                 out.append(node)
                 node = parent[node]
@@ -91,8 +91,9 @@ def _escape(walls: np.ndarray, blocked: np.ndarray, start: Point) -> list[Point]
 class Mission:
     """The planning side of a simulation: the grids, and replanning from a pose."""
 
-    def __init__(self, grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, goal: Point,
-                 robot: RobotModel) -> None:
+    def __init__(
+        self, grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, goal: Point, robot: RobotModel
+    ) -> None:
         self.grid = grid
         self.closures = tuple(closures)
         self.tz = tz
@@ -108,7 +109,9 @@ class Mission:
         h, w = grid.shape
         for c in active_set:
             r = c.rect
-            grid[max(0, r.y1 - self.grow):min(h, r.y2 + self.grow), max(0, r.x1 - self.grow):min(w, r.x2 + self.grow)] = True
+            grid[
+                max(0, r.y1 - self.grow) : min(h, r.y2 + self.grow), max(0, r.x1 - self.grow) : min(w, r.x2 + self.grow)
+            ] = True
         return grid
 
     def replan(self, cell: Point, active_set: Sequence[Closure]) -> tuple[np.ndarray, list[Point]]:
@@ -120,8 +123,10 @@ class Mission:
         if blocked[gy, gx]:
             covering = [c.id for c in active_set if c.rect.contains(gx, gy)]
             if covering:
-                raise NoPathError(f"the goal is inside active closure {', '.join(repr(c) for c in covering)}",
-                                  blocking=tuple(covering))
+                raise NoPathError(
+                    f"the goal is inside active closure {', '.join(repr(c) for c in covering)}",
+                    blocking=tuple(covering),
+                )
             raise NoPathError("the goal is too close to an obstacle for the robot's radius")
         escape: list[Point] = []
         start = cell
@@ -135,16 +140,30 @@ class Mission:
         except NoPathError as exc:
             culprits = to_blame(active_set, lambda others: connects(self.planning_grid(others), start, self.goal))
             if culprits:
-                raise NoPathError(f"no way to the goal while {', '.join(repr(c) for c in culprits)} "
-                                  f"{'is' if len(culprits) == 1 else 'are'} closed", blocking=tuple(culprits)) from None
+                raise NoPathError(
+                    f"no way to the goal while {', '.join(repr(c) for c in culprits)} "
+                    f"{'is' if len(culprits) == 1 else 'are'} closed",
+                    blocking=tuple(culprits),
+                ) from None
             raise NoPathError(f"no way to the goal: {exc}") from None
-        cells = main.cells if not escape else np.vstack([np.array(escape[:-1], dtype=np.int64).reshape(-1, 2), main.cells])
+        cells = (
+            main.cells if not escape else np.vstack([np.array(escape[:-1], dtype=np.int64).reshape(-1, 2), main.cells])
+        )
         return cells, escape
 
 
-def simulate(grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, depart: datetime,
-             start: Point, goal: Point, robot: RobotModel, *, rate_hz: float = 20.0,
-             limit_s: float = 6 * 3600.0) -> Iterator[Frame]:
+def simulate(
+    grid: OccupancyGrid,
+    closures: Sequence[Closure],
+    tz: tzinfo,
+    depart: datetime,
+    start: Point,
+    goal: Point,
+    robot: RobotModel,
+    *,
+    rate_hz: float = 20.0,
+    limit_s: float = 6 * 3600.0,
+) -> Iterator[Frame]:
     """Drive from ``start`` to ``goal`` leaving at ``depart``; yields a frame per control step."""
     dt = 1.0 / rate_hz
     mission = Mission(grid, closures, tz, goal, robot)
@@ -186,8 +205,14 @@ def simulate(grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, depar
             return
         names = [c.id for c in active_set if c.rect.contains(*here)]
         if escape and names:  # (merely being within the obstacle margin is routine, not news)
-            events.append(Event(t_s, "escape", f"leaving closure {', '.join(repr(n) for n in names)} "
-                                               f"by the shortest way out ({len(escape) - 1} cells)"))
+            events.append(
+                Event(
+                    t_s,
+                    "escape",
+                    f"leaving closure {', '.join(repr(n) for n in names)} "
+                    f"by the shortest way out ({len(escape) - 1} cells)",
+                )
+            )
         if status == "waiting":
             events.append(Event(t_s, "resume", "a way to the goal is open again"))
         status = "driving"
@@ -209,8 +234,9 @@ def simulate(grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, depar
 
     def frame() -> Frame:
         px, py = grid.map_to_pixel(pose.x, pose.y)
-        out = Frame(t_s, now, px, py, pose.theta, speed, status, tuple(c.id for c in active_set), path, distance,
-                    tuple(events))
+        out = Frame(
+            t_s, now, px, py, pose.theta, speed, status, tuple(c.id for c in active_set), path, distance, tuple(events)
+        )
         events.clear()
         return out
 
@@ -223,7 +249,9 @@ def simulate(grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, depar
             current = {c.id for c in active_set}
             if current != previous:
                 opened, closed = sorted(previous - current), sorted(current - previous)
-                parts = ([f"closed: {', '.join(closed)}"] if closed else []) + ([f"lifted: {', '.join(opened)}"] if opened else [])
+                parts = ([f"closed: {', '.join(closed)}"] if closed else []) + (
+                    [f"lifted: {', '.join(opened)}"] if opened else []
+                )
                 events.append(Event(t_s, "closures", "; ".join(parts)))
                 replans += 1
                 make_plan("closures changed", pose.x, pose.y)
@@ -231,13 +259,19 @@ def simulate(grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, depar
             if math.hypot(pose.x - gx_m, pose.y - gy_m) <= GOAL_TOLERANCE and speed <= robot.max_accel * dt + 1e-9:
                 status = "arrived"
                 speed = 0.0
-                events.append(Event(t_s, "arrived", f"at {now.astimezone(tz):%Y-%m-%d %H:%M:%S}, "
-                                                    f"{distance:.1f} m driven, {replans} replan(s)"))
+                events.append(
+                    Event(
+                        t_s,
+                        "arrived",
+                        f"at {now.astimezone(tz):%Y-%m-%d %H:%M:%S}, {distance:.1f} m driven, {replans} replan(s)",
+                    )
+                )
                 yield frame()
                 return
             careful = distance < careful_until
-            command = follow(pose, speed, track, progress, robot, dt,
-                             turn_threshold=CAREFUL_TURN if careful else TURN_IN_PLACE)
+            command = follow(
+                pose, speed, track, progress, robot, dt, turn_threshold=CAREFUL_TURN if careful else TURN_IN_PLACE
+            )
             progress = command.progress
             moved = step(pose, command.left, command.right, robot.wheel_separation)
             cx, cy = cell_of(moved.x, moved.y)

@@ -15,11 +15,11 @@ from typing import Sequence
 
 import numpy as np
 
-from ..schedules.timeline import active
-from ..schedules.merge import closure_mask
 from ..maps.grid import FREE, OCCUPIED, OccupancyGrid
 from ..maps.mapio import save_map
 from ..schedules.closure import Closure
+from ..schedules.merge import closure_mask
+from ..schedules.timeline import active
 
 
 def keepout_mask(grid: OccupancyGrid, closures: Sequence[Closure]) -> OccupancyGrid:
@@ -34,8 +34,15 @@ def effective_map(grid: OccupancyGrid, closures: Sequence[Closure]) -> Occupancy
     return grid.with_data(data)
 
 
-def export_at(grid: OccupancyGrid, closures: Sequence[Closure], at: datetime, tz: tzinfo,
-              prefix: str | os.PathLike, *, effective: bool = False) -> tuple[Path, Path, tuple[str, ...]]:
+def export_at(
+    grid: OccupancyGrid,
+    closures: Sequence[Closure],
+    at: datetime,
+    tz: tzinfo,
+    prefix: str | os.PathLike,
+    *,
+    effective: bool = False,
+) -> tuple[Path, Path, tuple[str, ...]]:
     """Write ``PREFIX.yaml`` / ``PREFIX.pgm`` for the closures active at ``at``."""
     now_active = active(closures, at, tz)
     out = effective_map(grid, now_active) if effective else keepout_mask(grid, now_active)

@@ -69,8 +69,14 @@ def _write_temp(directory: Path, name: str, data: bytes, mode: int | None) -> Pa
     return Path(tmp)
 
 
-def atomic_write(path: str | os.PathLike, data: bytes, *, expected: Fingerprint | None = None,
-                 check: bool = True, backup: bool = True) -> Fingerprint:
+def atomic_write(
+    path: str | os.PathLike,
+    data: bytes,
+    *,
+    expected: Fingerprint | None = None,
+    check: bool = True,
+    backup: bool = True,
+) -> Fingerprint:
     """Replace ``path`` with ``data`` atomically; returns the new fingerprint.
 
     With ``check`` (the default) the file must still match ``expected`` (None: must not exist),

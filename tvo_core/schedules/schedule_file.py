@@ -21,20 +21,22 @@ from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError
 from ruamel.yaml.scalarstring import DoubleQuotedScalarString
 
-from ..errors import Problem, ScheduleError, TvoError
+from ..errors import Problem, ScheduleError, TimeFormatError, TvoError, WindowError
 from ..maps.geometry import Rect
-from .safe_write import Fingerprint, atomic_write, fingerprint_bytes
-from .windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow, Window, check_cron, days_to_cron
 from .closure import Closure
-from ..errors import WindowError
-from .timeparse import UTC, parse_between, parse_duration, parse_instant, zone, format_duration
-from ..errors import TimeFormatError
+from .safe_write import Fingerprint, atomic_write, fingerprint_bytes
+from .timeparse import UTC, format_duration, parse_between, parse_duration, parse_instant, zone
+from .windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow, Window, check_cron, days_to_cron
 
 TOP_KEYS = {"version", "timezone", "map", "closures", "places", "site", "notes"}
 CLOSURE_KEYS = {"id", "label", "rect", "windows", "enabled", "note"}
 WINDOW_KINDS = ("cron", "between", "start", "always")
-WINDOW_KEYS = {"cron": {"cron", "duration"}, "between": {"between", "days"},
-               "start": {"start", "duration", "end"}, "always": {"always"}}
+WINDOW_KEYS = {
+    "cron": {"cron", "duration"},
+    "between": {"between", "days"},
+    "start": {"start", "duration", "end"},
+    "always": {"always"},
+}
 ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 DEFAULT_ZONE = "UTC"
 
@@ -106,8 +108,10 @@ class _Checker:
 
     def schedule(self, doc: Any) -> Schedule | None:
         if not isinstance(doc, CommentedMap) or not ({"closures", "version"} & set(doc)):
-            self.error(_line_of(doc) if doc is not None else None,
-                       "not a tvo schedule (expected a mapping with version, timezone and closures)")
+            self.error(
+                _line_of(doc) if doc is not None else None,
+                "not a tvo schedule (expected a mapping with version, timezone and closures)",
+            )
             return None
         for key in doc:
             if key not in TOP_KEYS:
@@ -157,8 +161,10 @@ class _Checker:
                 continue
             x, y = int(value[0]), int(value[1])
             if self.map_size and not (0 <= x < self.map_size[0] and 0 <= y < self.map_size[1]):
-                self.error(line, f"place {name!r} ({x}, {y}) is outside the map "
-                                 f"({self.map_size[0]} x {self.map_size[1]} pixels)")
+                self.error(
+                    line,
+                    f"place {name!r} ({x}, {y}) is outside the map ({self.map_size[0]} x {self.map_size[1]} pixels)",
+                )
             out[str(name)] = (x, y)
         return out
 
@@ -176,11 +182,13 @@ class _Checker:
         for index, item in enumerate(raw):
             line = _line_of(raw, index)
             ident = item.get("id") if isinstance(item, CommentedMap) else None
-            duplicate = isinstance(ident, str) and ident in seen
-            if duplicate:
-                self.error(_line_of(item, "id"), f"duplicate id {ident!r} (first used on line {seen[ident]})")
-            elif isinstance(ident, str):
-                seen[ident] = _line_of(item, "id")
+            duplicate = False
+            if isinstance(ident, str):
+                duplicate = ident in seen
+                if duplicate:
+                    self.error(_line_of(item, "id"), f"duplicate id {ident!r} (first used on line {seen[ident]})")
+                else:
+                    seen[ident] = _line_of(item, "id")
             closure = self.closure(item, line, tz)
             if closure is not None and not duplicate:
                 out.append(closure)
@@ -193,7 +201,10 @@ class _Checker:
         ok = True
         for key in item:
             if key not in CLOSURE_KEYS:
-                self.error(_line_of(item, key), f"unknown key {key!r} in a closure (expected {', '.join(sorted(CLOSURE_KEYS))})")
+                self.error(
+                    _line_of(item, key),
+                    f"unknown key {key!r} in a closure (expected {', '.join(sorted(CLOSURE_KEYS))})",
+                )
                 ok = False
         ident = item.get("id")
         if "id" not in item:
@@ -273,8 +284,10 @@ class _Checker:
         kind = kinds[0]
         for key in entry:
             if key not in WINDOW_KEYS[kind]:
-                self.error(_line_of(entry, key), f"unknown key {key!r} in a {kind} window "
-                                                 f"(expected {', '.join(sorted(WINDOW_KEYS[kind]))})")
+                self.error(
+                    _line_of(entry, key),
+                    f"unknown key {key!r} in a {kind} window (expected {', '.join(sorted(WINDOW_KEYS[kind]))})",
+                )
                 return None
         try:
             if kind == "cron":
@@ -321,7 +334,9 @@ class _Checker:
                 self.error(_line_of(entry, "end"), f"end {entry['end']} is not after start {entry['start']}")
                 return None
         if self.now is not None and end <= self.now:
-            self.warn(_line_of(entry, "start"), f"one-off window ended in the past ({end.astimezone(tz):%Y-%m-%d %H:%M})")
+            self.warn(
+                _line_of(entry, "start"), f"one-off window ended in the past ({end.astimezone(tz):%Y-%m-%d %H:%M})"
+            )
         return OneOffWindow(start.astimezone(UTC), end.astimezone(UTC))
 
 
@@ -354,6 +369,7 @@ def _plain(value: Any) -> Any:
 
 # --- reading -------------------------------------------------------------------------------
 
+
 def _parse_text(path: Path, data: bytes) -> tuple[Any, list[Problem]]:
     try:
         text = data.decode("utf-8")
@@ -374,8 +390,9 @@ def _parse_text(path: Path, data: bytes) -> tuple[Any, list[Problem]]:
     return doc, []
 
 
-def check_text(path: Path, data: bytes, *, map_size: tuple[int, int] | None = None,
-               now: datetime | None = None) -> tuple[Schedule | None, Any, list[Problem]]:
+def check_text(
+    path: Path, data: bytes, *, map_size: tuple[int, int] | None = None, now: datetime | None = None
+) -> tuple[Schedule | None, Any, list[Problem]]:
     """Parse and validate; returns (schedule or None, the YAML tree, problems)."""
     doc, problems = _parse_text(path, data)
     if problems:
@@ -386,11 +403,17 @@ def check_text(path: Path, data: bytes, *, map_size: tuple[int, int] | None = No
     except RecursionError:
         checker.error(None, "the YAML nests too deeply to be a schedule")
         schedule = None
-    problems = sorted(checker.problems, key=lambda p: (p.line or 0))
+    problems = sorted(checker.problems, key=lambda p: p.line or 0)
     if schedule is not None:
-        schedule = Schedule(schedule.timezone, schedule.tz, schedule.closures, schedule.path,
-                            schedule.map_path, schedule.places,
-                            tuple(p for p in problems if p.severity == "warning"))
+        schedule = Schedule(
+            schedule.timezone,
+            schedule.tz,
+            schedule.closures,
+            schedule.path,
+            schedule.map_path,
+            schedule.places,
+            tuple(p for p in problems if p.severity == "warning"),
+        )
     if any(p.severity == "error" for p in problems):
         return None, doc, problems
     return schedule, doc, problems
@@ -407,8 +430,9 @@ def _read(path: Path) -> bytes:
         raise ScheduleError([Problem(str(path), None, f"cannot read: {exc.strerror or exc}")]) from None
 
 
-def check_schedule(path: str | os.PathLike, *, map_size: tuple[int, int] | None = None,
-                   now: datetime | None = None) -> tuple[Schedule | None, list[Problem]]:
+def check_schedule(
+    path: str | os.PathLike, *, map_size: tuple[int, int] | None = None, now: datetime | None = None
+) -> tuple[Schedule | None, list[Problem]]:
     """Validate a schedule file; every problem comes back, errors and warnings."""
     path = Path(path)
     try:
@@ -433,8 +457,9 @@ def declared_map(path: str | os.PathLike) -> Path | None:
     return found if found.is_absolute() else path.parent / found
 
 
-def load_schedule(path: str | os.PathLike, *, map_size: tuple[int, int] | None = None,
-                  now: datetime | None = None) -> Schedule:
+def load_schedule(
+    path: str | os.PathLike, *, map_size: tuple[int, int] | None = None, now: datetime | None = None
+) -> Schedule:
     """A valid schedule, or :class:`ScheduleError` listing every error."""
     schedule, problems = check_schedule(path, map_size=map_size, now=now)
     if schedule is None:
@@ -443,6 +468,7 @@ def load_schedule(path: str | os.PathLike, *, map_size: tuple[int, int] | None =
 
 
 # --- writing -------------------------------------------------------------------------------
+
 
 def window_to_yaml(window: Window, tz: tzinfo) -> CommentedMap:
     out = CommentedMap()
@@ -488,16 +514,16 @@ class ScheduleDocument:
     """A schedule file open for editing: the model, the YAML tree with its comments, and the
     fingerprint of what was read, so a save never silently overwrites someone else's edit."""
 
-    def __init__(self, schedule: Schedule, tree: CommentedMap, path: Path | None,
-                 read_as: Fingerprint | None) -> None:
+    def __init__(self, schedule: Schedule, tree: CommentedMap, path: Path | None, read_as: Fingerprint | None) -> None:
         self.schedule = schedule
         self.tree = tree
         self.path = path
         self.read_as = read_as
 
     @classmethod
-    def open(cls, path: str | os.PathLike, *, map_size: tuple[int, int] | None = None,
-             now: datetime | None = None) -> "ScheduleDocument":
+    def open(
+        cls, path: str | os.PathLike, *, map_size: tuple[int, int] | None = None, now: datetime | None = None
+    ) -> "ScheduleDocument":
         path = Path(path)
         data = _read(path)
         schedule, tree, problems = check_text(path, data, map_size=map_size, now=now)
@@ -561,7 +587,7 @@ class ScheduleDocument:
             self.put(closure)
         order = {c.id: i for i, c in enumerate(closures)}
         items = self._items()
-        nodes = sorted(items, key=lambda n: order.get(n.get("id") if isinstance(n, CommentedMap) else None, 0))
+        nodes = sorted(items, key=lambda n: order.get(str(n.get("id")), 0) if isinstance(n, CommentedMap) else 0)
         if [id(n) for n in nodes] != [id(n) for n in items]:
             items[:] = nodes
         self.schedule = self.schedule.with_closures(tuple(closures))

@@ -56,8 +56,9 @@ def timeline(closures: Sequence[Closure], t0: datetime, t1: datetime, tz: tzinfo
 HORIZON = timedelta(days=366 * 8 + 2)
 
 
-def next_change(closures: Sequence[Closure], after: datetime, tz: tzinfo,
-                horizon: timedelta = HORIZON) -> datetime | None:
+def next_change(
+    closures: Sequence[Closure], after: datetime, tz: tzinfo, horizon: timedelta = HORIZON
+) -> datetime | None:
     """The first instant after ``after`` at which the set of active closures changes."""
     after = after.astimezone(UTC)
     span = timedelta(days=1)

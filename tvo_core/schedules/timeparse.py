@@ -67,7 +67,7 @@ def parse_clock(text: str) -> time:
 def parse_between(text: object) -> tuple[time, time]:
     """``"11:30-13:30"``; an end not after the start means the window crosses midnight."""
     if not isinstance(text, str) or text.count("-") != 1:
-        raise TimeFormatError(f"between {text!r} must be two times like \"11:30-13:30\"")
+        raise TimeFormatError(f'between {text!r} must be two times like "11:30-13:30"')
     first, second = text.split("-")
     start, end = parse_clock(first), parse_clock(second)
     if start == end:

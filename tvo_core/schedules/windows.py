@@ -19,7 +19,6 @@ from croniter import CroniterError, croniter
 from ..errors import WindowError
 from .timeparse import UTC, format_duration, localize
 
-
 Interval = tuple[datetime, datetime]
 
 DAY_ALIASES = {
@@ -54,7 +53,7 @@ def days_to_cron(days: object) -> str:
 
 def check_cron(expr: object) -> str:
     if not isinstance(expr, str) or not expr.strip():
-        raise WindowError(f"cron {expr!r} must be an expression like \"30 11 * * 1-5\" or @daily")
+        raise WindowError(f'cron {expr!r} must be an expression like "30 11 * * 1-5" or @daily')
     expr = expr.strip()
     try:
         croniter(expr, datetime(2026, 1, 1, tzinfo=UTC)).get_next(datetime)

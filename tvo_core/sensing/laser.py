@@ -108,8 +108,16 @@ def _cast(opaque, height, res, ox, oy, angles, max_range, out):
         out[i] = min(distance, max_range)
 
 
-def scan(grid: OccupancyGrid, x: float, y: float, theta: float, *, model: LaserModel = UHG_08LX,
-         rng: np.random.Generator | None = None, opaque: np.ndarray | None = None) -> Scan:
+def scan(
+    grid: OccupancyGrid,
+    x: float,
+    y: float,
+    theta: float,
+    *,
+    model: LaserModel = UHG_08LX,
+    rng: np.random.Generator | None = None,
+    opaque: np.ndarray | None = None,
+) -> Scan:
     """Cast every beam from (x, y, theta), in map-frame metres with y up (see ``simulate``).
 
     ``rng`` adds the sensor's noise (None: exact ranges); ``opaque`` defaults to the map's
@@ -118,8 +126,16 @@ def scan(grid: OccupancyGrid, x: float, y: float, theta: float, *, model: LaserM
         opaque = (grid.data >= 100) | (grid.data < 0)
     angles = model.angles()
     ranges = np.empty(len(angles))
-    _cast(np.ascontiguousarray(opaque, dtype=np.uint8), grid.height, grid.resolution, x, y,
-          theta + angles, model.max_range, ranges)
+    _cast(
+        np.ascontiguousarray(opaque, dtype=np.uint8),
+        grid.height,
+        grid.resolution,
+        x,
+        y,
+        theta + angles,
+        model.max_range,
+        ranges,
+    )
     if rng is not None:
         hit = ranges < model.max_range
         bound = np.where(ranges <= 1.0, model.near_noise, model.far_noise * ranges)

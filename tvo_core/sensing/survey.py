@@ -13,11 +13,11 @@ import numpy as np
 
 from ..errors import NoPathError
 from ..maps.grid import OccupancyGrid
-from .laser import UHG_08LX, LaserModel, scan
-from .mapping import InverseModel, LogOddsMap
 from ..planning.planner import Point
 from ..robot.model import RobotModel
 from ..robot.simulate import simulate
+from .laser import UHG_08LX, LaserModel, scan
+from .mapping import InverseModel, LogOddsMap
 
 SCAN_EVERY_S = 0.1
 _EPOCH = datetime(2026, 1, 1, tzinfo=timezone.utc)
@@ -31,8 +31,15 @@ class Survey:
     route: np.ndarray  # (N, 2) cells the robot's centre passed through
 
 
-def survey(truth: OccupancyGrid, waypoints: list[Point], robot: RobotModel, *, seed: int = 0,
-           laser: LaserModel = UHG_08LX, model: InverseModel | None = None) -> Survey:
+def survey(
+    truth: OccupancyGrid,
+    waypoints: list[Point],
+    robot: RobotModel,
+    *,
+    seed: int = 0,
+    laser: LaserModel = UHG_08LX,
+    model: InverseModel | None = None,
+) -> Survey:
     """Drive through ``waypoints`` in order on ``truth``, scanning; raises NoPathError if a leg
     cannot be driven."""
     if len(waypoints) < 2:

@@ -15,9 +15,18 @@ from textual.widgets import Button, Input, Label, Select, Static
 
 from tvo_core.errors import TvoError
 from tvo_core.maps.geometry import Rect
-from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow, Window, check_cron, days_to_cron, next_occurrences
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.timeparse import format_duration, parse_between, parse_duration
+from tvo_core.schedules.windows import (
+    AlwaysWindow,
+    BetweenWindow,
+    CronWindow,
+    OneOffWindow,
+    Window,
+    check_cron,
+    days_to_cron,
+    next_occurrences,
+)
 
 KINDS = [
     ("Daily, between two times", "daily"),
@@ -30,8 +39,15 @@ KINDS = [
 ]
 #: The days a between window keeps for each preset; "days" takes them from its own field.
 PRESET_DAYS = {"daily": "*", "weekdays": "mon-fri", "weekends": "sat,sun"}
-FIELDS = {"daily": ("between",), "weekdays": ("between",), "weekends": ("between",), "days": ("between", "days"),
-          "oneoff": ("minutes",), "always": (), "cron": ("cron", "duration")}
+FIELDS = {
+    "daily": ("between",),
+    "weekdays": ("between",),
+    "weekends": ("between",),
+    "days": ("between", "days"),
+    "oneoff": ("minutes",),
+    "always": (),
+    "cron": ("cron", "duration"),
+}
 
 
 @dataclass(frozen=True)
@@ -55,8 +71,14 @@ def unique_id(label: str, taken: set[str]) -> str:
 
 def window_fields(window: Window | None, now: datetime) -> dict[str, str]:
     """The dialog's fields for an existing window."""
-    values = {"kind": "daily", "between": "11:30-13:30", "days": "mon,wed,fri", "minutes": "20",
-              "cron": "30 11 * * 1-5", "duration": "2h"}
+    values = {
+        "kind": "daily",
+        "between": "11:30-13:30",
+        "days": "mon,wed,fri",
+        "minutes": "20",
+        "cron": "30 11 * * 1-5",
+        "duration": "2h",
+    }
     if isinstance(window, BetweenWindow):
         preset = next((kind for kind, days in PRESET_DAYS.items() if days == window.days), None)
         values["kind"] = preset or "days"
@@ -82,8 +104,8 @@ def build_window(values: dict[str, str], now: datetime) -> Window:
         text = values["minutes"].strip()
         if not text.isdigit() or int(text) <= 0:
             raise TvoError(f"minutes {text!r} must be a whole number above zero")
-        start = now.replace(second=0, microsecond=0)
-        return OneOffWindow(start, start + timedelta(minutes=int(text)))
+        begin = now.replace(second=0, microsecond=0)
+        return OneOffWindow(begin, begin + timedelta(minutes=int(text)))
     if kind == "always":
         return AlwaysWindow()
     return CronWindow(check_cron(values["cron"]), parse_duration(values["duration"]))
@@ -112,10 +134,18 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         with Vertical(id="dialog"):
             yield Label(f"{title}  ·  rect {self.rect} ({self.rect.width} x {self.rect.height} px)", id="dialog-title")
             yield Label("Label")
-            yield Input(value=self.existing.label if self.existing else "", placeholder="e.g. Cafeteria passage, lunch crowd", id="label")
+            yield Input(
+                value=self.existing.label if self.existing else "",
+                placeholder="e.g. Cafeteria passage, lunch crowd",
+                id="label",
+            )
             yield Label("When")
             yield Select(KINDS, value=self.values["kind"], allow_blank=False, id="kind")
-            yield Label("Between (HH:MM-HH:MM; an end before the start crosses midnight)", id="between-label", classes="field between")
+            yield Label(
+                "Between (HH:MM-HH:MM; an end before the start crosses midnight)",
+                id="between-label",
+                classes="field between",
+            )
             yield Input(value=self.values["between"], id="between", classes="field between")
             yield Label("Days (mon-fri, sat,sun, mon,wed,fri or a cron day field like 1-5)", classes="field days")
             yield Input(value=self.values["days"], id="days", classes="field days")
@@ -126,7 +156,10 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             yield Label("Duration (2h, 90m, 1h30m, 45s, 1d)", classes="field cron")
             yield Input(value=self.values["duration"], id="duration", classes="field cron")
             if self.existing and len(self.existing.windows) > 1:
-                yield Label(f"This closure has {len(self.existing.windows)} windows; this edits the first and keeps the rest.", classes="hint")
+                yield Label(
+                    f"This closure has {len(self.existing.windows)} windows; this edits the first and keeps the rest.",
+                    classes="hint",
+                )
             yield Static("", id="preview")
             with Horizontal(id="dialog-buttons"):
                 yield Button("Save", variant="primary", id="ok")
@@ -141,7 +174,8 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         wanted = FIELDS[self.values["kind"]]
         for widget in self.query(".field"):
             widget.display = any(widget.has_class(name) for name in wanted) or (
-                "cron" in wanted and widget.has_class("cron"))
+                "cron" in wanted and widget.has_class("cron")
+            )
 
     def _validate(self) -> bool:
         preview = self.query_one("#preview", Static)

@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import time
 from datetime import datetime, timedelta
+from typing import ClassVar
 
 import numpy as np
 from textual import on
 from textual.app import ComposeResult
+from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import Footer
@@ -47,10 +49,17 @@ ROBOT_NEWS = ("replan", "blocked", "escape", "arrived", "resume", "stuck", "stop
 class ConsoleScreen(Screen):
     """The main screen."""
 
-    BINDINGS = keys.CONSOLE
+    BINDINGS: ClassVar[list[BindingType]] = [*keys.CONSOLE]
 
-    def __init__(self, grid: OccupancyGrid, doc: ScheduleDocument, clock: SimClock, *, demo: bool = False,
-                 robot: str = "turtlebot") -> None:
+    def __init__(
+        self,
+        grid: OccupancyGrid,
+        doc: ScheduleDocument,
+        clock: SimClock,
+        *,
+        demo: bool = False,
+        robot: str = "turtlebot",
+    ) -> None:
         super().__init__()
         self.grid = grid
         self.session = EditSession(doc, clock, demo=demo)
@@ -121,7 +130,10 @@ class ConsoleScreen(Screen):
         path = frame.path if frame is not None and self.driver.driving else (self.path.cells if self.path else None)
         self.map_view.overlay = Overlay(
             closures=tuple((c.rect, s.state_of(c)) for c in s.closures),
-            selected=selected.rect if selected else None, path=path, start=s.start, goal=s.goal,
+            selected=selected.rect if selected else None,
+            path=path,
+            start=s.start,
+            goal=s.goal,
             robot=(frame.x, frame.y, frame.theta) if frame is not None else None,
             scan=self.scan_points() if self.show_scan else None,
         )
@@ -138,8 +150,9 @@ class ConsoleScreen(Screen):
     def update_list(self) -> None:
         s, widget = self.session, self.query_one(ClosureList)
         now = self.clock.now
-        widget.rows = tuple(Row(c.id, c.title, s.state_of(c), when_text(c, now, s.tz), windows_text(c))
-                            for c in s.closures)
+        widget.rows = tuple(
+            Row(c.id, c.title, s.state_of(c), when_text(c, now, s.tz), windows_text(c)) for c in s.closures
+        )
         widget.selected = s.selected
         widget.dirty = s.dirty
         name = s.doc.path.name if s.doc.path else "new schedule"
@@ -156,8 +169,14 @@ class ConsoleScreen(Screen):
         start, end = self._day_shown()
         span = (end - start).total_seconds()
         widget.lanes = tuple(
-            Lane(c.id, tuple(((a - start).total_seconds() / span, (b - start).total_seconds() / span)
-                             for a, b in c.occurrences(start, end, s.tz)), s.state_of(c))
+            Lane(
+                c.id,
+                tuple(
+                    ((a - start).total_seconds() / span, (b - start).total_seconds() / span)
+                    for a, b in c.occurrences(start, end, s.tz)
+                ),
+                s.state_of(c),
+            )
             for c in s.closures
         )
         widget.start_hour = start.hour
@@ -176,8 +195,14 @@ class ConsoleScreen(Screen):
         else:
             mode = ""
         self.query_one(StatusBar).status = Status(
-            view.cursor, self.grid.cell_centre_world(*view.cursor), self.clock.now.astimezone(s.tz),
-            self.clock.label(), s.active_ids, mode, self.route_text())
+            view.cursor,
+            self.grid.cell_centre_world(*view.cursor),
+            self.clock.now.astimezone(s.tz),
+            self.clock.label(),
+            s.active_ids,
+            mode,
+            self.route_text(),
+        )
 
     @property
     def path(self) -> Route | None:
@@ -185,8 +210,13 @@ class ConsoleScreen(Screen):
 
     def route_text(self) -> str:
         s, planner = self.session, self.planner
-        return route_text(planner.path, planner.error, planner.baseline_for(s.start, s.goal), self.grid.resolution,
-                          ends_set=s.start is not None and s.goal is not None)
+        return route_text(
+            planner.path,
+            planner.error,
+            planner.baseline_for(s.start, s.goal),
+            self.grid.resolution,
+            ends_set=s.start is not None and s.goal is not None,
+        )
 
     # -- workers: the route, the day's forecast, the robot ---------------------------------------
 
@@ -216,8 +246,12 @@ class ConsoleScreen(Screen):
             for event in frame.events:
                 if event.kind in ROBOT_NEWS:
                     warn = event.kind in ("blocked", "stuck", "stopped")
-                    self.notify(event.detail, title=f"Robot: {event.kind}", markup=False,
-                                severity="warning" if warn else "information")
+                    self.notify(
+                        event.detail,
+                        title=f"Robot: {event.kind}",
+                        markup=False,
+                        severity="warning" if warn else "information",
+                    )
         self.update_map()
         self.update_status()
 
@@ -300,8 +334,11 @@ class ConsoleScreen(Screen):
             return
         self.session.put(result.closure)
         self._edited()
-        self.notify(f"'{result.closure.id}': {windows_text(result.closure)}", markup=False,
-                    title="Closure changed (not saved yet)")
+        self.notify(
+            f"'{result.closure.id}': {windows_text(result.closure)}",
+            markup=False,
+            title="Closure changed (not saved yet)",
+        )
 
     # -- actions --------------------------------------------------------------------------------
 
@@ -331,8 +368,9 @@ class ConsoleScreen(Screen):
         closure = self.session.selected_closure
         if closure is not None:
             taken = {c.id for c in self.session.closures}
-            self.app.push_screen(ClosureDialog(closure.rect, self.session.tz, self.clock.now, taken, existing=closure),
-                                 self._dialog_done)
+            self.app.push_screen(
+                ClosureDialog(closure.rect, self.session.tz, self.clock.now, taken, existing=closure), self._dialog_done
+            )
 
     def action_delete(self) -> None:
         closure = self.session.selected_closure
@@ -355,6 +393,10 @@ class ConsoleScreen(Screen):
         cell, place = self.session.snap(self.map_view.cursor, PLACE_SNAP * self.map_view.scale)
         if place is not None:
             self.notify(f"at place {place}", title="Snapped", markup=False)
+        self.set_end(which, cell)
+
+    def set_end(self, which: str, cell: tuple[int, int]) -> None:
+        """Put the route's ``start`` or ``goal`` on ``cell``."""
         setattr(self.session, which, cell)
         self.update_all()
 
@@ -390,8 +432,12 @@ class ConsoleScreen(Screen):
             return None
 
         self.app.push_screen(
-            AskText("Jump to a time", f"{self.clock.now.astimezone(tz):%H:%M}", check,
-                    hint="HH:MM today, or an ISO time like 2026-12-14T12:00 (schedule's zone)"),
+            AskText(
+                "Jump to a time",
+                f"{self.clock.now.astimezone(tz):%H:%M}",
+                check,
+                hint="HH:MM today, or an ISO time like 2026-12-14T12:00 (schedule's zone)",
+            ),
             self._jumped,
         )
 
@@ -402,7 +448,8 @@ class ConsoleScreen(Screen):
             self.update_status()
 
     def action_help(self) -> None:
-        self.app.push_screen(HelpScreen([*MapView.BINDINGS, *self.BINDINGS, *self.app.BINDINGS]))
+        app_keys = [b for b in self.app.BINDINGS if isinstance(b, Binding)]
+        self.app.push_screen(HelpScreen([*keys.MAP, *keys.CONSOLE, *app_keys]))
 
     # -- saving and quitting --------------------------------------------------------------------
 

@@ -12,7 +12,6 @@ from textual.widgets import Static
 from ..keys import GROUPS
 
 
-
 class HelpScreen(ModalScreen[None]):
     BINDINGS = [
         Binding("escape", "dismiss", "Close help", id="help_close"),

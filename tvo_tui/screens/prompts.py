@@ -17,8 +17,9 @@ class AskText(ModalScreen[str | None]):
 
     BINDINGS = [Binding("escape", "cancel", "Cancel", id="ask_cancel")]
 
-    def __init__(self, title: str, value: str = "", check: Callable[[str], str | None] | None = None,
-                 hint: str = "") -> None:
+    def __init__(
+        self, title: str, value: str = "", check: Callable[[str], str | None] | None = None, hint: str = ""
+    ) -> None:
         super().__init__()
         self.title_text = title
         self.value = value

@@ -43,22 +43,30 @@ class SaveFlow:
         doc = self.session.doc
         if self.session.demo or doc.path is None:
             name = doc.path.name if doc.path else "schedule.yaml"
-            self.ask_path(str(Path.cwd() / name), then,
-                          hint="The bundled demo is never overwritten; choose where to keep your copy.")
+            self.ask_path(
+                str(Path.cwd() / name),
+                then,
+                hint="The bundled demo is never overwritten; choose where to keep your copy.",
+            )
             return
         self.save_to(doc.path, then=then)
 
     def ask_path(self, default: str, then: Then, hint: str = "") -> None:
-        self.screen.app.push_screen(AskText("Save schedule as", default, check_path, hint=hint),
-                                    lambda value: value and self.save_to(Path(value).expanduser(), then=then))
+        def chosen(value: str | None) -> None:
+            if value:
+                self.save_to(Path(value).expanduser(), then=then)
+
+        self.screen.app.push_screen(AskText("Save schedule as", default, check_path, hint=hint), chosen)
 
     def save_to(self, path: Path, *, overwrite: bool = False, then: Then = None) -> None:
         try:
             written = self.session.doc.save(path, overwrite=overwrite)
         except ConflictError as exc:
             choices = [("overwrite", "Overwrite it"), ("saveas", "Save as…"), ("cancel", "Cancel")]
-            self.screen.app.push_screen(Choose("Not saved: the file changed on disk", choices, str(exc)),
-                                        lambda choice: self._conflict(choice, path, then))
+            self.screen.app.push_screen(
+                Choose("Not saved: the file changed on disk", choices, str(exc)),
+                lambda choice: self._conflict(choice, path, then),
+            )
             return
         except (OSError, TvoError) as exc:
             self.screen.notify(str(exc), title="Not saved", severity="error", markup=False)
@@ -83,8 +91,10 @@ class SaveFlow:
             return
         choices = [("save", "Save"), ("discard", "Quit without saving"), ("cancel", "Cancel")]
         count = len(self.session.history)
-        app.push_screen(Choose("Save changes before quitting?", choices, f"{count} unsaved change(s) to the closures."),
-                        self._quit_choice)
+        app.push_screen(
+            Choose("Save changes before quitting?", choices, f"{count} unsaved change(s) to the closures."),
+            self._quit_choice,
+        )
 
     def _quit_choice(self, choice: str | None) -> None:
         if choice == "save":

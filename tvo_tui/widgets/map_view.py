@@ -16,11 +16,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from rich.segment import Segment
 from rich.style import Style
 from textual import events
+from textual.binding import BindingType
 from textual.geometry import Size
 from textual.message import Message
 from textual.reactive import reactive
@@ -84,7 +86,7 @@ class MapView(ScrollView, can_focus=True):
     MapView { scrollbar-size: 1 1; }
     """
 
-    BINDINGS = keys.MAP
+    BINDINGS: ClassVar[list[BindingType]] = [*keys.MAP]
 
     scale: reactive[int] = reactive(4)
     cursor: reactive[tuple[int, int]] = reactive((0, 0))
@@ -209,8 +211,9 @@ class MapView(ScrollView, can_focus=True):
         self._rebuild()
 
     def on_mount(self) -> None:
-        self.virtual_size = Size(math.ceil(self.grid.width / self.scale),
-                                 math.ceil(math.ceil(self.grid.height / self.scale) / 2))
+        self.virtual_size = Size(
+            math.ceil(self.grid.width / self.scale), math.ceil(math.ceil(self.grid.height / self.scale) / 2)
+        )
         self._rebuild()
         self.call_after_refresh(self.action_fit)
 
@@ -252,10 +255,10 @@ class MapView(ScrollView, can_focus=True):
         s = self.scale
         x1, y1 = rect.x1 // s, rect.y1 // s
         x2, y2 = (rect.x2 - 1) // s, (rect.y2 - 1) // s
-        codes[y1:y2 + 1, x1] = code
-        codes[y1:y2 + 1, x2] = code
-        codes[y1, x1:x2 + 1] = code
-        codes[y2, x1:x2 + 1] = code
+        codes[y1 : y2 + 1, x1] = code
+        codes[y1 : y2 + 1, x2] = code
+        codes[y1, x1 : x2 + 1] = code
+        codes[y2, x1 : x2 + 1] = code
 
     def _rebuild(self) -> None:
         base = self.base(self.scale)
@@ -271,7 +274,12 @@ class MapView(ScrollView, can_focus=True):
             codes[squares[:, 1], squares[:, 0]] = P.PATH
         if overlay.scan is not None and len(overlay.scan):
             squares = (overlay.scan // self.scale).astype(np.int64)
-            keep = (squares[:, 0] >= 0) & (squares[:, 1] >= 0) & (squares[:, 0] < codes.shape[1]) & (squares[:, 1] < codes.shape[0])
+            keep = (
+                (squares[:, 0] >= 0)
+                & (squares[:, 1] >= 0)
+                & (squares[:, 0] < codes.shape[1])
+                & (squares[:, 1] < codes.shape[0])
+            )
             squares = squares[keep]
             codes[squares[:, 1], squares[:, 0]] = P.SCAN
         box = self.box
@@ -303,8 +311,8 @@ class MapView(ScrollView, can_focus=True):
         width = self.scrollable_content_region.width
         if row * 2 + 1 >= self._codes.shape[0] + 1 or row < 0:
             return Strip.blank(width)
-        top = self._codes[2 * row, sx:sx + width]
-        bottom = self._codes[2 * row + 1, sx:sx + width]
+        top = self._codes[2 * row, sx : sx + width]
+        bottom = self._codes[2 * row + 1, sx : sx + width]
         segments: list[Segment] = []
         run_start = 0
         n = len(top)

@@ -52,8 +52,9 @@ class RobotDriver(Widget):
         """A mission is under way (it may be waiting for a closure to lift)."""
         return self._mission is not None
 
-    def depart(self, closures: Sequence[Closure], tz: tzinfo, at: datetime, start: tuple[int, int],
-               goal: tuple[int, int]) -> None:
+    def depart(
+        self, closures: Sequence[Closure], tz: tzinfo, at: datetime, start: tuple[int, int], goal: tuple[int, int]
+    ) -> None:
         if not self._busy and self._mission is None:
             self._busy = True
             self._depart(tuple(closures), tz, at, start, goal)
@@ -65,8 +66,9 @@ class RobotDriver(Widget):
             self._drive(until)
 
     @work(thread=True, exclusive=True, group="robot")
-    def _depart(self, closures: tuple[Closure, ...], tz: tzinfo, at: datetime, start: tuple[int, int],
-                goal: tuple[int, int]) -> None:
+    def _depart(
+        self, closures: tuple[Closure, ...], tz: tzinfo, at: datetime, start: tuple[int, int], goal: tuple[int, int]
+    ) -> None:
         try:
             mission = simulate(self.grid, closures, tz, at, start, goal, self.robot)
             first = next(mission)

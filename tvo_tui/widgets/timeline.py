@@ -49,9 +49,16 @@ class Timeline(Widget):
 
     _forecast_key: Hashable = None
 
-    def request_forecast(self, key: Hashable, base: np.ndarray, closures: Sequence[Closure],
-                         ends: tuple[tuple[int, int], tuple[int, int]] | None, start: datetime, end: datetime,
-                         tz: tzinfo) -> None:
+    def request_forecast(
+        self,
+        key: Hashable,
+        base: np.ndarray,
+        closures: Sequence[Closure],
+        ends: tuple[tuple[int, int], tuple[int, int]] | None,
+        start: datetime,
+        end: datetime,
+        tz: tzinfo,
+    ) -> None:
         """Plan the route for each stretch of ``[start, end)`` in a worker; ``key`` skips repeats."""
         if ends is None:
             self._forecast_key, self.forecast = None, ()
@@ -60,16 +67,25 @@ class Timeline(Widget):
             self._forecast(key, base, tuple(closures), ends, start, end, tz)
 
     @work(thread=True, exclusive=True, group="forecast")
-    def _forecast(self, key: Hashable, base: np.ndarray, closures: tuple[Closure, ...],
-                  ends: tuple[tuple[int, int], tuple[int, int]], start: datetime, end: datetime, tz: tzinfo) -> None:
+    def _forecast(
+        self,
+        key: Hashable,
+        base: np.ndarray,
+        closures: tuple[Closure, ...],
+        ends: tuple[tuple[int, int], tuple[int, int]],
+        start: datetime,
+        end: datetime,
+        tz: tzinfo,
+    ) -> None:
         self.post_message(self.ForecastReady(key, start, end, forecast(base, closures, *ends, start, end, tz)))
 
     def on_timeline_forecast_ready(self, message: ForecastReady) -> None:
         message.stop()
         if message.key == self._forecast_key:
             span = (message.end - message.start).total_seconds()
-            self.forecast = tuple(((st.start - message.start).total_seconds() / span, st.length)
-                                  for st in message.stretches)
+            self.forecast = tuple(
+                ((st.start - message.start).total_seconds() / span, st.length) for st in message.stretches
+            )
 
     def get_content_height(self, container, viewport, width: int) -> int:
         return 2 + max(1, len(self.lanes))
@@ -101,7 +117,7 @@ class Timeline(Widget):
                 middle = (col + 0.5) / width  # each column shows the state at its middle
                 if any(a <= middle < b for a, b in lane.spans):
                     cells[col] = "█"
-            out.append(f"{lane.name[:LABEL - 1]:<{LABEL}}", style="bold")
+            out.append(f"{lane.name[: LABEL - 1]:<{LABEL}}", style="bold")
             for col, ch in enumerate(cells):
                 if col == now_col:
                     out.append("│" if ch == "·" else "┃", style=f"bold {P.HEX[P.CURSOR]}")

@@ -47,9 +47,7 @@ def run(args: argparse.Namespace) -> Outcome:
     payload = {
         "valid": not errors,
         "closures": len(schedule.closures) if schedule else 0,
-        "problems": [
-            {"file": p.path, "line": p.line, "severity": p.severity, "message": p.message} for p in problems
-        ],
+        "problems": [{"file": p.path, "line": p.line, "severity": p.severity, "message": p.message} for p in problems],
     }
     notes = tuple(str(p) for p in problems)
     if errors or schedule is None:

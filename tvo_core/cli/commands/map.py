@@ -22,7 +22,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     build = actions.add_parser("build", help="map a site in simulation: drive the waypoints, scan, write a map")
     build.add_argument("map", metavar="MAP.yaml", help="the ground truth the simulated laser sees")
-    build.add_argument("--waypoints", nargs="+", required=True, metavar="X,Y", help="two or more points to drive through")
+    build.add_argument(
+        "--waypoints", nargs="+", required=True, metavar="X,Y", help="two or more points to drive through"
+    )
     build.add_argument("-o", "--output", required=True, metavar="PREFIX", help="writes PREFIX.yaml and PREFIX.pgm")
     add_robot(build)
     build.add_argument("--seed", type=int, default=0, help="sensor noise seed (default 0)")
@@ -75,7 +77,7 @@ def run_build(args: argparse.Namespace) -> Outcome:
     result = survey(truth, waypoints, PRESETS[args.robot], seed=args.seed)
     meta, image = save_map(result.built, args.output)
     counts = result.built.counts()
-    payload = {
+    payload: dict[str, Any] = {
         "yaml": str(meta),
         "image": str(image),
         "scans": result.scans,

@@ -25,8 +25,10 @@ def run(args: argparse.Namespace) -> Outcome:
         arrow = " -> ".join
 
         def row(name: str, ours: dict, theirs: dict) -> str:
-            return (f"  {name:<10}{arrow(theirs['nodes']):<31}{theirs['length']:>7}    "
-                    f"{arrow(ours['nodes']):<31}{ours['length']:>8.1f}")
+            return (
+                f"  {name:<10}{arrow(theirs['nodes']):<31}{theirs['length']:>7}    "
+                f"{arrow(ours['nodes']):<31}{ours['length']:>8.1f}"
+            )
 
         change = (e2["with"]["length"] / e2["without"]["length"] - 1) * 100
         rows = [
