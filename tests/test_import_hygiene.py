@@ -30,9 +30,13 @@ WALL_CLOCK = re.compile(r"datetime\.now\(|datetime\.utcnow\(|time\.time\(\)|date
 ALLOWED_TIMERS = re.compile(r"time\.perf_counter\(|time\.monotonic\(")
 
 
+#: The command line's edge: the clocks handed to long-running commands (``tvo serve``).
+CLOCK_EDGE = {"cli/clocks.py"}
+
+
 def test_core_reads_no_wall_clock():
-    offenders = [str(p) for p in CORE.rglob("*.py") if WALL_CLOCK.search(p.read_text())]
-    assert offenders == []
+    readers = {str(p.relative_to(CORE)) for p in CORE.rglob("*.py") if WALL_CLOCK.search(p.read_text())}
+    assert readers == CLOCK_EDGE
 
 
 def test_only_duration_timers_are_used():

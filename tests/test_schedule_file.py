@@ -227,7 +227,7 @@ def test_save_as_refuses_existing_file_and_fixes_map_path(tmp_path):
 WRITER = """
 import sys, itertools
 from pathlib import Path
-from tvo_core.schedules.safe_write import atomic_write
+from tvo_core.safe_write import atomic_write
 path = Path(sys.argv[1])
 a, b = Path(sys.argv[2]).read_bytes(), Path(sys.argv[3]).read_bytes()
 print("ready", flush=True)

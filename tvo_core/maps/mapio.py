@@ -9,6 +9,7 @@ only check their size before any pixel is allocated.
 
 from __future__ import annotations
 
+import io
 import math
 import os
 from dataclasses import dataclass
@@ -19,6 +20,7 @@ import yaml
 from PIL import Image, UnidentifiedImageError
 
 from ..errors import MapError
+from ..safe_write import atomic_write
 from .grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 #: The most cells a map may have (8000 x 8000, 64 M cells, 64 MB as int8). Larger headers are
@@ -276,22 +278,32 @@ def grid_to_pgm_pixels(cells: np.ndarray) -> np.ndarray:
     return pixels
 
 
-def save_map(grid: OccupancyGrid, prefix: str | os.PathLike) -> tuple[Path, Path]:
-    """Write ``PREFIX.pgm`` and ``PREFIX.yaml`` (trinary), loadable by map_server and by tvo."""
-    prefix = Path(prefix)
-    pgm = prefix.with_name(prefix.name + ".pgm")
-    meta = prefix.with_name(prefix.name + ".yaml")
-    pgm.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(grid_to_pgm_pixels(grid.data), mode="L").save(pgm, format="PPM")
+def encode_map(grid: OccupancyGrid, image_name: str) -> tuple[str, bytes]:
+    """The ``map_server`` YAML (naming ``image_name``) and the PGM bytes of a trinary map."""
+    buffer = io.BytesIO()
+    Image.fromarray(grid_to_pgm_pixels(grid.data), mode="L").save(buffer, format="PPM")
     ox, oy, yaw = grid.origin
-    meta.write_text(
-        f"image: {pgm.name}\n"
+    meta = (
+        f"image: {image_name}\n"
         f"mode: trinary\n"
         f"resolution: {grid.resolution!r}\n"
         f"origin: [{ox!r}, {oy!r}, {yaw!r}]\n"
         f"negate: 0\n"
         f"occupied_thresh: {SAVE_OCCUPIED_THRESH}\n"
-        f"free_thresh: {SAVE_FREE_THRESH}\n",
-        encoding="utf-8",
+        f"free_thresh: {SAVE_FREE_THRESH}\n"
     )
+    return meta, buffer.getvalue()
+
+
+def save_map(grid: OccupancyGrid, prefix: str | os.PathLike) -> tuple[Path, Path]:
+    """Write ``PREFIX.pgm`` and ``PREFIX.yaml`` (trinary), loadable by map_server and by tvo.
+
+    Each file is replaced atomically, the image first, so a reader never sees a torn file."""
+
+    prefix = Path(prefix)
+    pgm = prefix.with_name(prefix.name + ".pgm")
+    meta = prefix.with_name(prefix.name + ".yaml")
+    text, data = encode_map(grid, pgm.name)
+    atomic_write(pgm, data, check=False, backup=False)
+    atomic_write(meta, text.encode("utf-8"), check=False, backup=False)
     return meta, pgm

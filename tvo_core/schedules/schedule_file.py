@@ -23,8 +23,8 @@ from ruamel.yaml.scalarstring import DoubleQuotedScalarString
 
 from ..errors import Problem, ScheduleError, TimeFormatError, TvoError, WindowError
 from ..maps.geometry import Rect
+from ..safe_write import Fingerprint, atomic_write, fingerprint_bytes
 from .closure import Closure
-from .safe_write import Fingerprint, atomic_write, fingerprint_bytes
 from .timeparse import UTC, format_duration, parse_between, parse_duration, parse_instant, zone
 from .windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow, Window, check_cron, days_to_cron
 

@@ -14,7 +14,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import ConflictError
+from .errors import ConflictError
 
 
 @dataclass(frozen=True)

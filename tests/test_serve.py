@@ -1,0 +1,433 @@
+"""``tvo serve`` as a real process: a day at high clock speed, edits while running, kill -9 and
+restart, a reader that never sees a torn or mismatched map, a failing hook, signals, bad input.
+
+Every loop is bounded in time; every process is killed at the end whatever happens.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import textwrap
+import time
+import urllib.error
+import urllib.request
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tvo_core.errors import MapError
+from tvo_core.maps.grid import OccupancyGrid
+from tvo_core.maps.mapio import load_map, load_map_meta, read_map_yaml, save_map
+from tvo_core.schedules.merge import closure_mask
+from tvo_core.schedules.schedule_file import load_schedule
+
+from .console_helpers import site_copy
+from .helpers import ROOT
+
+
+def tvo_process(*args: str, **kw) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "tvo_tui.launcher", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=kw.get("cwd"),
+        start_new_session=True,
+    )
+
+
+@contextlib.contextmanager
+def serving(*args: str) -> Iterator[subprocess.Popen]:
+    proc = tvo_process("serve", *args)
+    try:
+        yield proc
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate(timeout=10)
+
+
+def wait_for(condition: Callable[[], object], timeout: float = 15.0, what: str = "condition") -> object:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.02)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def log_lines(out: Path) -> list[dict]:
+    try:
+        return [json.loads(line) for line in (out / "applied.jsonl").read_text().splitlines()]
+    except FileNotFoundError:
+        return []
+
+
+def state(out: Path) -> dict:
+    try:
+        return json.loads((out / "state.json").read_text())
+    except (FileNotFoundError, ValueError):
+        return {}
+
+
+def write_hook(path: Path, body: str) -> Path:
+    path.write_text(f"#!{sys.executable}\n" + textwrap.dedent(body))
+    path.chmod(0o755)
+    return path
+
+
+SNAPSHOT_HOOK = """\
+import os, shutil, json, pathlib
+keepout = pathlib.Path(os.environ["TVO_KEEPOUT"])
+image = keepout.read_text().split("image:", 1)[1].split()[0]
+folder = pathlib.Path(os.environ["SNAPSHOTS"])
+n = len(list(folder.iterdir()))
+target = folder / f"{n:03d}"
+target.mkdir()
+shutil.copy(keepout, target / "keepout.yaml")
+shutil.copy(keepout.parent / image, target / image)
+(target / "env.json").write_text(json.dumps({k: v for k, v in os.environ.items() if k.startswith("TVO_")}))
+"""
+
+
+def test_a_day_at_high_speed_applies_lunch_at_1130_and_lifts_it_at_1330(tmp_path):
+    schedule = site_copy(tmp_path)
+    snapshots = tmp_path / "snapshots"
+    snapshots.mkdir()
+    hook = write_hook(tmp_path / "hook.py", SNAPSHOT_HOOK)
+    out = tmp_path / "out"
+    os.environ["SNAPSHOTS"] = str(snapshots)
+    try:
+        proc = tvo_process(
+            "serve",
+            str(schedule),
+            "--out",
+            str(out),
+            "--hook",
+            str(hook),
+            "--clock-start",
+            "2026-12-14T11:00",
+            "--clock-speed",
+            "3600",
+            "--until",
+            "2026-12-14T14:00",
+        )
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        del os.environ["SNAPSHOTS"]
+    assert proc.returncode == 0, stderr
+    runs = sorted(snapshots.iterdir())
+    envs = [json.loads((r / "env.json").read_text()) for r in runs]
+    assert [(e["TVO_AT"], e["TVO_ACTIVE"]) for e in envs] == [
+        ("2026-12-13T13:30:00+09:00", ""),  # at start: open since yesterday's window ended
+        ("2026-12-14T11:30:00+09:00", "cafeteria"),
+        ("2026-12-14T13:30:00+09:00", ""),
+    ]
+    assert [e["TVO_NEXT_CHANGE"] for e in envs] == [
+        "2026-12-14T11:30:00+09:00",
+        "2026-12-14T13:30:00+09:00",
+        "2026-12-15T11:30:00+09:00",
+    ]
+    assert all(e["TVO_KEEPOUT"] == str((out / "keepout.yaml").resolve()) for e in envs)
+    assert all(e["TVO_EFFECTIVE"] == "" and e["TVO_SCHEDULE"] == str(schedule.resolve()) for e in envs)
+    # What the robots were handed each time is exactly the closure's cells, read back by the loader.
+    site = load_schedule(schedule)
+    grid = load_map(tmp_path / "maps" / "building.yaml")
+    lunch = closure_mask(grid.shape, site.closures)
+    for run, expect_closed in zip(runs, (False, True, False)):
+        mask = load_map(run / "keepout.yaml").data == 100
+        assert np.array_equal(mask, lunch if expect_closed else np.zeros_like(lunch))
+    assert [line["reason"] for line in log_lines(out)] == ["start", "schedule", "schedule"]
+    assert all(line["hook"]["exit"] == 0 for line in log_lines(out))
+    assert state(out)["active"] == [] and state(out)["error"] is None
+    assert "11:30:00+09:00  schedule closed: cafeteria" in stdout
+
+
+LIFT_REPAIR = """\
+  - id: lift-repair
+    rect: [10, 10, 40, 30]
+    windows:
+      - always: true
+"""
+
+
+def test_edits_are_applied_refused_when_broken_and_applied_again(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    good = schedule.read_text()
+    with serving(str(schedule), "--out", str(out), "--effective", "--clock-start", "2026-12-14T09:00") as proc:
+        wait_for(lambda: log_lines(out), what="the start")
+        assert (out / "effective.yaml").is_file()
+        # An operator adds an always-on closure by hand (written in place, as an editor may).
+        schedule.write_text(good.rstrip() + "\n" + LIFT_REPAIR)
+        t0 = time.monotonic()
+        edit = wait_for(lambda: [l for l in log_lines(out) if l["reason"] == "edit"], what="the edit")
+        assert time.monotonic() - t0 < 3.0, "an edit is applied within about a second"
+        assert edit[-1]["active"] == ["lift-repair"]
+        keepout = load_map(out / "keepout.yaml")
+        assert keepout.data[10:30, 10:40].min() == 100 and keepout.data[40:, :].max() == 0
+        # A broken edit: refused, the last good schedule stays in force, the reason is recorded.
+        before = (out / "keepout.yaml").read_text()
+        schedule.write_text(good.replace("between:", "betwixt:"))
+        error = wait_for(lambda: state(out).get("error"), what="the refusal")
+        assert "lunch.yaml:22: error: a window needs exactly one of" in error
+        assert state(out)["active"] == ["lift-repair"] and (out / "keepout.yaml").read_text() == before
+        assert len([l for l in log_lines(out) if l["reason"] == "edit"]) == 1
+        # Fixed by renaming a good file over it (as git and most editors do): applied again.
+        fixed = schedule.with_name("fixed.yaml")
+        fixed.write_text(good)
+        fixed.replace(schedule)
+        wait_for(lambda: len([l for l in log_lines(out) if l["reason"] == "edit"]) == 2, what="the fix")
+        assert state(out)["error"] is None and state(out)["active"] == []
+        assert proc.poll() is None
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=10) == 0, "SIGTERM stops cleanly"
+
+
+def test_kill_9_and_restart_catches_up_and_never_logs_a_state_twice(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    with serving(str(schedule), "--out", str(out), "--clock-start", "2026-12-14T11:20") as proc:
+        wait_for(lambda: log_lines(out), what="the start")
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+    assert [l["active"] for l in log_lines(out)] == [[]]
+    # Down through 11:30: restarted at 11:40 it applies the lunch closure at once.
+    with serving(str(schedule), "--out", str(out), "--clock-start", "2026-12-14T11:40"):
+        wait_for(lambda: len(log_lines(out)) == 2, what="the catch-up")
+    last = log_lines(out)[-1]
+    assert last["reason"] == "restart" and last["active"] == ["cafeteria"] and last["at"] == "2026-12-14T11:30:00+09:00"
+    # Restarted again in the same state: nothing new to tell, nothing new in the log.
+    with serving(str(schedule), "--out", str(out), "--clock-start", "2026-12-14T11:45") as proc:
+        wait_for(lambda: "resumed" in (proc.stderr.readline() if proc.stderr else ""), what="the resume")
+        assert len(log_lines(out)) == 2
+        assert state(out)["active"] == ["cafeteria"] and state(out)["pid"] == proc.pid
+
+
+def _small_site(tmp_path: Path) -> Path:
+    data = np.zeros((60, 80), np.int8)
+    data[0, :] = data[-1, :] = data[:, 0] = data[:, -1] = 100
+    save_map(OccupancyGrid(data, 0.05), tmp_path / "small")
+    schedule = tmp_path / "busy.yaml"
+    schedule.write_text(
+        textwrap.dedent("""\
+        version: 1
+        timezone: UTC
+        map: small.yaml
+        closures:
+          - id: a
+            rect: [10, 10, 30, 30]
+            windows:
+              - cron: "* * * * *"
+                duration: 30s
+          - id: b
+            rect: [40, 20, 70, 50]
+            windows:
+              - cron: "*/2 * * * *"
+                duration: 90s
+        """)
+    )
+    return schedule
+
+
+def test_a_reader_never_sees_a_torn_or_mismatched_pair(tmp_path):
+    """Read as map_server does (the YAML, then the image it names) hundreds of times while the
+    masks change many times a second: every pair loads, and every image holds the cells that its
+    content-hashed name promises, so a YAML never points at another state's image."""
+    schedule = _small_site(tmp_path)
+    out = tmp_path / "out"
+    seen: set[str] = set()
+    failures: list[str] = []
+    reads = 0
+    with serving(
+        str(schedule), "--out", str(out), "--effective", "--clock-start", "2026-12-14T09:00", "--clock-speed", "600"
+    ):
+        wait_for(lambda: (out / "effective.yaml").exists(), what="the first maps")
+        deadline = time.monotonic() + 4.0
+        while time.monotonic() < deadline:
+            for name in ("keepout", "effective"):
+                try:
+                    meta = read_map_yaml(out / f"{name}.yaml")
+                    grid = load_map_meta(meta)
+                except MapError as exc:
+                    failures.append(str(exc))
+                    continue
+                digest = hashlib.sha256(grid.data.tobytes()).hexdigest()[:16]
+                if Path(meta.image).name != f"{name}-{digest}.pgm":
+                    failures.append(f"{meta.image} holds cells hashing to {digest}")
+                seen.add(digest)
+                reads += 1
+    transitions = len(log_lines(out))
+    assert failures == []
+    assert reads >= 200 and transitions >= 20 and len(seen) >= 4
+
+
+def test_a_failing_hook_is_retried_and_logged_and_the_service_stays_up(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    counter = tmp_path / "count"
+    hook = write_hook(
+        tmp_path / "flaky.py",
+        f"""\
+        import pathlib, sys
+        c = pathlib.Path({str(counter)!r})
+        n = int(c.read_text()) if c.exists() else 0
+        c.write_text(str(n + 1))
+        if n < 2:
+            print("robot fleet manager unreachable", file=sys.stderr)
+            sys.exit(3)
+        """,
+    )
+    with serving(
+        str(schedule),
+        "--out",
+        str(out),
+        "--hook",
+        str(hook),
+        "--hook-retry",
+        "0.1",
+        "--clock-start",
+        "2026-12-14T09:00",
+    ) as proc:
+        wait_for(lambda: len(log_lines(out)) >= 3, what="the retries")
+        lines = log_lines(out)
+        assert [l["hook"]["exit"] for l in lines[:3]] == [3, 3, 0]
+        assert [l["reason"] for l in lines[:3]] == ["start", "retry", "retry"]
+        assert [l["attempt"] for l in lines[:3]] == [1, 2, 3]
+        assert "unreachable" in lines[0]["hook"]["stderr"]
+        assert proc.poll() is None
+        time.sleep(0.5)
+        assert len(log_lines(out)) == 3, "no retries after a success"
+
+
+def test_a_hook_that_hangs_is_killed_at_its_timeout(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    hook = write_hook(tmp_path / "hang.py", "import time\ntime.sleep(60)\n")
+    with serving(
+        str(schedule),
+        "--out",
+        str(out),
+        "--hook",
+        str(hook),
+        "--hook-timeout",
+        "0.3",
+        "--hook-retry",
+        "30",
+        "--clock-start",
+        "2026-12-14T09:00",
+    ) as proc:
+        line = wait_for(lambda: log_lines(out), what="the timed-out hook")[0]
+        assert line["hook"]["timed_out"] is True and line["hook"]["exit"] is None
+        assert line["hook"]["seconds"] < 5
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=10) == 0, "ctrl+c stops cleanly"
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_http_serves_read_only_json(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    port = _free_port()
+    with serving(str(schedule), "--out", str(out), "--http", f"127.0.0.1:{port}", "--clock-start", "2026-12-14T12:00"):
+        base = f"http://127.0.0.1:{port}"
+
+        def get(path: str) -> dict:
+            with urllib.request.urlopen(base + path, timeout=5) as response:
+                return json.loads(response.read())
+
+        wait_for(lambda: _reachable(base + "/healthz"), what="the http server")
+        assert get("/healthz")["ok"] is True
+        current = get("/state")
+        assert current["active"] == ["cafeteria"] and current["at"] == "2026-12-14T11:30:00+09:00"
+        assert current == {**state(out), "pid": current["pid"]}
+        intervals = get("/timeline?hours=24")["intervals"]
+        assert intervals[0]["active"] == ["cafeteria"] and intervals[1]["active"] == []
+        assert intervals[1]["start"] == "2026-12-14T13:30:00+09:00"
+        with pytest.raises(urllib.error.HTTPError) as refused:
+            urllib.request.urlopen(urllib.request.Request(base + "/state", data=b"{}", method="POST"), timeout=5)
+        assert refused.value.code == 405
+        with pytest.raises(urllib.error.HTTPError) as bad:
+            get("/timeline?hours=-3")
+        assert bad.value.code == 400
+
+
+def _reachable(url: str) -> bool:
+    try:
+        urllib.request.urlopen(url, timeout=1).close()
+        return True
+    except OSError:
+        return False
+
+
+@pytest.mark.parametrize(
+    "case", ["missing", "broken", "out-is-a-file", "hook-missing", "hook-not-executable", "bad-http", "bad-speed"]
+)
+def test_bad_input_is_one_clean_line_and_exit_2(tmp_path, case):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    args = [str(schedule), "--out", str(out), "--until", "2026-12-14T09:00", "--clock-start", "2026-12-14T08:59"]
+    if case == "missing":
+        args[0] = str(tmp_path / "nope.yaml")
+    elif case == "broken":
+        schedule.write_text(schedule.read_text().replace("between:", "betwixt:"))
+    elif case == "out-is-a-file":
+        out.write_text("x")
+    elif case == "hook-missing":
+        args += ["--hook", str(tmp_path / "nohook")]
+    elif case == "hook-not-executable":
+        (tmp_path / "hook.sh").write_text("#!/bin/sh\n")
+        args += ["--hook", str(tmp_path / "hook.sh")]
+    elif case == "bad-http":
+        args += ["--http", "localhost:http"]
+    elif case == "bad-speed":
+        args += ["--clock-speed", "-2"]
+    proc = tvo_process("serve", *args)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 2, stderr
+    assert "Traceback" not in stderr and stderr.strip()
+    expected = {
+        "missing": "nope.yaml: error: file not found",
+        "broken": "lunch.yaml:",
+        "out-is-a-file": "--out",
+        "hook-missing": "no such file",
+        "hook-not-executable": "not executable",
+        "bad-http": "--http",
+        "bad-speed": "--clock-speed",
+    }[case]
+    assert expected in stderr
+
+
+def test_serve_is_in_the_command_list():
+    help_text = subprocess.run(
+        [sys.executable, "-m", "tvo_tui.launcher", "--help"], capture_output=True, text=True, check=True, cwd=ROOT
+    ).stdout
+    assert "    serve" in help_text
+
+
+def test_a_port_in_use_is_refused_before_anything_is_applied(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        proc = tvo_process("serve", str(schedule), "--out", str(out), "--http", f"127.0.0.1:{port}")
+        _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 2 and "cannot listen" in stderr and "Traceback" not in stderr
+    assert log_lines(out) == []

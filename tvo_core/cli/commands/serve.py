@@ -1,0 +1,213 @@
+"""``tvo serve``: keep the robots' keepout mask in step with the schedule, for days on end."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import signal
+import sys
+import threading
+from datetime import timedelta
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
+from typing import Any
+from urllib.parse import parse_qs, urlparse
+
+from ...errors import UsageError
+from ...ros.service import Applied, Clock, ServeOptions, Service, Watcher
+from ...schedules.schedule_file import load_schedule
+from ...schedules.timeline import timeline
+from ...schedules.timeparse import iso, parse_when
+from ..clocks import ScaledClock, WallClock
+from ..options import add_json
+from ..output import EXIT_OK, Outcome
+
+MAX_TIMELINE_HOURS = 24 * 31
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    serve = sub.add_parser(
+        "serve",
+        help="apply the schedule to running robots: publish the keepout mask at every change and run a hook",
+    )
+    serve.add_argument("schedule", metavar="SCHEDULE")
+    serve.add_argument("--map", metavar="MAP.yaml", help="the map (default: the schedule's own)")
+    serve.add_argument("--out", required=True, metavar="DIR", help="where keepout.yaml, state.json and the log go")
+    serve.add_argument("--effective", action="store_true", help="also publish effective.yaml, the merged map")
+    serve.add_argument(
+        "--hook", metavar="EXECUTABLE", help="run after each change (no shell; TVO_* in its environment)"
+    )
+    serve.add_argument("--hook-timeout", type=float, default=30.0, metavar="S", help="seconds (default 30)")
+    serve.add_argument(
+        "--hook-retry",
+        type=float,
+        default=2.0,
+        metavar="S",
+        help="a failed hook is retried after S seconds, then twice as long each time (default 2)",
+    )
+    serve.add_argument("--http", metavar="HOST:PORT", help="serve read-only JSON: /state, /healthz, /timeline")
+    serve.add_argument("--clock-start", metavar="ISO", help="run a simulated clock from this instant (trials, tests)")
+    serve.add_argument("--clock-speed", type=float, default=1.0, metavar="X", help="simulated clock speed (default 1)")
+    serve.add_argument("--until", metavar="ISO", help="stop cleanly when the clock reaches this instant")
+    add_json(serve)
+    serve.set_defaults(run=run)
+
+
+def parse_address(text: str) -> tuple[str, int]:
+    """``HOST:PORT``, ``:PORT`` or ``PORT``; the host defaults to loopback."""
+    host, _, port = text.rpartition(":")
+    host = host.strip("[]") or "127.0.0.1"
+    if not port.isdigit() or not 0 < int(port) < 65536:
+        raise UsageError(f"--http {text!r}: expected HOST:PORT with a port from 1 to 65535 (e.g. 127.0.0.1:8765)")
+    return host, int(port)
+
+
+def _check_out(out: Path) -> None:
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out {out}: cannot create the folder: {exc.strerror or exc}") from None
+    if not out.is_dir() or not os.access(out, os.W_OK | os.X_OK):
+        raise UsageError(f"--out {out}: not a writable folder")
+
+
+def _check_hook(hook: Path) -> None:
+    if not hook.is_file():
+        raise UsageError(f"--hook {hook}: no such file")
+    if not os.access(hook, os.X_OK):
+        raise UsageError(f"--hook {hook}: not executable (chmod +x it; it is run without a shell)")
+
+
+def run(args: argparse.Namespace) -> Outcome:
+    schedule_path = Path(args.schedule)
+    schedule = load_schedule(schedule_path)  # the usual clean errors, with lines, before anything runs
+    tz, now = schedule.tz, args.now
+    if not (math.isfinite(args.clock_speed) and args.clock_speed > 0):
+        raise UsageError(f"--clock-speed must be a positive number, got {args.clock_speed}")
+    for flag, value in (("--hook-timeout", args.hook_timeout), ("--hook-retry", args.hook_retry)):
+        if not (math.isfinite(value) and value > 0):
+            raise UsageError(f"{flag} must be a positive number of seconds, got {value}")
+    reference = now or WallClock().now()
+    clock: Clock = (
+        ScaledClock(parse_when(args.clock_start, tz, reference), args.clock_speed) if args.clock_start else WallClock()
+    )
+    until = parse_when(args.until, tz, clock.now()) if args.until else None
+    out = Path(args.out)
+    _check_out(out)
+    hook = Path(args.hook) if args.hook else None
+    if hook is not None:
+        _check_hook(hook)
+    address = parse_address(args.http) if args.http else None
+    options = ServeOptions(
+        schedule_path,
+        out,
+        Path(args.map) if args.map else None,
+        args.effective,
+        hook,
+        args.hook_timeout,
+        until,
+        args.hook_retry,
+    )
+
+    def log(text: str) -> None:
+        print(f"tvo serve: {text}", file=sys.stderr, flush=True)
+
+    def announce(applied: Applied) -> None:
+        hook_text = ""
+        if applied.hook is not None:
+            h = applied.hook
+            hook_text = f"; hook {'timed out' if h.timed_out else f'exit {h.exit}'} in {h.seconds:.2f} s"
+        if args.json:
+            print(
+                json.dumps(
+                    {
+                        "at": iso(applied.at, tz),
+                        "active": list(applied.active),
+                        "reason": applied.reason,
+                        "hook": applied.hook.as_json() if applied.hook else None,
+                    }
+                ),
+                flush=True,
+            )
+        else:
+            closed = ", ".join(applied.active) or "nothing"
+            print(f"{iso(applied.at, tz)}  {applied.reason:<8} closed: {closed}{hook_text}", flush=True)
+
+    service = Service(options, clock, log=log, on_apply=announce)
+    watcher = Watcher(schedule_path, service.wake)
+    watcher.start()  # before the first application, so an edit made meanwhile is not missed
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, lambda *_: service.stop())
+    # Listen before the first application, so a port in use fails before anything is applied;
+    # /healthz answers 503 until a state has been applied.
+    server = _serve_http(service, address) if address is not None else None
+    where = f"; read-only JSON at http://{address[0]}:{address[1]}/state" if address else ""
+    log(f"applying {schedule_path} to {out}{where}")
+    try:
+        service.run()
+    finally:
+        watcher.stop.set()
+        if server is not None:
+            server.shutdown()
+    log("stopped")
+    return Outcome(code=EXIT_OK)
+
+
+def _serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServer:
+    class Handler(BaseHTTPRequestHandler):
+        def _send(self, status: int, payload: Any) -> None:
+            body = json.dumps(payload, indent=2).encode("utf-8") + b"\n"
+            self.send_response(status)
+            self.send_header("Content-Type", "application/json")
+            self.send_header("Content-Length", str(len(body)))
+            self.end_headers()
+            self.wfile.write(body)
+
+        def do_GET(self) -> None:  # noqa: N802 - http.server's name
+            url = urlparse(self.path)
+            if url.path == "/state":
+                self._send(200, service.state())
+            elif url.path == "/healthz":
+                ok = service.ready and not service.stopping.is_set()
+                self._send(200 if ok else 503, {"ok": ok, "error": service.state()["error"]})
+            elif url.path == "/timeline":
+                self._timeline(parse_qs(url.query))
+            else:
+                self._send(404, {"error": "not found: try /state, /healthz or /timeline?hours=24"})
+
+        def _timeline(self, query: dict[str, list[str]]) -> None:
+            try:
+                hours = float(query.get("hours", ["24"])[0])
+            except ValueError:
+                hours = math.nan
+            if not (0 < hours <= MAX_TIMELINE_HOURS):
+                self._send(400, {"error": f"hours must be a number above 0 and at most {MAX_TIMELINE_HOURS}"})
+                return
+            loaded = service.loaded
+            tz, start = loaded.schedule.tz, service.clock.now()
+            segments = timeline(loaded.schedule.closures, start, start + timedelta(hours=hours), tz)
+            self._send(
+                200,
+                {
+                    "intervals": [
+                        {"start": iso(s.start, tz), "end": iso(s.end, tz), "active": list(s.active)} for s in segments
+                    ]
+                },
+            )
+
+        def _refuse(self) -> None:
+            self._send(405, {"error": "read-only: only GET"})
+
+        do_POST = do_PUT = do_DELETE = do_PATCH = _refuse  # noqa: N815
+
+        def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - quiet; the service logs its own
+            pass
+
+    try:
+        server = ThreadingHTTPServer(address, Handler)
+    except OSError as exc:
+        raise UsageError(f"--http {address[0]}:{address[1]}: cannot listen: {exc.strerror or exc}") from None
+    threading.Thread(target=server.serve_forever, name="tvo-http", daemon=True).start()
+    return server

@@ -1,0 +1,436 @@
+"""``tvo serve``: apply the schedule to running robots, on time, with nobody awake.
+
+At start and at every instant at which the set of active closures changes, the service publishes
+the Nav2 keepout mask (and, if asked, the merged map) into its output folder, runs the operator's
+hook so the robots reload it, and records what it did:
+
+* ``state.json``: what holds now (``at``, ``active``, ``next_change``, the schedule applied and its
+  sha256, and ``error``: why the latest edit of the file was not applied, or null);
+* ``applied.jsonl``: one line per application, appended and flushed: the audit trail of what was
+  closed, when, and whether the robots were told.
+
+The schedule file is watched; a good edit is applied at once, a bad one is refused and the last
+good schedule stays in force. Restarted after a crash, the service applies what holds now, and
+adds nothing to the log when the state on disk already says so.
+
+The service never reads the wall clock: a :class:`Clock` is passed in (the command line brings the
+real one, or a simulated one for trials), and it sleeps until the next change or a file edit.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from datetime import datetime, timedelta
+from pathlib import Path
+from typing import Any, Protocol
+
+from ..errors import TvoError
+from ..maps.grid import OccupancyGrid
+from ..maps.mapio import load_map
+from ..safe_write import atomic_write
+from ..schedules.closure import Closure
+from ..schedules.schedule_file import Schedule, check_text, declared_map
+from ..schedules.timeline import active, next_change, timeline
+from ..schedules.timeparse import iso
+from .export import effective_map, keepout_mask
+from .publish import publish
+
+#: How far back the service looks for the instant the current state began (for ``at``): an hour
+#: first, then further, so a minutely schedule costs as little as a daily one.
+LOOKBACKS = (timedelta(hours=1), timedelta(days=1), timedelta(days=8))
+#: Hook retries wait ``hook_retry_s``, then twice as long each time, at most this long.
+MAX_BACKOFF_S = 300.0
+STDERR_TAIL = 2000
+
+
+class Clock(Protocol):
+    """Where the service's "now" comes from, and how it waits for a later one."""
+
+    def now(self) -> datetime: ...
+
+    def wait(self, until: datetime | None, wake: threading.Event, timeout_s: float | None = None) -> None:
+        """Return at ``until`` (None: never), when ``wake`` is set, or after ``timeout_s`` real seconds."""
+        ...
+
+
+@dataclass(frozen=True)
+class HookResult:
+    exit: int | None  # None: it did not finish (timed out, or could not start)
+    seconds: float
+    stderr: str
+    timed_out: bool = False
+
+    @property
+    def ok(self) -> bool:
+        return self.exit == 0
+
+    def as_json(self) -> dict[str, Any]:
+        return {
+            "exit": self.exit,
+            "seconds": round(self.seconds, 3),
+            "stderr": self.stderr,
+            "timed_out": self.timed_out,
+        }
+
+
+@dataclass(frozen=True)
+class Applied:
+    """One application of a state: what was closed from ``at``, and why it was applied now."""
+
+    at: datetime
+    active: tuple[str, ...]
+    reason: str  # start, schedule, edit, restart, retry
+    next_change: datetime | None
+    hook: HookResult | None = None
+
+
+@dataclass
+class ServeOptions:
+    schedule: Path
+    out: Path
+    map_path: Path | None = None
+    effective: bool = False
+    hook: Path | None = None
+    hook_timeout_s: float = 30.0
+    until: datetime | None = None
+    hook_retry_s: float = 2.0
+
+
+def file_sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def run_hook(hook: Path, env: dict[str, str], timeout_s: float) -> HookResult:
+    """Run ``hook`` without a shell, in its own process group (killed whole on timeout)."""
+    t0 = time.monotonic()
+    try:
+        proc = subprocess.Popen(
+            [str(hook)],
+            env={**os.environ, **env},
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            start_new_session=True,
+        )
+    except OSError as exc:
+        return HookResult(None, time.monotonic() - t0, f"cannot run the hook: {exc.strerror or exc}")
+    try:
+        _, err = proc.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        _, err = proc.communicate()
+        tail = err.decode("utf-8", "replace")[-STDERR_TAIL:]
+        return HookResult(None, time.monotonic() - t0, tail, timed_out=True)
+    return HookResult(proc.returncode, time.monotonic() - t0, err.decode("utf-8", "replace")[-STDERR_TAIL:])
+
+
+@dataclass
+class _Loaded:
+    schedule: Schedule
+    grid: OccupancyGrid
+    sha256: str
+
+
+class Service:
+    """The running service. :meth:`run` blocks until ``until`` or :meth:`stop`."""
+
+    def __init__(
+        self,
+        options: ServeOptions,
+        clock: Clock,
+        *,
+        log: Callable[[str], None] = lambda _: None,
+        on_apply: Callable[[Applied], None] = lambda _: None,
+    ) -> None:
+        self.options = options
+        self.clock = clock
+        self.log = log
+        self.on_apply = on_apply
+        self.wake = threading.Event()
+        self.stopping = threading.Event()
+        self.lock = threading.Lock()
+        self.error: str | None = None
+        self.last: Applied | None = None
+        self._retry: tuple[float, int] | None = None  # (monotonic deadline, attempt) of a failed hook
+        self.loaded = self._load_or_raise()
+
+    # -- the schedule and its map -------------------------------------------------------------
+
+    def _read(self) -> tuple[_Loaded | None, str | None]:
+        """The schedule file now, checked against its map; (None, why) if it does not pass."""
+        path = self.options.schedule
+        try:
+            data = path.read_bytes()
+        except OSError as exc:
+            return None, f"{path}: cannot read: {exc.strerror or exc}"
+        map_path = self.options.map_path or declared_map(path)
+        if map_path is None:
+            return None, f"{path}: the schedule names no map; pass --map"
+        try:
+            grid = self.loaded.grid if self._same_map(map_path) else load_map(map_path)
+        except TvoError as exc:
+            return None, str(exc)
+        schedule, _, problems = check_text(path, data, map_size=(grid.width, grid.height))
+        if schedule is None:
+            errors = [str(p) for p in problems if p.severity == "error"]
+            return None, "; ".join(errors) or f"{path}: not a valid schedule"
+        return _Loaded(schedule, grid, file_sha256(data)), None
+
+    def _same_map(self, map_path: Path) -> bool:
+        loaded = getattr(self, "loaded", None)
+        return loaded is not None and loaded.grid.source == str(map_path)
+
+    def _load_or_raise(self) -> _Loaded:
+        loaded, why = self._read()
+        if loaded is None:
+            raise TvoError(why or "the schedule cannot be applied")
+        return loaded
+
+    @property
+    def closures(self) -> tuple[Closure, ...]:
+        return self.loaded.schedule.closures
+
+    # -- what holds at an instant ---------------------------------------------------------------
+
+    def state_at(self, now: datetime) -> tuple[datetime, tuple[str, ...], datetime | None]:
+        """(when the current state began, the active ids, the next change), at ``now``."""
+        tz = self.loaded.schedule.tz
+        began = now
+        for span in LOOKBACKS:
+            segments = timeline(self.closures, now - span, now + timedelta(microseconds=1), tz)
+            if segments and segments[-1].start > now - span:
+                began = segments[-1].start
+                break
+        ids = tuple(c.id for c in active(self.closures, now, tz))
+        return began, ids, next_change(self.closures, now, tz)
+
+    # -- applying -------------------------------------------------------------------------------
+
+    def _write_maps(self, ids: tuple[str, ...]) -> tuple[Path, Path | None]:
+        grid = self.loaded.grid
+        on = [c for c in self.closures if c.id in ids]
+        out = self.options.out
+        keepout = publish(keepout_mask(grid, on), out, "keepout").yaml
+        effective = publish(effective_map(grid, on), out, "effective").yaml if self.options.effective else None
+        return keepout, effective
+
+    def _hook_env(self, applied: Applied, keepout: Path, effective: Path | None) -> dict[str, str]:
+        tz = self.loaded.schedule.tz
+        return {
+            "TVO_AT": iso(applied.at, tz),
+            "TVO_ACTIVE": ",".join(applied.active),
+            "TVO_KEEPOUT": str(keepout.resolve()),
+            "TVO_EFFECTIVE": str(effective.resolve()) if effective else "",
+            "TVO_NEXT_CHANGE": iso(applied.next_change, tz) if applied.next_change else "",
+            "TVO_SCHEDULE": str(self.options.schedule.resolve()),
+        }
+
+    def apply(
+        self, at: datetime, ids: tuple[str, ...], following: datetime | None, reason: str, *, attempt: int = 1
+    ) -> Applied:
+        """Publish the maps for ``ids``, tell the robots (the hook) and write it down."""
+        keepout, effective = self._write_maps(ids)
+        applied = Applied(at, ids, reason, following)
+        with self.lock:
+            self.last = applied
+        self._write_state()  # the maps are on disk before the hook runs: the robots may read them now
+        hook = None
+        if self.options.hook is not None:
+            hook = run_hook(self.options.hook, self._hook_env(applied, keepout, effective), self.options.hook_timeout_s)
+            if hook.ok:
+                self._retry = None
+            else:
+                backoff = min(MAX_BACKOFF_S, self.options.hook_retry_s * 2.0 ** (attempt - 1))
+                self._retry = (time.monotonic() + backoff, attempt + 1)
+                what = "timed out" if hook.timed_out else f"exited {hook.exit}"
+                self.log(
+                    f"hook {what} after {hook.seconds:.1f} s; retrying in {backoff:.0f} s: {hook.stderr.strip()[-200:]}"
+                )
+        applied = Applied(at, ids, reason, following, hook)
+        with self.lock:
+            self.last = applied
+        self._append_log(applied, attempt)
+        self._write_state()
+        self.on_apply(applied)
+        return applied
+
+    def _append_log(self, applied: Applied, attempt: int) -> None:
+        tz = self.loaded.schedule.tz
+        line = {
+            "at": iso(applied.at, tz),
+            "active": list(applied.active),
+            "reason": applied.reason,
+            "next_change": iso(applied.next_change, tz) if applied.next_change else None,
+            "schedule": self.loaded.sha256,
+            "attempt": attempt,
+            "hook": applied.hook.as_json() if applied.hook else None,
+        }
+        with open(self.options.out / "applied.jsonl", "a", encoding="utf-8") as handle:
+            handle.write(json.dumps(line) + "\n")
+            handle.flush()
+            os.fsync(handle.fileno())
+
+    def state(self) -> dict[str, Any]:
+        """What ``state.json`` and ``GET /state`` say."""
+        with self.lock:
+            last, error, loaded = self.last, self.error, self.loaded
+        tz = loaded.schedule.tz
+        return {
+            "at": iso(last.at, tz) if last else None,
+            "active": list(last.active) if last else [],
+            "next_change": iso(last.next_change, tz) if last and last.next_change else None,
+            "schedule": {"path": str(self.options.schedule.resolve()), "sha256": loaded.sha256},
+            "error": error,
+            "hook": last.hook.as_json() if last and last.hook else None,
+            "pid": os.getpid(),
+        }
+
+    @property
+    def ready(self) -> bool:
+        """A state has been applied (or found already applied) since the service started."""
+        with self.lock:
+            return self.last is not None
+
+    def _write_state(self) -> None:
+        data = json.dumps(self.state(), indent=2).encode("utf-8") + b"\n"
+        atomic_write(self.options.out / "state.json", data, check=False, backup=False)
+
+    # -- restart ----------------------------------------------------------------------------------
+
+    def _already_applied(self, at: datetime, ids: tuple[str, ...]) -> bool:
+        """Does the state on disk already say that ``ids`` hold from ``at``, told to the robots?"""
+        out = self.options.out
+        try:
+            state = json.loads((out / "state.json").read_text(encoding="utf-8"))
+            lines = (out / "applied.jsonl").read_text(encoding="utf-8").splitlines()
+            last = json.loads(lines[-1]) if lines else None
+            image = (out / "keepout.yaml").read_text(encoding="utf-8").split("image:", 1)[1].split()[0]
+        except (OSError, ValueError, IndexError):
+            return False
+        tz = self.loaded.schedule.tz
+        same = (
+            state.get("at") == iso(at, tz)
+            and state.get("active") == list(ids)
+            and (state.get("schedule") or {}).get("sha256") == self.loaded.sha256
+        )
+        logged = last is not None and last.get("at") == iso(at, tz) and last.get("active") == list(ids)
+        told = self.options.hook is None or (last is not None and (last.get("hook") or {}).get("exit") == 0)
+        files = (out / image).is_file() and (not self.options.effective or (out / "effective.yaml").is_file())
+        return same and logged and told and files
+
+    # -- the loop ---------------------------------------------------------------------------------
+
+    def start(self) -> None:
+        """Apply what holds now: ``start`` in a fresh folder, ``restart`` where a state was left."""
+        self.options.out.mkdir(parents=True, exist_ok=True)
+        now = self.clock.now()
+        began, ids, following = self.state_at(now)
+        if (self.options.out / "state.json").exists():
+            if self._already_applied(began, ids):
+                with self.lock:
+                    self.last = Applied(began, ids, "restart", following)
+                self._write_state()
+                self.log(f"resumed: {', '.join(ids) or 'nothing'} closed since {iso(began)} was applied already")
+                return
+            self.apply(began, ids, following, "restart")
+        else:
+            self.apply(began, ids, following, "start")
+
+    def check_edit(self) -> None:
+        """Apply the schedule file if it changed and passes; else keep the last good one."""
+        try:
+            sha = file_sha256(self.options.schedule.read_bytes())
+        except OSError:
+            sha = None
+        if sha == self.loaded.sha256 and self.error is None:
+            return
+        loaded, why = self._read()
+        if loaded is None:
+            if why != self.error:
+                self.log(f"edit refused, the last good schedule stays in force: {why}")
+                with self.lock:
+                    self.error = why
+                self._write_state()
+            return
+        if loaded.sha256 == self.loaded.sha256 and self.error is None:
+            return
+        with self.lock:
+            self.loaded, self.error = loaded, None
+        now = self.clock.now()
+        began, ids, following = self.state_at(now)
+        self.apply(began, ids, following, "edit")
+
+    def run(self) -> None:
+        """Apply what holds now, then follow the schedule until stopped."""
+        self.start()
+        self.follow()
+
+    def follow(self) -> None:
+        """Sleep until the next change, a file edit or a hook retry; apply; repeat."""
+        while not self.stopping.is_set():
+            now = self.clock.now()
+            until = self.options.until
+            if until is not None and now >= until:
+                return
+            following = self.last.next_change if self.last else None
+            targets = [t for t in (following, until) if t is not None]
+            timeout = max(0.0, self._retry[0] - time.monotonic()) if self._retry else None
+            self.clock.wait(min(targets) if targets else None, self.wake, timeout)
+            if self.stopping.is_set():
+                return
+            if self.wake.is_set():
+                self.wake.clear()
+                self.check_edit()
+            now = self.clock.now()
+            following = self.last.next_change if self.last else None
+            if following is not None and now >= following:
+                began, ids, after = self.state_at(now)  # the latest state, even if we woke late
+                self.apply(began, ids, after, "schedule")
+            elif self._retry is not None and time.monotonic() >= self._retry[0] and self.last is not None:
+                last = self.last
+                self.apply(last.at, last.active, last.next_change, "retry", attempt=self._retry[1])
+
+    def stop(self) -> None:
+        self.stopping.set()
+        self.wake.set()
+
+
+@dataclass
+class Watcher:
+    """Wakes the service when the schedule file changes (inotify through watchfiles, no polling)."""
+
+    path: Path
+    wake: threading.Event
+    stop: threading.Event = field(default_factory=threading.Event)
+
+    def start(self) -> threading.Thread:
+        thread = threading.Thread(target=self._watch, name="tvo-watch", daemon=True)
+        thread.start()
+        return thread
+
+    def _watch(self) -> None:
+        from watchfiles import watch
+
+        target = self.path.resolve()
+        # Watch the folder: editors and git replace a file by renaming another over it.
+        for _ in watch(
+            target.parent,
+            watch_filter=lambda _change, p: Path(p) == target,
+            stop_event=self.stop,
+            debounce=50,
+            step=20,
+            rust_timeout=1000,
+            yield_on_timeout=False,
+        ):
+            self.wake.set()
