@@ -27,7 +27,7 @@ import subprocess
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any, Protocol
@@ -49,6 +49,9 @@ LOOKBACKS = (timedelta(hours=1), timedelta(days=1), timedelta(days=8))
 #: Hook retries wait ``hook_retry_s``, then twice as long each time, at most this long.
 MAX_BACKOFF_S = 300.0
 STDERR_TAIL = 2000
+#: How often watchfiles' loop looks for collected changes (and Python signals): the cost of
+#: waiting (a few wake-ups a second) against how soon an edit is seen (within about this long).
+STEP_MS = 200
 
 
 class Clock(Protocol):
@@ -408,11 +411,14 @@ class Service:
 
 @dataclass
 class Watcher:
-    """Wakes the service when the schedule file changes (inotify through watchfiles, no polling)."""
+    """Wakes the service when the schedule file changes (inotify through watchfiles, no polling).
+
+    A daemon thread that blocks in watchfiles' Rust side, the GIL released, until the folder
+    changes: no stop event to poll, so it costs nothing while nothing happens, and it ends with
+    the process."""
 
     path: Path
     wake: threading.Event
-    stop: threading.Event = field(default_factory=threading.Event)
 
     def start(self) -> threading.Thread:
         thread = threading.Thread(target=self._watch, name="tvo-watch", daemon=True)
@@ -423,14 +429,55 @@ class Watcher:
         from watchfiles import watch
 
         target = self.path.resolve()
-        # Watch the folder: editors and git replace a file by renaming another over it.
+        # Watch the folder (not recursively): editors and git replace a file by renaming another over it.
         for _ in watch(
             target.parent,
             watch_filter=lambda _change, p: Path(p) == target,
-            stop_event=self.stop,
+            recursive=False,
             debounce=50,
-            step=20,
-            rust_timeout=1000,
+            step=STEP_MS,
+            rust_timeout=0,
             yield_on_timeout=False,
         ):
             self.wake.set()
+
+
+@dataclass(frozen=True)
+class ServiceState:
+    """What a ``tvo serve`` applying a schedule last wrote, and whether it still runs."""
+
+    path: Path  # its state.json
+    state: dict[str, Any]
+    running: bool
+
+
+def find_service(schedule: Path) -> ServiceState | None:
+    """The ``tvo serve`` applying ``schedule``: its ``state.json`` beside the file or one folder
+    down (``--out`` is usually there), the most recently written if several; None if none."""
+    target = schedule.resolve()
+    folder = target.parent
+    found: list[tuple[int, Path, dict[str, Any]]] = []
+    for path in [folder / "state.json", *folder.glob("*/state.json")]:
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            stamp = path.stat().st_mtime_ns
+        except (OSError, ValueError):
+            continue
+        if isinstance(data, dict) and (data.get("schedule") or {}).get("path") == str(target):
+            found.append((stamp, path, data))
+    if not found:
+        return None
+    _, path, data = max(found, key=lambda item: item[0])
+    return ServiceState(path, data, _alive(data.get("pid")))
+
+
+def _alive(pid: object) -> bool:
+    if not isinstance(pid, int) or pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # it exists, under another user
+    return True

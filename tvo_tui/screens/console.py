@@ -35,6 +35,7 @@ from ..widgets.closure_list import ClosureList, Row
 from ..widgets.map_view import MapView, Overlay
 from ..widgets.robot_driver import RobotDriver
 from ..widgets.route_planner import RoutePlanner
+from ..widgets.serve_status import ServeStatus
 from ..widgets.status_bar import Status, StatusBar
 from ..widgets.timeline import Lane, Timeline
 from .closure_dialog import ClosureDialog, DialogResult
@@ -95,6 +96,7 @@ class ConsoleScreen(Screen):
             yield MapView(self.grid, id="map")
             with Vertical(id="side"):
                 yield ClosureList(id="closures")
+                yield ServeStatus(id="serve")
         yield Timeline(id="timeline")
         yield StatusBar(id="status")
         yield Footer(compact=True)
@@ -107,8 +109,20 @@ class ConsoleScreen(Screen):
         view.cursor = self.session.start or (self.grid.width // 2, self.grid.height // 2)
         self.update_all()
         self.set_interval(1 / 20, self._tick, name="clock")
+        self.query_one(ServeStatus).tz = self.session.tz
+        self.watch_service()
+        self.set_interval(2.0, self.watch_service, name="serve")
         # Plan once the first frame is on screen: loading the compiled planner takes a moment.
         self.call_after_refresh(self._start_planning)
+
+    def watch_service(self) -> None:
+        """Look for a ``tvo serve`` applying this file (its state.json), every couple of seconds."""
+        from tvo_core.ros.service import find_service
+
+        path, panel = self.session.doc.path, self.query_one(ServeStatus)
+        panel.display = path is not None and not self.session.demo  # the shipped demo is never served
+        if panel.display and path is not None:
+            panel.found = find_service(path)
 
     def _start_planning(self) -> None:
         self._started = True

@@ -148,7 +148,6 @@ def run(args: argparse.Namespace) -> Outcome:
     try:
         service.run()
     finally:
-        watcher.stop.set()
         if server is not None:
             server.shutdown()
     log("stopped")

@@ -1,0 +1,53 @@
+"""The console and a real ``tvo serve`` on the same file: the console says the service applies
+it, and a save in the console is an edit the service picks up."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import time
+
+from tvo_core.maps.geometry import Rect
+from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.windows import AlwaysWindow
+from tvo_tui.widgets.serve_status import ServeStatus
+
+from .console_helpers import demo_app, settle, site_copy
+from .test_serve import log_lines, tvo_process, wait_for
+
+
+async def test_the_console_shows_the_service_and_a_save_reaches_it(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = schedule.parent / "robots"
+    proc = tvo_process("serve", str(schedule), "--out", str(out), "--clock-start", "2026-12-14T09:00")
+    try:
+        wait_for(lambda: log_lines(out), what="the service's start")
+        app = demo_app(9, schedule=schedule)
+        async with app.run_test(size=(120, 40)) as pilot:
+            await settle(pilot)
+            panel = app.screen.query_one(ServeStatus)
+            words = str(panel.render())
+            assert f"tvo serve (pid {proc.pid}) applied nothing closed" in words
+            screen = app.main_screen
+            screen.session.put(Closure("spill", Rect(10, 10, 30, 30), "Spill", (AlwaysWindow(),)))
+            screen.action_save()
+            await settle(pilot)
+            assert not screen.session.dirty
+            applied = wait_for(lambda: [l for l in log_lines(out) if l["reason"] == "edit"], what="the edit")
+            assert applied[-1]["active"] == ["spill"]
+            deadline = time.monotonic() + 10
+            while "spill closed" not in str(panel.render()) and time.monotonic() < deadline:
+                screen.watch_service()
+                await pilot.pause(0.1)
+            assert "applied spill closed" in str(panel.render())
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=10)
+            screen.watch_service()
+            await pilot.pause()
+            assert "tvo serve stopped; it last applied spill closed" in str(panel.render())
+            assert json.loads((out / "state.json").read_text())["active"] == ["spill"]
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate(timeout=10)

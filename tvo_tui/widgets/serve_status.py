@@ -1,0 +1,46 @@
+"""Whether a ``tvo serve`` is applying the open schedule to the robots, and what it applied last."""
+
+from __future__ import annotations
+
+from datetime import datetime, tzinfo
+
+from rich.text import Text
+from textual.reactive import reactive
+from textual.widget import Widget
+
+from tvo_core.ros.service import ServiceState
+
+
+def describe(found: ServiceState | None, tz: tzinfo) -> tuple[str, str]:
+    """(style, words) for the panel: running and applied, refused an edit, stopped, or none."""
+    if found is None:
+        return "dim", "Robots: no tvo serve applies this file"
+    state = found.state
+    closed = ", ".join(state.get("active") or []) or "nothing"
+    since = ""
+    if state.get("at"):
+        try:
+            since = f" since {datetime.fromisoformat(state['at']).astimezone(tz):%H:%M}"
+        except ValueError:
+            since = ""
+    if not found.running:
+        return "yellow", f"Robots: tvo serve stopped; it last applied {closed} closed{since}"
+    if state.get("error"):
+        return (
+            "bold red",
+            f"Robots: tvo serve refused the latest edit, the previous one stays in force: {state['error']}",
+        )
+    hook = state.get("hook")
+    told = "" if hook is None or hook.get("exit") == 0 else " (the hook failed; retrying)"
+    return "green", f"Robots: tvo serve (pid {state.get('pid')}) applied {closed} closed{since}{told}"
+
+
+class ServeStatus(Widget):
+    """Set ``found`` and ``tz``; it says what the service did, in words."""
+
+    found: reactive[ServiceState | None] = reactive(None, layout=True)
+    tz: tzinfo | None = None
+
+    def render(self) -> Text:
+        style, words = describe(self.found, self.tz) if self.tz is not None else ("dim", "")
+        return Text(words, style=style)
