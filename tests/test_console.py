@@ -6,12 +6,13 @@ import numpy as np
 import pytest
 
 from tvo_core.schedules.schedule_file import load_schedule
+from tvo_tui.app import make_app
 from tvo_tui.screens.closure_dialog import ClosureDialog
 from tvo_tui.screens.help import HelpScreen
 from tvo_tui.screens.prompts import AskText, Choose
 from tvo_tui.widgets.map_view import MapView
 
-from .console_helpers import demo_app, settle, site_copy
+from .console_helpers import at, demo_app, settle, site_copy
 
 SIZE = (120, 40)
 
@@ -22,8 +23,10 @@ async def test_demo_at_noon_shows_the_detour():
         await settle(pilot)
         screen = app.main_screen
         assert screen.session.active_ids == ("cafeteria",)
-        assert screen.path is not None and screen.path.length == pytest.approx(2451.1, abs=0.1)
-        assert "+20.3 %" in screen.route_text()
+        assert screen.path is not None and screen.path.length == pytest.approx(
+            2478.2, abs=0.1
+        )  # the TurtleBot's body, not a point
+        assert "+20.7 %" in screen.route_text()
 
 
 async def test_clock_steps_open_and_close_the_window():
@@ -39,7 +42,7 @@ async def test_clock_steps_open_and_close_the_window():
         await pilot.press(*["right_square_bracket"] * 8)  # 13:30
         await settle(pilot)
         assert screen.session.active_ids == ()
-        assert screen.path.length == pytest.approx(2038.3, abs=0.1)
+        assert screen.path.length == pytest.approx(2053.9, abs=0.1)
 
 
 async def test_box_a_closure_attach_a_window_save_and_find_it_in_the_file(tmp_path):
@@ -91,7 +94,7 @@ async def test_undo_restores_a_deleted_closure():
         await pilot.press("d")
         await settle(pilot)
         assert screen.session.closures == () and screen.session.active_ids == ()
-        assert screen.path.length == pytest.approx(2038.3, abs=0.1)
+        assert screen.path.length == pytest.approx(2053.9, abs=0.1)
         await pilot.press("u")
         await settle(pilot)
         assert [c.id for c in screen.session.closures] == ["cafeteria"]
@@ -283,8 +286,6 @@ async def test_a_map_with_a_new_schedule_saves_it_where_asked(tmp_path):
     from tvo_core.schedules.schedule_file import load_schedule
     from tvo_tui.app import make_app
 
-    from .console_helpers import at
-
     target = tmp_path / "site.yaml"
     app = make_app(map_path=MAPS / "lab.yaml", new_schedule=target, now=at(9))
     async with app.run_test(size=SIZE) as pilot:
@@ -325,8 +326,6 @@ async def test_the_console_opens_real_maps(tmp_path):
     if not MAPS_REAL.is_dir():
         pytest.skip("../shared/maps-real is not present")
     from tvo_tui.app import make_app
-
-    from .console_helpers import at
 
     for name in ("uos_cic/cic.yaml", "robotnik_rbk_warehouse/rbk_warehouse.yaml"):
         app = make_app(map_path=MAPS_REAL / name, now=at(9))
@@ -383,3 +382,37 @@ async def test_the_route_error_names_the_closure_like_the_cli():
         await settle(pilot)
         assert screen.path is None
         assert "start (586, 1187) is inside active closure 'cafeteria' (Cafeteria passage" in screen.route_text()
+
+
+async def test_console_plan_and_simulate_agree_on_the_route_for_the_robots_body():
+    """One footprint everywhere: the console's route, `tvo plan --robot` and `tvo simulate --robot`."""
+    import json
+
+    from tvo_core.data import MAPS, SCHEDULES
+
+    from .helpers import run_tvo
+
+    common = [
+        str(MAPS / "building.yaml"),
+        "--schedule",
+        str(SCHEDULES / "lunch.yaml"),
+        "--at",
+        "2026-12-14T12:00",
+        "--start",
+        "S",
+        "--goal",
+        "G",
+        "--robot",
+        "p3dx",
+        "--json",
+    ]
+    planned = json.loads(run_tvo("plan", *common).stdout)
+    simulated = json.loads(run_tvo("simulate", *common).stdout)
+    assert planned["radius_m"] == pytest.approx(0.277)
+    assert simulated["planned_length"] == pytest.approx(planned["length"], abs=1e-9)
+    app = make_app(schedule=SCHEDULES / "lunch.yaml", now=at(12), robot="p3dx")
+    app.animation_level = "none"
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        assert app.main_screen.path.length == pytest.approx(planned["length"], abs=1e-9)
+        assert "Pioneer P3-DX r 0.267 m" in str(app.screen.query_one("#status").render())

@@ -172,12 +172,14 @@ def test_heap_overflow_retries_transparently(monkeypatch):
     assert path.length == pytest.approx(brute_dijkstra(blocked, (0, 20), (39, 20)))
 
 
-def test_inflation_by_radius():
+def test_inflation_by_radius_measures_between_squares():
     blocked = np.zeros((9, 9), bool)
     blocked[4, 4] = True
+    tiny = inflate(blocked, 0.1)
+    assert tiny[3:6, 3:6].all() and tiny.sum() == 9, "every cell touching the wall's square, diagonals too"
     grown = inflate(blocked, 1.0)
-    assert grown[4, 3] and grown[3, 4] and not grown[3, 3]  # diagonal neighbour is sqrt 2 away
-    assert inflate(blocked, 1.5)[3, 3]
+    assert grown[4, 2] and grown[2, 4] and not grown[2, 2]  # squares 1 apart straight, sqrt 2 diagonally
+    assert inflate(blocked, 1.5)[2, 2]
     assert not blocked[4, 3], "inflation never changes its input"
 
 

@@ -55,3 +55,12 @@ def test_help_screen(snap_compare):
 
 def test_small_terminal_80x24(snap_compare):
     assert snap_compare(demo_app(12), terminal_size=(80, 24), run_before=_ready)
+
+
+def test_zoomed_in_route_shows_the_ground_the_robots_body_sweeps(snap_compare):
+    async def run_before(pilot) -> None:
+        await settle(pilot)
+        await pilot.press("z", "z", "z", "z")  # 20 -> 16 -> 8 -> 4 -> 2 pixels a square: the body shows
+        await settle(pilot)
+
+    assert snap_compare(demo_app(12), terminal_size=(120, 40), run_before=run_before)

@@ -45,6 +45,7 @@ MAP: list[Binding] = [
 CONSOLE: list[Binding] = [
     Binding("e", "edit", "Edit", id="edit"),
     Binding("r", "reshape", "Redraw box", show=False, id="reshape"),
+    Binding("w", "seal", "Seal gap", id="seal"),
     Binding("d", "delete", "Del", id="delete"),
     Binding("x", "toggle_enabled", "On/off", id="toggle_enabled"),
     Binding("u", "undo", "Undo", id="undo"),
@@ -75,6 +76,7 @@ GROUPS = [
             "cancel_box",
             "edit",
             "reshape",
+            "seal",
             "delete",
             "toggle_enabled",
             "undo",

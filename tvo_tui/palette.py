@@ -12,7 +12,7 @@ from rich.style import Style
 # Codes of the downsampled map image (uint8): base classes first, then overlays.
 FREE, WALL, UNKNOWN = 0, 1, 2
 ACTIVE, ACTIVE_WALL, LATER, LATER_WALL, OFF, OFF_WALL = 3, 4, 5, 6, 7, 8
-SELECTED, PATH, START, GOAL, ROBOT, CURSOR, BOX, SCAN = 9, 10, 11, 12, 13, 14, 15, 16
+SELECTED, PATH, START, GOAL, ROBOT, CURSOR, BOX, SCAN, SWEPT = 9, 10, 11, 12, 13, 14, 15, 16, 17
 
 HEX = {
     FREE: "#e4e4dc",
@@ -32,6 +32,7 @@ HEX = {
     CURSOR: "#ff3fd2",
     BOX: "#ff7f00",
     SCAN: "#b8ff3c",
+    SWEPT: "#c9a6ee",  # the ground the robot's body sweeps along the route
 }
 COLORS = {code: Color.parse(value) for code, value in HEX.items()}
 

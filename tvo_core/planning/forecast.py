@@ -13,9 +13,9 @@ import numpy as np
 
 from ..errors import NoPathError
 from ..schedules.closure import Closure
-from ..schedules.merge import effective_blocked
 from ..schedules.timeline import timeline
 from .planner import Point, plan
+from .with_closures import closed
 
 
 @dataclass(frozen=True)
@@ -29,16 +29,25 @@ class Stretch:
 
 
 def forecast(
-    base: np.ndarray, closures: Sequence[Closure], start: Point, goal: Point, t0: datetime, t1: datetime, tz: tzinfo
+    base: np.ndarray,
+    closures: Sequence[Closure],
+    start: Point,
+    goal: Point,
+    t0: datetime,
+    t1: datetime,
+    tz: tzinfo,
+    *,
+    grow: float = 0.0,
 ) -> list[Stretch]:
-    """The route from ``start`` to ``goal`` over ``[t0, t1)``, one :class:`Stretch` per segment."""
+    """The route from ``start`` to ``goal`` over ``[t0, t1)``, one :class:`Stretch` per segment;
+    ``base`` and ``grow`` as for :func:`.with_closures.plan_with`."""
     lengths: dict[tuple[str, ...], float | None] = {}
     out = []
     for segment in timeline(closures, t0, t1, tz):
         if segment.active not in lengths:
             on = [c for c in closures if c.id in segment.active]
             try:
-                lengths[segment.active] = plan(effective_blocked(base, on), start, goal).length
+                lengths[segment.active] = plan(closed(base, on, grow), start, goal).length
             except NoPathError:
                 lengths[segment.active] = None
         out.append(Stretch(segment.start, segment.end, segment.active, lengths[segment.active]))

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import NoPathError
 from ..maps.grid import OccupancyGrid
+from .footprint import inflate
 
 SQRT2 = math.sqrt(2.0)
 #: Open-list entries to start with: two per cell, at most 64 M. ``np.empty`` is lazy, so only
@@ -179,18 +180,8 @@ def plan(blocked: np.ndarray, start: Point, goal: Point, *, compiled: bool = Tru
     return Planner(blocked, algorithm=algorithm, compiled=compiled).plan(start, goal)
 
 
-def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
-    """Block every cell whose centre lies within ``radius_cells`` of a blocked cell's centre."""
-    if radius_cells <= 0 or not blocked.any():
-        return blocked.copy()
-    from scipy.ndimage import distance_transform_edt  # imported only when inflation is asked for
-
-    distance = distance_transform_edt(~blocked)
-    return distance <= radius_cells
-
-
 def blocked_for(grid: OccupancyGrid, *, radius_m: float = 0.0, allow_unknown: bool = False) -> np.ndarray:
-    """The cells a robot of ``radius_m`` may not occupy on ``grid``."""
+    """The cells where a robot of ``radius_m`` may not put its centre on ``grid`` (see footprint)."""
     blocked = grid.blocked(allow_unknown=allow_unknown)
     if radius_m > 0:
         blocked = inflate(blocked, radius_m / grid.resolution)

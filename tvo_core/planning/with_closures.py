@@ -10,8 +10,8 @@ import numpy as np
 
 from ..errors import NoPathError
 from ..schedules.closure import Closure
-from ..schedules.merge import effective_blocked
 from ..schedules.timeline import active
+from .footprint import grown_mask
 from .planner import Path, Point, check_endpoint, plan
 
 
@@ -24,8 +24,16 @@ class TimedPlan:
     at: datetime
 
 
-def _inside(closures: Iterable[Closure], point: Point) -> list[Closure]:
-    return [c for c in closures if c.rect.contains(*point)]
+def _inside(closures: Iterable[Closure], point: Point, grow: float) -> list[Closure]:
+    shape = (point[1] + 1, point[0] + 1)
+    return [c for c in closures if grown_mask(shape, [c.rect], grow)[point[1], point[0]]]
+
+
+def closed(base: np.ndarray, closures: Sequence[Closure], grow: float = 0.0) -> np.ndarray:
+    """``base`` with ``closures`` closed, each grown by ``grow`` cells (the robot's radius)."""
+    if not closures:
+        return base
+    return base | grown_mask(base.shape, [c.rect for c in closures], grow)
 
 
 def to_blame(active_set: Sequence[Closure], opens: Callable[[list[Closure]], bool]) -> list[str]:
@@ -42,24 +50,28 @@ def connects(blocked: np.ndarray, start: Point, goal: Point) -> bool:
     return True
 
 
-def plan_with(base: np.ndarray, now_active: Sequence[Closure], start: Point, goal: Point) -> Path:
-    """Plan on ``base`` with ``now_active`` closed; errors name the closures in the way."""
+def plan_with(base: np.ndarray, now_active: Sequence[Closure], start: Point, goal: Point, *, grow: float = 0.0) -> Path:
+    """Plan on ``base`` with ``now_active`` closed; errors name the closures in the way.
+
+    ``base`` is the map already inflated for the robot; ``grow`` (cells) grows the closures by the
+    same radius, by the same rule (:mod:`.footprint`), so the robot's disc stays out of them too."""
     check_endpoint(base, start, "start")
     check_endpoint(base, goal, "goal")
     for which, point in (("start", start), ("goal", goal)):
-        covering = _inside(now_active, point)
+        covering = _inside(now_active, point, grow)
         if covering:
             names = ", ".join(f"'{c.id}' ({c.title})" if c.label else f"'{c.id}'" for c in covering)
+            where = "inside" if any(c.rect.contains(*point) for c in covering) else "too close to"
             raise NoPathError(
-                f"{which} ({point[0]}, {point[1]}) is inside active closure {names}",
+                f"{which} ({point[0]}, {point[1]}) is {where} active closure {names}",
                 blocking=tuple(c.id for c in covering),
             )
     try:
-        return plan(effective_blocked(base, now_active), start, goal)
+        return plan(closed(base, now_active, grow), start, goal)
     except NoPathError as exc:
         if not now_active or not connects(base, start, goal):
             raise exc from None  # the map itself has no path; closures are not to blame
-        culprits = to_blame(now_active, lambda others: connects(effective_blocked(base, others), start, goal))
+        culprits = to_blame(now_active, lambda others: connects(closed(base, others, grow), start, goal))
         if culprits:
             names = ", ".join(f"'{c}'" for c in culprits)
             hint = f"lifting {'closure' if len(culprits) == 1 else 'any one of closures'} {names} would restore one"
@@ -72,8 +84,15 @@ def plan_with(base: np.ndarray, now_active: Sequence[Closure], start: Point, goa
 
 
 def plan_at(
-    base: np.ndarray, closures: Sequence[Closure], at: datetime, start: Point, goal: Point, tz: tzinfo
+    base: np.ndarray,
+    closures: Sequence[Closure],
+    at: datetime,
+    start: Point,
+    goal: Point,
+    tz: tzinfo,
+    *,
+    grow: float = 0.0,
 ) -> TimedPlan:
     """Plan on the map as it is at ``at``; errors name the closures that are in the way."""
     now_active = active(closures, at, tz)
-    return TimedPlan(plan_with(base, now_active, start, goal), tuple(c.id for c in now_active), at)
+    return TimedPlan(plan_with(base, now_active, start, goal, grow=grow), tuple(c.id for c in now_active), at)

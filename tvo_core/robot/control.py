@@ -1,114 +1,82 @@
-"""Following a planned path: pure pursuit with speed limits, turning in place when needed.
+"""Driving a path of straight segments: turn on the spot to face the next waypoint, then drive straight to it.
 
-The follower turns grid cells into wheel travel per control step. It respects the robot's top
-speed, acceleration and turn rate, slows for curvature (a lateral-acceleration limit) and for
-the goal (so it can stop within its acceleration), and turns on the spot when the path heads
-off behind it. It works in the map frame: metres, y up.
+A differential-drive robot can follow such a path exactly: turning in place (``l = -r``) does not
+move its centre, and driving with ``l = r`` moves it along a straight line (the paper's Eq. 5).
+The waypoints come from :func:`tvo_core.planning.sight.waypoints`, every segment between them
+through cells where the whole disc is clear, so the robot never cuts a corner.
+
+Each turn and each straight is driven to a profile computed when it starts: the speed of every
+control step, from rest to rest. It is a trapezoid in discrete time, ``min(k a dt, top, (n - k) a dt)``
+for steps ``k = 1 .. n - 1``, with the fewest steps ``n`` that cover the distance, scaled down so
+that the steps add up to it exactly. Scaling down keeps every limit: the speed never exceeds its
+maximum and changes by at most ``a dt`` from one step to the next, braking included.
+
+Everything is in the map frame: metres, y up, angles counter-clockwise.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from .model import Pose, RobotModel
+from .model import Pose, RobotModel, step
 
-LATERAL_ACCEL = 0.4  # m/s^2: how hard the follower may corner
-TURN_IN_PLACE = math.radians(60)  # beyond this heading error, stop and turn on the spot
-
-
-@dataclass(frozen=True, eq=False)
-class Track:
-    """A path in metres with its cumulative arc length, for the follower to look along."""
-
-    points: np.ndarray  # (N, 2) metres
-    arc: np.ndarray  # (N,) metres from the first point
-
-    @classmethod
-    def from_points(cls, points: np.ndarray) -> "Track":
-        points = np.asarray(points, dtype=np.float64)
-        if len(points) == 1:
-            return cls(points, np.zeros(1))
-        seg = np.hypot(*np.diff(points, axis=0).T)
-        return cls(points, np.concatenate([[0.0], np.cumsum(seg)]))
-
-    @property
-    def length(self) -> float:
-        return float(self.arc[-1])
-
-    @property
-    def end(self) -> tuple[float, float]:
-        return float(self.points[-1, 0]), float(self.points[-1, 1])
+#: Distances (m) and angles (rad) below this need no motion.
+NEGLIGIBLE = 1e-9
 
 
-@dataclass(frozen=True)
-class Command:
-    """One control step's output: speeds and the wheel travel that realises them."""
+def profile(distance: float, top: float, accel: float, dt: float) -> np.ndarray:
+    """The speed of each control step that covers ``distance`` from rest to rest (``speed * dt``
+    moved per step), never above ``top`` and changing by at most ``accel * dt`` per step."""
+    if distance <= NEGLIGIBLE:
+        return np.zeros(0)
 
-    v: float
-    omega: float
-    left: float
-    right: float
-    progress: int  # index of the nearest track point, so the next search starts there
+    def speeds(n: int) -> np.ndarray:
+        k = np.arange(1, n, dtype=np.float64)
+        return np.minimum(np.minimum(k * accel * dt, top), (n - k) * accel * dt)
 
-
-def lookahead_for(robot: RobotModel) -> float:
-    return max(0.35, 2.0 * robot.radius)
-
-
-def follow(
-    pose: Pose,
-    speed: float,
-    track: Track,
-    progress: int,
-    robot: RobotModel,
-    dt: float,
-    lookahead: float | None = None,
-    turn_threshold: float = TURN_IN_PLACE,
-) -> Command:
-    """Pure pursuit on ``track`` from ``pose`` moving at ``speed``; returns the next command.
-
-    When the path lies more than ``turn_threshold`` off the heading the robot brakes in a
-    straight line (so it does not sweep sideways into a wall) and then turns on the spot.
-    """
-    lookahead = lookahead or lookahead_for(robot)
-    pts = track.points
-    # Nearest point, searched a little ahead of the last one (paths do not double back fast).
-    window = pts[progress : progress + 80]
-    nearest = progress + int(np.argmin(np.hypot(window[:, 0] - pose.x, window[:, 1] - pose.y)))
-    target_arc = track.arc[nearest] + lookahead
-    target = int(np.searchsorted(track.arc, target_arc))
-    tx, ty = pts[min(target, len(pts) - 1)]
-    dx, dy = tx - pose.x, ty - pose.y
-    distance = math.hypot(dx, dy)
-    remaining = (track.length - track.arc[nearest]) + math.hypot(pts[nearest, 0] - pose.x, pts[nearest, 1] - pose.y)
-    c, s = math.cos(pose.theta), math.sin(pose.theta)
-    local_x, local_y = c * dx + s * dy, -s * dx + c * dy
-    alpha = math.atan2(local_y, local_x) if distance > 1e-9 else 0.0
-    half = robot.wheel_separation / 2.0
-
-    if abs(alpha) > turn_threshold:
-        v = max(0.0, speed - robot.max_accel * dt)
-        if v > 0:
-            omega = 0.0
+    lo, hi = 1, 2
+    while speeds(hi).sum() * dt < distance:
+        lo, hi = hi, hi * 2
+    while hi - lo > 1:  # the fewest steps that can cover it
+        mid = (lo + hi) // 2
+        if speeds(mid).sum() * dt >= distance:
+            hi = mid
         else:
-            omega = math.copysign(robot.max_turn_rate, alpha) * min(1.0, abs(alpha) / TURN_IN_PLACE)
-    else:
-        curvature = 2.0 * math.sin(alpha) / max(distance, 1e-6)
-        bend = abs(curvature)
-        v_turn = math.sqrt(LATERAL_ACCEL / bend) if bend > 1e-6 else robot.max_speed
-        v_wheels = robot.max_speed / (1.0 + bend * half)  # the outer wheel at its top speed
-        v_rate = robot.max_turn_rate / bend if bend > 1e-6 else robot.max_speed
-        v_stop = math.sqrt(max(0.0, 2.0 * robot.max_accel * remaining))
-        v_target = min(robot.max_speed, v_turn, v_wheels, v_rate, v_stop)
-        v = min(max(v_target, speed - robot.max_accel * dt), speed + robot.max_accel * dt)
-        v = max(0.0, min(v, robot.max_speed))
-        # Speed obeys the acceleration limit exactly; if the curve asks for more turn than the
-        # wheels or the turn-rate limit allow at this speed, the robot turns less this step.
-        omega = v * curvature
-        limit = min(robot.max_turn_rate, max(0.0, (robot.max_speed - v) / half))
-        omega = max(-limit, min(limit, omega))
-    left, right = (v - omega * half) * dt, (v + omega * half) * dt
-    return Command(v, omega, left, right, nearest)
+            lo = mid
+    out = speeds(hi)
+    return out * (distance / (out.sum() * dt))
+
+
+def braking(speed: float, decel: float, dt: float) -> np.ndarray:
+    """The speeds of each step of stopping from ``speed`` at ``decel`` (ending with 0)."""
+    if speed <= 0:
+        return np.zeros(0)
+    steps = int(math.ceil(speed / (decel * dt) - 1e-12))
+    return np.maximum(0.0, speed - decel * dt * np.arange(1, steps + 1))
+
+
+def braking_distance(speed: float, decel: float, dt: float) -> float:
+    return float(braking(speed, decel, dt).sum() * dt)
+
+
+def wrap(angle: float) -> float:
+    """``angle`` in (-pi, pi]."""
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+def turn_profile(pose: Pose, heading: float, robot: RobotModel, dt: float) -> np.ndarray:
+    """Signed turn rates, one per step, that take ``pose`` to face ``heading`` by the shorter way."""
+    left = wrap(heading - pose.theta)
+    return math.copysign(1.0, left) * profile(abs(left), robot.max_turn_rate, robot.max_angular_accel, dt)
+
+
+def drive_profile(pose: Pose, target: tuple[float, float], robot: RobotModel, dt: float) -> np.ndarray:
+    return profile(math.hypot(target[0] - pose.x, target[1] - pose.y), robot.max_speed, robot.max_accel, dt)
+
+
+def move(pose: Pose, speed: float, rate: float, robot: RobotModel, dt: float) -> Pose:
+    """One control step at ``speed`` (m/s) and turn ``rate`` (rad/s), through the paper's model."""
+    half = robot.wheel_separation / 2 * rate * dt
+    return step(pose, speed * dt - half, speed * dt + half, robot.wheel_separation)

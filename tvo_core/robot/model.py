@@ -29,27 +29,54 @@ class Pose:
     theta: float
 
 
+#: Planning keeps the disc this much further from walls and closures than its radius (metres),
+#: so every point of the robot clears them by at least this, whatever the rounding.
+CLEARANCE_MARGIN = 0.01
+
+
 @dataclass(frozen=True)
 class RobotModel:
-    """A differential-drive robot: the figures the path follower respects."""
+    """A differential-drive robot: the figures the path follower respects at every control step."""
 
     name: str
     wheel_separation: float  # W_r, metres
     max_speed: float  # m/s, forward
-    max_accel: float  # m/s^2
+    max_accel: float  # m/s^2, speeding up and slowing down in normal driving
     max_turn_rate: float  # rad/s
-    radius: float  # m: footprint radius used for clearance
+    radius: float  # m: the footprint, a disc about the point between the wheels
+    max_decel: float  # m/s^2: the hardest braking allowed, for emergencies only
+    max_angular_accel: float  # rad/s^2
+
+    @property
+    def planning_radius(self) -> float:
+        """The radius every planner uses for this robot: its disc plus :data:`CLEARANCE_MARGIN`."""
+        return self.radius + CLEARANCE_MARGIN
+
+    def as_json(self) -> dict[str, object]:
+        return {
+            "name": self.name,
+            "radius_m": self.radius,
+            "max_speed_mps": self.max_speed,
+            "max_accel_mps2": self.max_accel,
+            "max_decel_mps2": self.max_decel,
+            "max_angular_speed_rps": self.max_turn_rate,
+            "max_angular_accel_rps2": self.max_angular_accel,
+        }
 
 
 PRESETS = {
     # Pioneer P3-DX: 381 mm wide body, 195 mm wheels on a track of about 330 mm, swing radius
     # 26.7 cm and a top speed of 1.2 m/s (Adept MobileRobots P3-DX datasheet); ARIA's default
     # translational acceleration is 300 mm/s^2 and its default rotational velocity limit 100 deg/s.
-    "p3dx": RobotModel("Pioneer P3-DX", 0.33, 1.2, 0.3, math.radians(100), 0.267),
+    # Ours, not from a data sheet (the firmware's absolute maxima are read from the robot at
+    # connect time and not published): emergency braking 1.0 m/s^2 and angular acceleration
+    # 100 deg/s^2, both conservative for a 9 kg base.
+    "p3dx": RobotModel("Pioneer P3-DX", 0.33, 1.2, 0.3, math.radians(100), 0.267, 1.0, math.radians(100)),
     # TurtleBot 2 on a Kobuki base: wheel separation 230 mm, top speed 0.7 m/s and 180 deg/s
     # (Kobuki user guide), 354 mm diameter; 0.5 m/s^2 is a conservative acceleration limit
     # (the Kobuki velocity smoother's defaults are of that order).
-    "turtlebot": RobotModel("TurtleBot 2 (Kobuki)", 0.23, 0.7, 0.5, math.radians(180), 0.177),
+    # Ours, not from a data sheet: emergency braking 1.0 m/s^2, angular acceleration 180 deg/s^2.
+    "turtlebot": RobotModel("TurtleBot 2 (Kobuki)", 0.23, 0.7, 0.5, math.radians(180), 0.177, 1.0, math.radians(180)),
 }
 
 

@@ -1,46 +1,56 @@
 """A mission on a schedule: the robot drives, and replans exactly when the active set changes.
 
 ``simulate`` is a generator of frames (state plus the events of that step) that the console
-animates and the CLI runs to the end. Between changes of the active closures the plan is reused
-(the paper's cache); at each change the map is merged again and the robot replans from where it
-is. It never reads the wall clock: the departure time comes in and time advances by ``dt``.
+animates and the CLI runs to the end. Between changes of the active closures the plan is reused;
+at each change the robot brakes, the map is merged again and it replans from where it stopped.
+It never reads the wall clock: the departure time comes in and time advances by ``dt``.
 
-Safety rules, each tested:
-* the robot plans on the map inflated by its footprint radius and with the active closures
-  grown by the same margin, and never steps into an occupied cell or an active closure;
-* if a closure becomes active over the robot, it leaves by the shortest way out (an
-  ``escape`` event), so it is never trapped;
-* if the goal becomes unreachable it stops, says why, and resumes when a window ends.
+Safety with the robot's body, each tested on traces:
+* it plans on the *safe grid*: walls and active closures grown by its planning radius by the
+  exact rule of :mod:`tvo_core.planning.footprint`, so anywhere in a free cell the whole disc is
+  clear; it drives straight segments through free cells only and turns on the spot, so it never
+  cuts a corner (:mod:`tvo_core.robot.control`);
+* every limit of the robot holds at every step: speed, acceleration, turn rate and angular
+  acceleration always, and braking at ``max_decel`` only in an emergency;
+* when a closure opens, it brakes: normally if it can stop clear of the closure, else at
+  ``max_decel``. If it then stands in the closure (it opened over the robot, or too close to
+  stop), it leaves by the shortest way that is safe from walls for its disc and leads towards
+  the goal (an ``escape``; ``Frame.escaping`` marks those steps), then goes on;
+* if the goal is cut off it stops, says which closures are to blame, and resumes when a window ends.
 """
 
 from __future__ import annotations
 
+import heapq
 import math
-from collections import deque
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta, tzinfo
-from typing import Iterator, Sequence
 
 import numpy as np
 
 from ..errors import NoPathError
 from ..maps.grid import OccupancyGrid
-from ..planning.planner import Point, inflate, plan
-from ..planning.with_closures import connects, to_blame
+from ..planning.footprint import grown_mask, inflate
+from ..planning.planner import Planner, Point, plan
+from ..planning.sight import visible, waypoints
+from ..planning.with_closures import to_blame
 from ..schedules.closure import Closure
 from ..schedules.timeline import active, next_change
-from .control import TURN_IN_PLACE, Track, follow, lookahead_for
-from .model import Pose, RobotModel, step
+from .control import braking, braking_distance, drive_profile, move, turn_profile
+from .model import Pose, RobotModel
 
-GOAL_TOLERANCE = 0.10  # metres
-CAREFUL_TURN = math.radians(8)  # after an emergency stop: face the path before moving again
-STUCK_AFTER = 40  # emergency stops without getting anywhere before the robot gives up
+#: Leaving a closure: exits up to this far (metres) beyond the nearest are weighed, the nearest
+#: in each of a number of directions, by the way out counted this many times plus the way on.
+ESCAPE_REACH_M = 4.0
+ESCAPE_SECTORS = 16
+ESCAPE_WEIGHT = 2.0
 
 
 @dataclass(frozen=True)
 class Event:
     t_s: float
-    kind: str  # depart, closures, replan, escape, blocked, resume, arrived, timeout
+    kind: str  # depart, closures, replan, escape, blocked, resume, arrived, timeout, stopped
     detail: str
 
 
@@ -59,97 +69,156 @@ class Frame:
     path: np.ndarray  # (N, 2) cells of the plan being followed
     distance_m: float
     events: tuple[Event, ...] = field(default=())
+    turn_rate: float = 0.0  # rad/s, counter-clockwise
+    escaping: bool = False  # inside (or braking into) a closure that opened too close to avoid
 
 
-def _escape(walls: np.ndarray, blocked: np.ndarray, start: Point) -> list[Point]:
-    """Shortest 8-connected way (through cells free of walls) from ``start`` to a cell not in
-    ``blocked``; [] when none (the robot is walled in)."""
-    h, w = blocked.shape
-    sx, sy = start
-    parent: dict[Point, Point | None] = {start: None}
-    queue = deque([start])
-    while queue:
-        x, y = queue.popleft()
-        if not blocked[y, x]:
-            out: list[Point] = []
-            node: Point | None = (x, y)
-            while node is not None:
-                out.append(node)
-                node = parent[node]
-            return out[::-1]
-        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)):
-            nx, ny = x + dx, y + dy
-            if not (0 <= nx < w and 0 <= ny < h) or walls[ny, nx] or (nx, ny) in parent:
-                continue
-            if dx and dy and (walls[y, nx] or walls[ny, x]):
-                continue
-            parent[(nx, ny)] = (x, y)
-            queue.append((nx, ny))
-    return []
+@dataclass(frozen=True)
+class Route:
+    cells: np.ndarray  # (N, 2) cells from where the robot is to the goal
+    waypoints: np.ndarray  # (K, 2) fractional pixels to drive through, in order
+    escape_until: int  # waypoints before this index lead out of a closure
+    length: float  # cells, the planned path from the robot's cell
+    final: bool = True  # it ends on the goal (else it only leads out of a closure, to wait there)
 
 
 class Mission:
-    """The planning side of a simulation: the grids, and replanning from a pose."""
+    """The planning side of a simulation: the safe grids, and routes from a point."""
 
-    def __init__(
-        self, grid: OccupancyGrid, closures: Sequence[Closure], tz: tzinfo, goal: Point, robot: RobotModel
-    ) -> None:
+    def __init__(self, grid: OccupancyGrid, closures: Sequence[Closure], goal: Point, robot: RobotModel) -> None:
         self.grid = grid
         self.closures = tuple(closures)
-        self.tz = tz
         self.goal = goal
         self.robot = robot
         self.walls = grid.blocked()
-        self.margin = robot.radius / grid.resolution
-        self.inflated = inflate(self.walls, self.margin)
-        self.grow = int(math.ceil(self.margin))
+        self.radius = robot.planning_radius / grid.resolution
+        self.safe_walls = inflate(self.walls, self.radius)
 
-    def planning_grid(self, active_set: Sequence[Closure]) -> np.ndarray:
-        grid = self.inflated.copy()
-        h, w = grid.shape
-        for c in active_set:
-            r = c.rect
-            grid[
-                max(0, r.y1 - self.grow) : min(h, r.y2 + self.grow), max(0, r.x1 - self.grow) : min(w, r.x2 + self.grow)
-            ] = True
-        return grid
+    def safe_grid(self, active_set: Sequence[Closure]) -> np.ndarray:
+        if not active_set:
+            return self.safe_walls
+        return self.safe_walls | grown_mask(self.walls.shape, [c.rect for c in active_set], self.radius)
 
-    def replan(self, cell: Point, active_set: Sequence[Closure]) -> tuple[np.ndarray, list[Point]]:
-        """A path of cells from ``cell`` to the goal, and the escape part of it (maybe empty).
+    def near(self, active_set: Sequence[Closure], cell: Point) -> list[str]:
+        """The closures (grown by the robot's radius) that ``cell`` is in."""
+        return [c.id for c in active_set if grown_mask(self.walls.shape, [c.rect], self.radius)[cell[1], cell[0]]]
 
-        Raises NoPathError naming the closures to blame when the goal is cut off."""
-        blocked = self.planning_grid(active_set)
+    def route(self, point: tuple[float, float], active_set: Sequence[Closure]) -> Route:
+        """The way from ``point`` (fractional pixels) to the goal; NoPathError names the culprits."""
+        safe = self.safe_grid(active_set)
         gx, gy = self.goal
-        if blocked[gy, gx]:
-            covering = [c.id for c in active_set if c.rect.contains(gx, gy)]
+        if safe[gy, gx]:
+            covering = self.near(active_set, self.goal)
             if covering:
                 raise NoPathError(
                     f"the goal is inside active closure {', '.join(repr(c) for c in covering)}",
                     blocking=tuple(covering),
                 )
             raise NoPathError("the goal is too close to an obstacle for the robot's radius")
+        cell = (int(math.floor(point[0])), int(math.floor(point[1])))
         escape: list[Point] = []
         start = cell
-        if blocked[cell[1], cell[0]]:
-            escape = _escape(self.walls, blocked, cell)
+        if safe[cell[1], cell[0]]:
+            escape = self._escape(cell, safe)
             if not escape:
-                raise NoPathError("the robot is walled in")
+                raise NoPathError("the robot is walled in by the closures")
             start = escape[-1]
         try:
-            main = plan(blocked, start, self.goal)
+            main = plan(safe, start, self.goal)
         except NoPathError as exc:
-            culprits = to_blame(active_set, lambda others: connects(self.planning_grid(others), start, self.goal))
+            culprits = to_blame(active_set, lambda others: _connects(self.safe_grid(others), start, self.goal))
             if culprits:
+                verb = "is" if len(culprits) == 1 else "are"
                 raise NoPathError(
-                    f"no way to the goal while {', '.join(repr(c) for c in culprits)} "
-                    f"{'is' if len(culprits) == 1 else 'are'} closed",
+                    f"no way to the goal while {', '.join(repr(c) for c in culprits)} {verb} closed",
                     blocking=tuple(culprits),
                 ) from None
             raise NoPathError(f"no way to the goal: {exc}") from None
-        cells = (
-            main.cells if not escape else np.vstack([np.array(escape[:-1], dtype=np.int64).reshape(-1, 2), main.cells])
-        )
-        return cells, escape
+        if not escape:
+            return Route(main.cells, waypoints(safe, main.cells, point), 0, main.length)
+        out_cells = np.array(escape, dtype=np.int64).reshape(-1, 2)
+        leave = waypoints(self.safe_walls, out_cells, point)
+        rest = waypoints(safe, main.cells, (start[0] + 0.5, start[1] + 0.5))
+        cells = np.vstack([out_cells[:-1], main.cells])
+        return Route(cells, np.vstack([leave, rest]), len(leave), main.length)
+
+    def way_out(self, point: tuple[float, float], active_set: Sequence[Closure]) -> Route | None:
+        """Out of the closures the robot stands in, to wait outside them; None if it stands in none."""
+        safe = self.safe_grid(active_set)
+        cell = (int(math.floor(point[0])), int(math.floor(point[1])))
+        if not safe[cell[1], cell[0]]:
+            return None
+        escape = self._escape(cell, safe)
+        if not escape:
+            return None
+        cells = np.array(escape, dtype=np.int64).reshape(-1, 2)
+        leave = waypoints(self.safe_walls, cells, point)
+        return Route(cells, leave, len(leave), float(len(cells)), final=False)
+
+    def _escape(self, cell: Point, safe: np.ndarray) -> list[Point]:
+        """The way out of the closures from ``cell``: through cells safe from walls, to the exit
+        (a cell free in ``safe``) that minimises the way out, counted double, plus the way on to
+        the goal. The nearest exit in each direction is weighed, so the robot does not back out
+        of a closure that it could cross towards the goal almost as quickly."""
+        walls = self.safe_walls
+        slack = ESCAPE_REACH_M / self.grid.resolution
+        h, w = walls.shape
+        dist = {cell: 0.0}
+        parent: dict[Point, Point | None] = {cell: None}
+        heap = [(0.0, cell)]
+        exits: list[tuple[float, Point]] = []
+        nearest = math.inf
+        while heap:
+            d, (x, y) = heapq.heappop(heap)
+            if d > dist[(x, y)] or d > nearest + slack:
+                continue
+            if not safe[y, x]:
+                exits.append((d, (x, y)))
+                nearest = min(nearest, d)
+                continue
+            for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)):
+                nx, ny = x + dx, y + dy
+                if not (0 <= nx < w and 0 <= ny < h) or walls[ny, nx]:
+                    continue
+                if dx and dy and (walls[y, nx] or walls[ny, x]):
+                    continue
+                nd = d + (math.sqrt(2.0) if dx and dy else 1.0)
+                if nd < dist.get((nx, ny), math.inf):
+                    dist[(nx, ny)] = nd
+                    parent[(nx, ny)] = (x, y)
+                    heapq.heappush(heap, (nd, (nx, ny)))
+        if not exits:
+            return []
+        exits.sort()
+        by_direction: dict[int, tuple[float, Point]] = {}
+        for d, (ex, ey) in exits:
+            sector = int((math.atan2(ey - cell[1], ex - cell[0]) + math.pi) / (2 * math.pi) * ESCAPE_SECTORS)
+            by_direction.setdefault(sector % ESCAPE_SECTORS, (d, (ex, ey)))
+        planner = Planner(safe)
+        best: tuple[float, Point] | None = None
+        for d, exit_cell in sorted(by_direction.values()):
+            try:
+                onward = planner.plan(exit_cell, self.goal).length
+            except NoPathError:
+                continue
+            cost = ESCAPE_WEIGHT * d + onward
+            if best is None or cost < best[0]:
+                best = (cost, exit_cell)
+        chosen = best[1] if best is not None else exits[0][1]
+        out: list[Point] = []
+        node: Point | None = chosen
+        while node is not None:
+            out.append(node)
+            node = parent[node]
+        return out[::-1]
+
+
+def _connects(blocked: np.ndarray, start: Point, goal: Point) -> bool:
+    try:
+        plan(blocked, start, goal)
+    except NoPathError:
+        return False
+    return True
 
 
 def simulate(
@@ -166,153 +235,295 @@ def simulate(
 ) -> Iterator[Frame]:
     """Drive from ``start`` to ``goal`` leaving at ``depart``; yields a frame per control step."""
     dt = 1.0 / rate_hz
-    mission = Mission(grid, closures, tz, goal, robot)
-    gx_m, gy_m = grid.pixel_to_map(goal[0] + 0.5, goal[1] + 0.5)
+    mission = Mission(grid, closures, goal, robot)
     for which, (px, py) in (("start", start), ("goal", goal)):
         if not grid.contains(px, py):
             raise NoPathError(f"{which} ({px}, {py}) is outside the map ({grid.width} x {grid.height} pixels)")
         if mission.walls[py, px]:
             raise NoPathError(f"{which} ({px}, {py}) is on an occupied or unknown cell")
-
-    x_m, y_m = grid.pixel_to_map(start[0] + 0.5, start[1] + 0.5)
-    t_s = 0.0
-    speed = 0.0
-    distance = 0.0
-    now = depart
-    active_set = active(closures, now, tz)
-    change_at = next_change(closures, now, tz)
-    events: list[Event] = [Event(0.0, "depart", f"from {start} to {goal} at {now.astimezone(tz):%Y-%m-%d %H:%M:%S}")]
-    track: Track | None = None
-    path = np.array([start], dtype=np.int64)
-    progress = 0
-    status = "driving"
-    theta = 0.0
-
-    def cell_of(mx: float, my: float) -> Point:
-        px, py = grid.map_to_pixel(mx, my)
-        return int(min(max(math.floor(px), 0), grid.width - 1)), int(min(max(math.floor(py), 0), grid.height - 1))
-
-    def make_plan(reason: str | None, mx: float, my: float) -> None:
-        nonlocal track, path, progress, status, theta
-        here = cell_of(mx, my)
-        try:
-            cells, escape = mission.replan(here, active_set)
-        except NoPathError as exc:
-            track, status = None, "waiting"
-            path = np.array([here], dtype=np.int64)
-            until = f"; waiting for the next change at {change_at.astimezone(tz):%H:%M:%S}" if change_at else ""
-            events.append(Event(t_s, "blocked", f"{exc}{until}"))
-            return
-        names = [c.id for c in active_set if c.rect.contains(*here)]
-        if escape and names:  # (merely being within the obstacle margin is routine, not news)
-            events.append(
-                Event(
-                    t_s,
-                    "escape",
-                    f"leaving closure {', '.join(repr(n) for n in names)} "
-                    f"by the shortest way out ({len(escape) - 1} cells)",
-                )
+        if mission.safe_walls[py, px]:
+            raise NoPathError(
+                f"{which} ({px}, {py}) is too close to a wall for the robot's radius ({robot.radius:.3f} m)"
             )
-        if status == "waiting":
-            events.append(Event(t_s, "resume", "a way to the goal is open again"))
-        status = "driving"
-        path = cells
-        pts = np.column_stack(grid.pixel_to_map(cells[:, 0] + 0.5, cells[:, 1] + 0.5))
-        track = Track.from_points(pts)
-        progress = 0
-        if reason:
-            events.append(Event(t_s, "replan", f"{reason}: {track.length / grid.resolution:.0f} px to go"))
-        if t_s == 0.0 and len(pts) > 1:  # face along the path at departure
-            look = pts[min(len(pts) - 1, 6)]
-            theta = math.atan2(look[1] - pts[0, 1], look[0] - pts[0, 0]) % (2 * math.pi)
+    return _Drive(grid, mission, tz, depart, start, robot, dt, limit_s).run()
 
-    make_plan(None, x_m, y_m)
-    pose = Pose(x_m, y_m, theta)
-    replans = 0
-    careful_until = -1.0  # distance driven at which careful (turn-first) mode ends
-    stops_in_a_row = 0
 
-    def frame() -> Frame:
-        px, py = grid.map_to_pixel(pose.x, pose.y)
-        out = Frame(
-            t_s, now, px, py, pose.theta, speed, status, tuple(c.id for c in active_set), path, distance, tuple(events)
+class _Drive:
+    """The driving side: one control step at a time, through the queued profile of the current leg."""
+
+    def __init__(
+        self,
+        grid: OccupancyGrid,
+        mission: Mission,
+        tz: tzinfo,
+        depart: datetime,
+        start: Point,
+        robot: RobotModel,
+        dt: float,
+        limit_s: float,
+    ) -> None:
+        self.grid, self.mission, self.tz, self.robot, self.dt, self.limit_s = grid, mission, tz, robot, dt, limit_s
+        self.depart = depart
+        x, y = grid.pixel_to_map(start[0] + 0.5, start[1] + 0.5)
+        self.pose = Pose(x, y, 0.0)
+        self.t_s = 0.0
+        self.steps = 0
+        self.now = depart
+        self.speed = self.rate = 0.0
+        self.distance = 0.0
+        self.events: list[Event] = []
+        self.active_set = active(mission.closures, depart, tz)
+        self.change_at = next_change(mission.closures, depart, tz)
+        self.route: Route | None = None
+        self.leg = 0  # the waypoint being driven to
+        self.queue: list[tuple[str, np.ndarray]] = []  # ("turn" | "drive" | "brake", per-step values)
+        self.status = "driving"
+        self.escaping = False
+        self.replan_pending = False
+        self.replans = 0
+        self._target = (x, y, 0.0)  # where the current leg ends, and its heading
+
+    # -- geometry ---------------------------------------------------------------------------
+
+    def pixel(self) -> tuple[float, float]:
+        px, py = self.grid.map_to_pixel(self.pose.x, self.pose.y)
+        return float(px), float(py)
+
+    def cell(self) -> Point:
+        px, py = self.pixel()
+        return int(min(max(math.floor(px), 0), self.grid.width - 1)), int(
+            min(max(math.floor(py), 0), self.grid.height - 1)
         )
-        events.clear()
+
+    def frame(self) -> Frame:
+        px, py = self.pixel()
+        path = self.route.cells if self.route is not None else np.array([self.cell()], dtype=np.int64)
+        out = Frame(
+            self.t_s,
+            self.now,
+            px,
+            py,
+            self.pose.theta,
+            self.speed,
+            self.status,
+            tuple(c.id for c in self.active_set),
+            path,
+            self.distance,
+            tuple(self.events),
+            self.rate,
+            self.escaping,
+        )
+        self.events.clear()
         return out
 
-    yield frame()
-    while True:
-        if change_at is not None and now >= change_at:
-            previous = {c.id for c in active_set}
-            active_set = active(closures, now, tz)
-            change_at = next_change(closures, now, tz)
-            current = {c.id for c in active_set}
-            if current != previous:
-                opened, closed = sorted(previous - current), sorted(current - previous)
-                parts = ([f"closed: {', '.join(closed)}"] if closed else []) + (
-                    [f"lifted: {', '.join(opened)}"] if opened else []
-                )
-                events.append(Event(t_s, "closures", "; ".join(parts)))
-                replans += 1
-                make_plan("closures changed", pose.x, pose.y)
-        if status == "driving" and track is not None:
-            if math.hypot(pose.x - gx_m, pose.y - gy_m) <= GOAL_TOLERANCE and speed <= robot.max_accel * dt + 1e-9:
-                status = "arrived"
-                speed = 0.0
-                events.append(
+    # -- planning -------------------------------------------------------------------------------
+
+    def replan(self, reason: str | None) -> None:
+        here = self.cell()
+        inside = self.mission.near(self.active_set, here)
+        try:
+            route = self.mission.route(self.pixel(), self.active_set)
+        except NoPathError as exc:
+            out = self.mission.way_out(self.pixel(), self.active_set)
+            if out is not None:  # cut off, and standing in a closure: leave it, then wait outside
+                self.route, self.leg, self.queue, self.status, self.escaping = out, 0, [], "driving", True
+                names = ", ".join(repr(n) for n in inside)
+                self.events.append(
                     Event(
-                        t_s,
-                        "arrived",
-                        f"at {now.astimezone(tz):%Y-%m-%d %H:%M:%S}, {distance:.1f} m driven, {replans} replan(s)",
+                        self.t_s,
+                        "escape",
+                        f"leaving closure {names} by the shortest way out, to wait outside it: {exc}",
                     )
                 )
-                yield frame()
                 return
-            careful = distance < careful_until
-            command = follow(
-                pose, speed, track, progress, robot, dt, turn_threshold=CAREFUL_TURN if careful else TURN_IN_PLACE
+            self.route, self.status, self.queue = None, "waiting", []
+            until = (
+                f"; waiting for the next change at {self.change_at.astimezone(self.tz):%H:%M:%S}"
+                if self.change_at
+                else ""
             )
-            progress = command.progress
-            moved = step(pose, command.left, command.right, robot.wheel_separation)
-            cx, cy = cell_of(moved.x, moved.y)
-            escaping = any(c.rect.contains(*cell_of(pose.x, pose.y)) for c in active_set)
-            into_closure = not escaping and any(c.rect.contains(cx, cy) for c in active_set)
-            if mission.walls[cy, cx] or into_closure:
-                # Never into an obstacle or an active closure: emergency stop and plan again.
-                speed = 0.0
-                stops_in_a_row += 1
-                what = "an active closure" if into_closure else "an obstacle"
-                events.append(Event(t_s, "stop", f"emergency stop short of {what} at ({cx}, {cy})"))
-                if stops_in_a_row >= STUCK_AFTER:
-                    status = "stopped"
-                    events.append(Event(t_s, "stuck", "cannot move without touching an obstacle; giving up"))
-                    yield frame()
-                    return
-                replans += 1
-                make_plan("after an emergency stop", pose.x, pose.y)
-                careful_until = distance + lookahead_for(robot)
-            else:
-                step_length = math.hypot(moved.x - pose.x, moved.y - pose.y)
-                distance += step_length
-                if step_length > 1e-6:
-                    stops_in_a_row = 0
-                pose = moved
-                speed = command.v
-        t_s += dt
-        now = depart + timedelta(seconds=t_s)
-        if t_s > limit_s:
-            status = "stopped"
-            events.append(Event(t_s, "timeout", f"not arrived after {limit_s / 60:.0f} min"))
-            yield frame()
+            self.events.append(Event(self.t_s, "blocked", f"{exc}{until}"))
             return
-        if status == "waiting" and change_at is None:
-            events.append(Event(t_s, "stopped", "the goal stays unreachable: nothing in the schedule changes"))
-            status = "stopped"
-            yield frame()
+        if self.status == "waiting":
+            self.events.append(Event(self.t_s, "resume", "a way to the goal is open again"))
+        self.status = "driving"
+        self.route, self.leg, self.queue = route, 0, []
+        self.escaping = route.escape_until > 0
+        if route.escape_until and inside:
+            self.events.append(
+                Event(
+                    self.t_s,
+                    "escape",
+                    f"leaving closure {', '.join(repr(n) for n in inside)} by the "
+                    f"shortest way out that leads towards the goal "
+                    f"({route.escape_until} segment(s))",
+                )
+            )
+        if reason:
+            self.events.append(Event(self.t_s, "replan", f"{reason}: {route.length:.0f} px to go"))
+
+    def closures_changed(self) -> None:
+        previous = {c.id for c in self.active_set}
+        self.active_set = active(self.mission.closures, self.now, self.tz)
+        self.change_at = next_change(self.mission.closures, self.now, self.tz)
+        current = {c.id for c in self.active_set}
+        if current == previous:
             return
-        if status == "waiting" and change_at is not None and now < change_at:
-            # Nothing moves until the next change: jump there in whole control steps.
-            steps = max(1, int(math.ceil((change_at - now).total_seconds() / dt)))
-            t_s += (steps - 1) * dt
-            now = depart + timedelta(seconds=t_s)
-        yield frame()
+        opened, closed = sorted(previous - current), sorted(current - previous)
+        parts = ([f"closed: {', '.join(closed)}"] if closed else []) + (
+            [f"lifted: {', '.join(opened)}"] if opened else []
+        )
+        self.events.append(Event(self.t_s, "closures", "; ".join(parts)))
+        self.replans += 1
+        if self.speed > 0 or self.rate != 0:
+            self.replan_pending = True
+            self._brake()
+        else:
+            self.replan("closures changed")
+
+    def _brake(self) -> None:
+        """Stop before replanning: at the normal rate if that stops clear of the new closures, else hard."""
+        robot, dt = self.robot, self.dt
+        safe = self.mission.safe_grid(self.active_set)
+        px, py = self.pixel()
+        reach = braking_distance(self.speed, robot.max_accel, dt) / self.grid.resolution
+        ahead = (px + reach * math.cos(self.pose.theta), py - reach * math.sin(self.pose.theta))
+        decel = robot.max_accel
+        cx, cy = self.cell()
+        if safe[cy, cx]:
+            self.escaping = True  # it opened over the robot: stop, then leave it
+        if self.speed > 0 and not visible(safe, (px, py), ahead):
+            decel = robot.max_decel  # it opened too close to stop clear of it at the normal rate
+            self.escaping = True
+        speeds = braking(self.speed, decel, dt)
+        rates = math.copysign(1.0, self.rate) * braking(abs(self.rate), robot.max_angular_accel, dt)
+        n = max(len(speeds), len(rates))
+        self.queue = [
+            ("brake", np.column_stack([np.pad(speeds, (0, n - len(speeds))), np.pad(rates, (0, n - len(rates)))]))
+        ]
+
+    # -- driving --------------------------------------------------------------------------------
+
+    def next_leg(self) -> bool:
+        """Queue the turn and the straight to the next waypoint; False when there is none left."""
+        route = self.route
+        if route is None or self.leg >= len(route.waypoints):
+            return False
+        tx, ty = route.waypoints[self.leg]
+        target = self.grid.pixel_to_map(tx + 0.0, ty + 0.0)
+        self.escaping = self.leg < route.escape_until
+        dx, dy = target[0] - self.pose.x, target[1] - self.pose.y
+        self.queue = []
+        if math.hypot(dx, dy) > 1e-9:
+            heading = math.atan2(dy, dx)
+            self.queue.append(("turn", turn_profile(self.pose, heading, self.robot, self.dt)))
+            self.queue.append(("drive", drive_profile(self.pose, target, self.robot, self.dt)))
+            self._target = (target[0], target[1], heading)
+        else:
+            self._target = (target[0], target[1], self.pose.theta)
+        self.leg += 1
+        return True
+
+    def step(self) -> None:
+        """One control step of whatever is queued."""
+        while self.queue and len(self.queue[0][1]) == 0:
+            kind, _ = self.queue.pop(0)
+            self._finished(kind)
+        if not self.queue:
+            self.speed = self.rate = 0.0
+            return
+        kind, values = self.queue[0]
+        value, self.queue[0] = values[0], (kind, values[1:])
+        before = self.pose
+        if kind == "turn":
+            self.speed, self.rate = 0.0, float(value)
+        elif kind == "drive":
+            self.speed, self.rate = float(value), 0.0
+        else:
+            self.speed, self.rate = float(value[0]), float(value[1])
+        self.pose = move(self.pose, self.speed, self.rate, self.robot, self.dt)
+        self.distance += math.hypot(self.pose.x - before.x, self.pose.y - before.y)
+        if len(self.queue[0][1]) == 0:
+            self.queue.pop(0)
+            self._finished(kind)
+
+    def _finished(self, kind: str) -> None:
+        x, y, heading = self._target
+        if kind == "turn":
+            self.pose = Pose(self.pose.x, self.pose.y, heading % (2 * math.pi))  # exactly on it, not 1e-15 off
+        elif kind == "drive":
+            self.pose = Pose(x, y, self.pose.theta)
+
+    def run(self) -> Iterator[Frame]:
+        mission, tz = self.mission, self.tz
+        start = self.cell()
+        self.events.append(
+            Event(0.0, "depart", f"from {start} to {mission.goal} at {self.now.astimezone(tz):%Y-%m-%d %H:%M:%S}")
+        )
+        self.replan(None)
+        if self.route is not None and len(self.route.waypoints):
+            tx, ty = self.route.waypoints[0]
+            target = self.grid.pixel_to_map(tx, ty)
+            self.pose = Pose(
+                self.pose.x, self.pose.y, math.atan2(target[1] - self.pose.y, target[0] - self.pose.x) % (2 * math.pi)
+            )
+        yield self.frame()
+        while True:
+            if self.replan_pending and not self.queue:
+                self.replan_pending = False
+                self.speed = self.rate = 0.0
+                self.replan("closures changed")
+            if self.status == "driving" and not self.queue and not self.replan_pending and not self.next_leg():
+                if self.route is not None and not self.route.final:
+                    self.replan("out of the closure")  # now wait outside it (or go on, if a way opened)
+                    continue
+                self.arrive()  # nothing to drive at all: the start is the goal
+                yield self.frame()
+                return
+            self.step()
+            self.advance(1)
+            if self.status == "driving" and not self.queue and not self.replan_pending and self.done():
+                self.arrive()  # on the step that ends the last leg: no repeated sample
+                yield self.frame()
+                return
+            if self.change_at is not None and self.now >= self.change_at:
+                self.closures_changed()  # before the frame: it is what holds at the frame's instant
+            if self.t_s > self.limit_s:
+                self.status = "stopped"
+                self.events.append(Event(self.t_s, "timeout", f"not arrived after {self.limit_s / 60:.0f} min"))
+                yield self.frame()
+                return
+            if self.status == "waiting" and self.change_at is None:
+                self.events.append(
+                    Event(self.t_s, "stopped", "the goal stays unreachable: nothing in the schedule changes")
+                )
+                self.status = "stopped"
+                yield self.frame()
+                return
+            if self.status == "waiting" and self.change_at is not None and self.now < self.change_at:
+                # Nothing moves until the next change: jump there in whole control steps.
+                self.advance(max(0, int(math.ceil((self.change_at - self.now).total_seconds() / self.dt)) - 1))
+            yield self.frame()
+
+    def done(self) -> bool:
+        """Every leg of a route to the goal is driven: the robot stands on the goal."""
+        return self.route is not None and self.route.final and self.leg >= len(self.route.waypoints)
+
+    def arrive(self) -> None:
+        """Stand on the goal. The frame keeps the speed of the step that got there, as every frame does."""
+        self.status = "arrived"
+        self.escaping = False
+        self.events.append(
+            Event(
+                self.t_s,
+                "arrived",
+                f"at {self.now.astimezone(self.tz):%Y-%m-%d %H:%M:%S}, "
+                f"{self.distance:.1f} m driven, {self.replans} replan(s)",
+            )
+        )
+
+    def advance(self, steps: int) -> None:
+        """Move the clock on by whole control steps (counted, so no rounding builds up)."""
+        self.steps += steps
+        self.t_s = self.steps * self.dt
+        self.now = self.depart + timedelta(microseconds=round(self.steps * self.dt * 1e6))

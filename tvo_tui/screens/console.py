@@ -22,6 +22,7 @@ from textual.widgets import Footer
 
 from tvo_core.errors import TvoError
 from tvo_core.maps.grid import OccupancyGrid
+from tvo_core.planning.footprint import BodyGrid
 from tvo_core.planning.planner import Path as Route
 from tvo_core.robot.model import PRESETS
 from tvo_core.schedules.schedule_file import ScheduleDocument
@@ -65,7 +66,7 @@ class ConsoleScreen(Screen):
         self.grid = grid
         self.session = EditSession(doc, clock, demo=demo)
         self.robot = PRESETS[robot]
-        self.base = grid.blocked()
+        self.body = BodyGrid(grid, self.robot.planning_radius)  # one footprint for route, forecast and robot
         self._started = False
         self.show_scan = False
         self.saving = SaveFlow(self, self.session, self.update_list)
@@ -101,7 +102,7 @@ class ConsoleScreen(Screen):
         yield StatusBar(id="status")
         yield Footer(compact=True)
         yield RobotDriver(self.grid, self.robot)
-        yield RoutePlanner(self.base)
+        yield RoutePlanner(self.body)
 
     def on_mount(self) -> None:
         view = self.map_view
@@ -150,6 +151,7 @@ class ConsoleScreen(Screen):
             goal=s.goal,
             robot=(frame.x, frame.y, frame.theta) if frame is not None else None,
             scan=self.scan_points() if self.show_scan else None,
+            body_radius=self.robot.radius / self.grid.resolution,
         )
 
     def scan_points(self) -> np.ndarray | None:
@@ -197,7 +199,7 @@ class ConsoleScreen(Screen):
         widget.now_frac = (self.clock.now - start).total_seconds() / span
         if self._started:
             ends = (s.start, s.goal) if s.start is not None and s.goal is not None else None
-            widget.request_forecast((ends, start, s.generation), self.base, s.closures, ends, start, end, s.tz)
+            widget.request_forecast((ends, start, s.generation), self.body, s.closures, ends, start, end, s.tz)
 
     def update_status(self) -> None:
         s, view, frame = self.session, self.map_view, self.robot_frame
@@ -209,13 +211,14 @@ class ConsoleScreen(Screen):
         else:
             mode = ""
         self.query_one(StatusBar).status = Status(
-            view.cursor,
-            self.grid.cell_centre_world(*view.cursor),
-            self.clock.now.astimezone(s.tz),
-            self.clock.label(),
-            s.active_ids,
-            mode,
-            self.route_text(),
+            cell=view.cursor,
+            world=self.grid.cell_centre_world(*view.cursor),
+            local=self.clock.now.astimezone(s.tz),
+            clock_label=self.clock.label(),
+            active=s.active_ids,
+            mode=mode,
+            route=self.route_text(),
+            robot=f"{self.robot.name} r {self.robot.radius:.3f} m",
         )
 
     @property
@@ -240,7 +243,15 @@ class ConsoleScreen(Screen):
             self.planner.request((s.start, s.goal, s.active_ids, s.generation), s.start, s.goal, s.active_closures())
 
     @on(RoutePlanner.Ready)
-    def _route_ready(self) -> None:
+    def _route_ready(self, message: RoutePlanner.Ready) -> None:
+        for gap in message.gaps:
+            self.notify(
+                f"{gap}. Press w to stretch it to the walls.",
+                title="The closure leaks",
+                severity="warning",
+                markup=False,
+            )
+        self.refresh_bindings()
         self.update_map()
         self.update_status()
 
@@ -361,6 +372,8 @@ class ConsoleScreen(Screen):
             return True if self.session.selected is not None and self.map_view.box_anchor is None else None
         if action == "undo":
             return True if self.session.history else None
+        if action == "seal":  # shown only when the route slips past a closure
+            return bool(self.planner.gaps)
         return True
 
     def action_toggle_scan(self) -> None:
@@ -377,6 +390,21 @@ class ConsoleScreen(Screen):
         if closure is not None:
             self.session.reshaping = closure.id
             self.map_view.begin_box((closure.rect.x1, closure.rect.y1), (closure.rect.x2 - 1, closure.rect.y2 - 1))
+
+    def action_seal(self) -> None:
+        """Stretch the leaking closure (the selected one, else the first that leaks) to the walls."""
+        from tvo_core.planning.gaps import seal
+
+        gaps = self.planner.gaps
+        if not gaps:
+            return
+        chosen = next((g for g in gaps if g.closure == self.session.selected), gaps[0])
+        closure = self.session.closure(chosen.closure)
+        if closure is not None:
+            rect = seal(self.grid.blocked(), closure, self.grid.resolution)
+            self.session.reshape(closure.id, rect)
+            self._edited()
+            self.notify(f"'{closure.id}' now reaches the walls: {rect}", title="Gap sealed", markup=False)
 
     def action_edit(self) -> None:
         closure = self.session.selected_closure

@@ -49,6 +49,7 @@ class Overlay:
     goal: tuple[int, int] | None = None
     robot: tuple[float, float, float] | None = None  # pixels x, y and heading (rad, y up)
     scan: np.ndarray | None = None  # (N, 2) pixels where the laser's beams hit
+    body_radius: float = 0.0  # pixels: the robot's radius, to draw the ground its body sweeps
 
 
 def downsample(grid: OccupancyGrid, scale: int) -> np.ndarray:
@@ -260,6 +261,20 @@ class MapView(ScrollView, can_focus=True):
         codes[y1, x1 : x2 + 1] = code
         codes[y2, x1 : x2 + 1] = code
 
+    def _sweep(self, codes: np.ndarray, base: np.ndarray, squares: np.ndarray, radius: float) -> None:
+        """Tint the free squares within ``radius`` squares of the path: the robot's body goes there."""
+        from scipy.ndimage import distance_transform_edt
+
+        h, w = codes.shape
+        reach = int(np.ceil(radius)) + 1
+        x0, y0 = max(0, int(squares[:, 0].min()) - reach), max(0, int(squares[:, 1].min()) - reach)
+        x1, y1 = min(w, int(squares[:, 0].max()) + reach + 1), min(h, int(squares[:, 1].max()) + reach + 1)
+        on = np.ones((y1 - y0, x1 - x0), bool)
+        on[squares[:, 1] - y0, squares[:, 0] - x0] = False
+        near = distance_transform_edt(on) <= radius
+        window = codes[y0:y1, x0:x1]
+        window[near & (base[y0:y1, x0:x1] == P.FREE) & (window == P.FREE)] = P.SWEPT
+
     def _rebuild(self) -> None:
         base = self.base(self.scale)
         codes = base.copy()
@@ -271,6 +286,8 @@ class MapView(ScrollView, can_focus=True):
             self._outline(codes, overlay.selected, P.SELECTED)
         if overlay.path is not None and len(overlay.path):
             squares = np.unique(overlay.path // self.scale, axis=0)
+            if overlay.body_radius >= self.scale:  # zoomed in far enough for the body to show
+                self._sweep(codes, base, squares, overlay.body_radius / self.scale)
             codes[squares[:, 1], squares[:, 0]] = P.PATH
         if overlay.scan is not None and len(overlay.scan):
             squares = (overlay.scan // self.scale).astype(np.int64)

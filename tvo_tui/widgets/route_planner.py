@@ -1,6 +1,7 @@
 """The route between the start and the goal, planned off the event loop whenever its inputs change.
 
-A widget with nothing to draw: it keeps the latest answer (``path`` or ``error``) and the length
+It plans for the robot's body (a :class:`~tvo_core.planning.footprint.BodyGrid`), as
+``tvo plan --robot`` and ``tvo simulate`` do. A widget with nothing to draw: it keeps the latest answer (``path`` or ``error``) and the length
 of the route with no closures (``baseline``) for each pair of ends, and posts ``Ready`` when a
 new answer arrives. Answers to superseded requests are dropped.
 """
@@ -10,12 +11,13 @@ from __future__ import annotations
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 
-import numpy as np
 from textual import work
 from textual.message import Message
 from textual.widget import Widget
 
 from tvo_core.errors import NoPathError
+from tvo_core.planning.footprint import BodyGrid
+from tvo_core.planning.gaps import Gap, gaps_used
 from tvo_core.planning.planner import Path, Point, plan
 from tvo_core.planning.with_closures import plan_with
 from tvo_core.schedules.closure import Closure
@@ -34,12 +36,14 @@ class RoutePlanner(Widget):
         path: Path | None
         error: str | None
         baseline: float | None
+        gaps: list[Gap]
 
-    def __init__(self, base: np.ndarray, **kwargs: object) -> None:
+    def __init__(self, body: BodyGrid, **kwargs: object) -> None:
         super().__init__(**kwargs)  # type: ignore[arg-type]
-        self.base = base
+        self.body = body
         self.path: Path | None = None
         self.error: str | None = None
+        self.gaps: list[Gap] = []  # gaps beside active closures that the route slips through
         self._baselines: dict[tuple[Point, Point], float | None] = {}
         self._key: Hashable = None
 
@@ -49,29 +53,32 @@ class RoutePlanner(Widget):
     def request(self, key: Hashable, start: Point | None, goal: Point | None, active: Sequence[Closure]) -> None:
         """Plan from ``start`` to ``goal`` with ``active`` closed, unless ``key`` was asked already."""
         if start is None or goal is None:
-            self._key, self.path, self.error = None, None, None
+            self._key, self.path, self.error, self.gaps = None, None, None, []
         elif key != self._key:
             self._key = key
             self._plan(key, start, goal, tuple(active))
 
     @work(thread=True, exclusive=True, group="plan")
     def _plan(self, key: Hashable, start: Point, goal: Point, active: tuple[Closure, ...]) -> None:
+        base = self.body.base()  # inflated for the robot's body once, here in the worker
         if (start, goal) in self._baselines:
             baseline = self._baselines[(start, goal)]
         else:
             try:
-                baseline = plan(self.base, start, goal).length
+                baseline = plan(base, start, goal).length
             except NoPathError:
                 baseline = None
+        gaps: list[Gap] = []
         try:
-            path, error = plan_with(self.base, active, start, goal), None
+            path, error = plan_with(base, active, start, goal, grow=self.body.radius_cells), None
+            gaps = gaps_used(self.body.grid.blocked(), active, path.cells, self.body.grid.resolution)
         except NoPathError as exc:  # the same words as 'tvo plan': which end, which closures
             path, error = None, str(exc)
         self._baselines[(start, goal)] = baseline
-        self.post_message(self.Ready(key, path, error, baseline))
+        self.post_message(self.Ready(key, path, error, baseline, gaps))
 
     def on_route_planner_ready(self, message: Ready) -> None:
         if message.key != self._key:
             message.stop()  # a superseded answer: nobody needs to hear it
             return
-        self.path, self.error = message.path, message.error
+        self.path, self.error, self.gaps = message.path, message.error, message.gaps

@@ -24,6 +24,7 @@ class Status:
     active: tuple[str, ...] = ()
     mode: str = ""  # "BOX 12 x 4 px", "ROBOT driving 0.70 m/s"
     route: str = ""
+    robot: str = ""  # the robot planned for: its name and radius
 
 
 class StatusBar(Widget):
@@ -40,11 +41,13 @@ class StatusBar(Widget):
         if s.local is not None:
             clock = f"{s.local:%a %H:%M}" if narrow else f"{s.local:%a %d %b %H:%M:%S}"
             text.append(f"{clock} {s.clock_label}", style="bold")
-        text.append(bar)
-        x, y = s.cell
-        text.append(f"{x},{y}" if narrow else f"x {x} y {y} px · {s.world[0]:.2f} m, {s.world[1]:.2f} m")
         text.append(f"{bar}{'' if narrow else 'closed: '}", style="dim")
         text.append(", ".join(s.active) or ("open" if narrow else "none"), style="bold")
         text.append(bar)
         text.append(s.route)
+        if s.robot and not narrow:
+            text.append(f"{bar}{s.robot}", style="dim")
+        x, y = s.cell
+        text.append(bar)
+        text.append(f"{x},{y}" if narrow else f"x {x} y {y} px · {s.world[0]:.2f} m, {s.world[1]:.2f} m")
         return text

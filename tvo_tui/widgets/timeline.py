@@ -7,13 +7,13 @@ from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 from datetime import datetime, tzinfo
 
-import numpy as np
 from rich.text import Text
 from textual import work
 from textual.message import Message
 from textual.reactive import reactive
 from textual.widget import Widget
 
+from tvo_core.planning.footprint import BodyGrid
 from tvo_core.planning.forecast import Stretch, forecast
 from tvo_core.schedules.closure import Closure
 
@@ -52,7 +52,7 @@ class Timeline(Widget):
     def request_forecast(
         self,
         key: Hashable,
-        base: np.ndarray,
+        body: BodyGrid,
         closures: Sequence[Closure],
         ends: tuple[tuple[int, int], tuple[int, int]] | None,
         start: datetime,
@@ -64,20 +64,21 @@ class Timeline(Widget):
             self._forecast_key, self.forecast = None, ()
         elif key != self._forecast_key:
             self._forecast_key = key
-            self._forecast(key, base, tuple(closures), ends, start, end, tz)
+            self._forecast(key, body, tuple(closures), ends, start, end, tz)
 
     @work(thread=True, exclusive=True, group="forecast")
     def _forecast(
         self,
         key: Hashable,
-        base: np.ndarray,
+        body: BodyGrid,
         closures: tuple[Closure, ...],
         ends: tuple[tuple[int, int], tuple[int, int]],
         start: datetime,
         end: datetime,
         tz: tzinfo,
     ) -> None:
-        self.post_message(self.ForecastReady(key, start, end, forecast(base, closures, *ends, start, end, tz)))
+        stretches = forecast(body.base(), closures, *ends, start, end, tz, grow=body.radius_cells)
+        self.post_message(self.ForecastReady(key, start, end, stretches))
 
     def on_timeline_forecast_ready(self, message: ForecastReady) -> None:
         message.stop()

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Any
 
 from ...errors import UsageError
 from ...maps.mapio import load_map
 from ...planning.points import parse_point
+from ...robot.model import PRESETS
 from ..options import add_json
 from ..output import Outcome
 
@@ -19,7 +21,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     plan.add_argument("map", metavar="MAP.yaml")
     plan.add_argument("--start", required=True, help=POINT_HELP)
     plan.add_argument("--goal", required=True, help="as --start")
-    plan.add_argument("--radius", type=float, default=0.0, metavar="M", help="inflate obstacles by M metres")
+    body = plan.add_mutually_exclusive_group()
+    body.add_argument(
+        "--radius",
+        type=float,
+        default=None,
+        metavar="M",
+        help="keep a disc of M metres clear of walls and closures (default 0: a point)",
+    )
+    body.add_argument(
+        "--robot",
+        choices=sorted(PRESETS),
+        help="plan for this robot's body: its radius plus a 1 cm margin, as simulate and the console do",
+    )
     plan.add_argument("--allow-unknown", action="store_true", help="let the path cross unknown cells")
     plan.add_argument("--schedule", metavar="FILE", help="apply the closures of this schedule")
     plan.add_argument("--at", metavar="ISO", help="the time to plan at (with --schedule)")
@@ -30,8 +44,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> Outcome:
     from ...planning.planner import blocked_for, explain_endpoint, plan
 
-    if args.radius < 0:
-        raise UsageError(f"--radius must not be negative, got {args.radius}")
+    radius_m = PRESETS[args.robot].planning_radius if args.robot else (args.radius or 0.0)
+    if not (math.isfinite(radius_m) and radius_m >= 0):
+        raise UsageError(f"--radius must be a number of metres, zero or more, got {args.radius}")
     if args.at and not args.schedule:
         raise UsageError("--at needs --schedule")
     grid = load_map(args.map)
@@ -44,10 +59,12 @@ def run(args: argparse.Namespace) -> Outcome:
         places = schedule.place_cells()
     start = parse_point(args.start, grid, places, "--start")
     goal = parse_point(args.goal, grid, places, "--goal")
-    base = blocked_for(grid, radius_m=args.radius, allow_unknown=args.allow_unknown)
+    base = blocked_for(grid, radius_m=radius_m, allow_unknown=args.allow_unknown)
+    grow = radius_m / grid.resolution
     explain_endpoint(grid, base, start, "start", allow_unknown=args.allow_unknown)
     explain_endpoint(grid, base, goal, "goal", allow_unknown=args.allow_unknown)
     payload: dict[str, Any] = {}
+    gaps: list = []
     if schedule is not None:
         from ...planning.with_closures import plan_at
         from ...schedules.timeparse import parse_instant
@@ -55,10 +72,18 @@ def run(args: argparse.Namespace) -> Outcome:
         if not args.at:
             raise UsageError("--schedule needs --at ISO (the time to plan at)")
         at = parse_instant(args.at, schedule.tz)
-        result = plan_at(base, schedule.closures, at, start, goal, schedule.tz)
+        from ...planning.gaps import gaps_used
+
+        result = plan_at(base, schedule.closures, at, start, goal, schedule.tz, grow=grow)
         path = result.path
         payload["at"] = at.isoformat()
         payload["active"] = list(result.active)
+        on = [c for c in schedule.closures if c.id in result.active]
+        gaps = gaps_used(grid.blocked(), on, path.cells, grid.resolution)
+        payload["gaps"] = [
+            {"closure": g.closure, "side": g.side, "width_m": round(g.width_m, 3), "sealed": g.sealed.as_list()}
+            for g in gaps
+        ]
     else:
         path = plan(base, start, goal)
     payload.update(
@@ -68,6 +93,7 @@ def run(args: argparse.Namespace) -> Outcome:
             "cells": len(path.cells),
             "expanded": path.expanded,
             "elapsed_ms": round(path.elapsed_ms, 3),
+            "radius_m": radius_m,
             "path": path.as_list(),
         }
     )
@@ -83,4 +109,5 @@ def run(args: argparse.Namespace) -> Outcome:
             lines.insert(0, f"at {payload['at']}: active closures: {active}")
         return "\n".join(lines)
 
-    return Outcome(payload, text)
+    notes = tuple(f"tvo: warning: {g}" for g in gaps) if schedule is not None else ()
+    return Outcome(payload, text, notes=notes)

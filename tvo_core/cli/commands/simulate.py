@@ -41,11 +41,16 @@ def run(args: argparse.Namespace) -> Outcome:
     depart = parse_instant(args.at, schedule.tz)
     robot = PRESETS[args.robot]
     events: list[dict[str, Any]] = []
+    planned: float | None = None
     trace: list[list[float]] = []
     last: Frame | None = None
     replans = 0
     for frame in simulate(grid, schedule.closures, schedule.tz, depart, start, goal, robot, rate_hz=args.rate):
         last = frame
+        if planned is None:
+            from ...planning.planner import path_length
+
+            planned = path_length(frame.path)
         for event in frame.events:
             events.append({"t_s": round(event.t_s, 3), "kind": event.kind, "detail": event.detail})
             if event.kind == "replan":
@@ -61,7 +66,9 @@ def run(args: argparse.Namespace) -> Outcome:
         "duration_s": round(end.t_s, 3),
         "distance_m": round(end.distance_m, 3),
         "replans": replans,
-        "robot": args.robot,
+        "planned_length": planned,
+        "preset": args.robot,
+        "robot": robot.as_json(),
         "events": events,
     }
     if args.trace:

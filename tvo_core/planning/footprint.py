@@ -1,0 +1,88 @@
+"""The robot's body on the grid: which cells its centre may occupy, exactly, for a disc of radius r.
+
+A cell is blocked for the robot when some point of it lies within ``r`` of some point of an
+occupied cell: the distance between the two *squares*, not between their centres, is at most
+``r``. So wherever in a free cell the robot's centre is, its whole disc is more than ``r`` from
+every occupied cell. (Inflating by centre distances, as before, let the disc overlap a wall by up
+to half a cell.)
+
+Between cells (i, j) and (k, l) the squares are ``hypot(max(0, |i-k| - 1), max(0, |j-l| - 1))``
+apart: the centre distance to the 3 x 3 block around the occupied cell. So the exact rule is one
+3 x 3 dilation and one Euclidean distance transform. Closures, which are rectangles, grow by the
+same rule in closed form.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Iterable
+
+import numpy as np
+
+from ..maps.geometry import Rect
+from ..maps.grid import OccupancyGrid
+
+
+def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
+    """Cells whose square lies within ``radius_cells`` of a blocked cell's square (a new array)."""
+    if radius_cells <= 0 or not blocked.any():
+        return blocked.copy()
+    from scipy.ndimage import binary_dilation, distance_transform_edt  # only when inflation is asked for
+
+    around = binary_dilation(blocked, structure=np.ones((3, 3), bool))
+    return distance_transform_edt(~around) <= radius_cells
+
+
+def grow_rect(out: np.ndarray, rect: Rect, radius_cells: float) -> None:
+    """Block in ``out`` every cell within ``radius_cells`` of ``rect`` (squares), ``rect`` included.
+    At radius 0 (a point robot) that is the rect itself, as :func:`inflate` leaves a map as it is."""
+    h, w = out.shape
+    if radius_cells <= 0:
+        clipped = rect.clipped(w, h)
+        if not clipped.is_empty():
+            out[clipped.slices()] = True
+        return
+    reach = int(math.floor(radius_cells)) + 1
+    x0, x1 = max(0, rect.x1 - reach), min(w, rect.x2 + reach)
+    y0, y1 = max(0, rect.y1 - reach), min(h, rect.y2 + reach)
+    if x0 >= x1 or y0 >= y1:
+        return
+    xs = np.arange(x0, x1)
+    ys = np.arange(y0, y1)
+    # Cell x spans [x, x + 1); the rect spans [x1, x2): the gap between them along x.
+    gap_x = np.maximum(0, np.maximum(rect.x1 - (xs + 1), xs - rect.x2 + 0))
+    gap_y = np.maximum(0, np.maximum(rect.y1 - (ys + 1), ys - rect.y2 + 0))
+    near = np.hypot(gap_y[:, None], gap_x[None, :]) <= radius_cells
+    out[y0:y1, x0:x1] |= near
+
+
+def grown_mask(shape: tuple[int, int], rects: Iterable[Rect], radius_cells: float) -> np.ndarray:
+    """The cells the robot may not occupy because of ``rects`` (closures), grown by its radius."""
+    out = np.zeros(shape, bool)
+    for rect in rects:
+        grow_rect(out, rect, radius_cells)
+    return out
+
+
+def square_distance(cell: tuple[int, int], other: tuple[int, int]) -> float:
+    """The distance between two cells' squares, in cells (0 when they touch)."""
+    return math.hypot(max(0, abs(cell[0] - other[0]) - 1), max(0, abs(cell[1] - other[1]) - 1))
+
+
+class BodyGrid:
+    """Where a robot of ``radius_m`` may put its centre on ``grid``: the map inflated by the exact
+    rule, computed once on first use (from any thread), and the radius in cells for closures."""
+
+    def __init__(self, grid: OccupancyGrid, radius_m: float) -> None:
+        self.grid = grid
+        self.radius_m = radius_m
+        self.radius_cells = radius_m / grid.resolution
+        self._base: np.ndarray | None = None
+        self._lock = threading.Lock()
+
+    def base(self) -> np.ndarray:
+        with self._lock:
+            if self._base is None:
+                self._base = inflate(self.grid.blocked(), self.radius_cells)
+            return self._base
