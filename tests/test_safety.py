@@ -53,10 +53,13 @@ def point_to_rect(x: float, y: float, r: Rect) -> float:
 def check_trace(grid: OccupancyGrid, closures: list[Closure], frames: list[Frame], robot: RobotModel) -> None:
     """Every sample's disc clear of walls and active closures by at least 1 mm, and every limit held."""
     res = grid.resolution
-    walls = np.argwhere(grid.blocked())[:, ::-1]
+    blocked = grid.blocked()
+    reach = int(math.ceil(robot.radius / res)) + 3  # walls further than this cannot touch the disc
     for f in frames:
-        near = walls[(np.abs(walls[:, 0] - f.x) < 20) & (np.abs(walls[:, 1] - f.y) < 20)]
-        clearance = point_to_squares(f.x, f.y, near) * res - robot.radius
+        x0, y0 = max(0, int(f.x) - reach), max(0, int(f.y) - reach)
+        window = blocked[y0 : int(f.y) + reach + 1, x0 : int(f.x) + reach + 1]
+        near = np.argwhere(window)[:, ::-1] + (x0, y0)
+        clearance = min(point_to_squares(f.x, f.y, near) * res, reach * res) - robot.radius
         assert clearance >= MM, f"t={f.t_s:.2f}: the disc is {clearance * 1000:.1f} mm from a wall"
         if not f.escaping:
             for c in closures:
