@@ -41,7 +41,7 @@ def main() -> None:
         [
             "effective grid, 100 active closures, 1279x1327",
             f"{merge_ms:.2f} ms",
-            f"{paper_ms:.0f} ms (Algorithm 2 loops)",
+            f"{paper_ms:.0f} ms (the paper's Algorithm 2 loops, fixed: j reset for every row)",
             "< 5 ms",
         ],
         [

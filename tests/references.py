@@ -62,9 +62,11 @@ def scipy_solve(graph, blocked, start, goal) -> float:
 
 
 def per_cell(grid, s, model: InverseModel, laser) -> np.ndarray:
-    """Algorithm 1 literally: a Python loop over the cells in reach."""
+    """Algorithm 1 literally: a Python loop over the cells in reach, with the inverse model read
+    as ``tvo_core.sensing.mapping`` documents (eta behind the hit, free 2 sigma short of it)."""
     res, height = grid.resolution, grid.height
     out = np.zeros(grid.shape, np.float32)
+    eta = model.thickness if model.thickness is not None else res / math.sqrt(2.0)
     reach = int(math.ceil(laser.max_range / res)) + 1
     px, py = int(s.x / res), int(height - s.y / res)
     for y in range(max(0, py - reach), min(grid.height, py + reach + 1)):
@@ -76,15 +78,14 @@ def per_cell(grid, s, model: InverseModel, laser) -> np.ndarray:
             if not 0 <= k < len(s.angles):
                 continue
             z = s.ranges[k]
-            if r > min(laser.max_range, z + model.thickness / 2) or abs(phi - s.angles[k]) > laser.increment / 2:
-                p = model.l0
-            elif z < laser.max_range and abs(r - z) < model.thickness / 2:
-                p = model.l_occupied
-            elif r <= z:
-                p = model.l_free
-            else:
-                p = model.l0
-            out[y, x] += p - model.l0
+            sigma = (laser.near_noise if z <= 1.0 else laser.far_noise * z) / 3.0
+            if r > min(laser.max_range, z + eta) or abs(phi - s.angles[k]) > laser.increment / 2:
+                continue  # line 7: the prior, no change
+            if z < laser.max_range and z <= r < z + eta:
+                sure = (res / (res + 2 * sigma)) ** model.weight_power
+                out[y, x] += (model.l_occupied - model.l0) * sure
+            elif r < z - model.free_margin * sigma:
+                out[y, x] += model.l_free - model.l0
     return out
 
 

@@ -105,7 +105,7 @@ def test_vectorised_algorithm_1_matches_the_loop_over_cells():
     built = LogOddsMap(grid)
     built.integrate(s, UHG_08LX)
     reference = per_cell(grid, s, built.model, UHG_08LX)
-    assert np.count_nonzero(reference) > 10_000
+    assert np.count_nonzero(reference) > 5_000
     np.testing.assert_allclose(built.log_odds - built.model.l0, reference, atol=1e-5)
 
 

@@ -83,3 +83,29 @@ def test_shipped_schedules_check_clean():
     for name in ("lunch.yaml", "experiment1.yaml"):
         out = run_tvo("check", str(SCHEDULES / name))
         assert out.returncode == 0, out.stderr
+
+
+def test_algorithm_2_as_printed_fills_one_row_and_ours_fills_the_rectangle():
+    """The paper's Algorithm 2 never resets j <- x1 for each row: only row y1 is set."""
+    import numpy as np
+
+    from tvo_core.maps.geometry import Rect
+    from tvo_core.schedules.closure import Closure
+
+    from .references import paper_merge
+
+    def as_printed(base, r):
+        grid = base.copy()
+        i, j = r.y1, r.x1
+        while i < r.y2:
+            while j < r.x2:
+                grid[i, j] = True
+                j += 1
+            i += 1
+        return grid
+
+    rect = Rect(576, 1161, 596, 1214)  # Experiment 2's obstacle
+    base = np.zeros((1327, 1279), bool)
+    assert as_printed(base, rect).sum() == 20, "one row of 20 cells: the passage stays open"
+    ours = effective_blocked(base, [Closure("cafeteria", rect)])
+    assert ours.sum() == 20 * 53 and np.array_equal(ours, paper_merge(base, [rect]))

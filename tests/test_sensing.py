@@ -15,7 +15,7 @@ from tvo_core.sensing.laser import UHG_08LX, LaserModel, scan
 from tvo_core.sensing.mapping import LogOddsMap
 from tvo_core.sensing.survey import agreement, survey
 
-from .helpers import run_tvo
+from .helpers import MAPS_REAL, needs_real_maps, run_tvo
 
 RES = 0.05
 
@@ -124,3 +124,37 @@ def test_map_build_cli_writes_a_loadable_map(tmp_path):
     assert report["agreement"] >= 0.95 and report["scans"] > 10
     bad = run_tvo("map", "build", str(MAPS / "lab.yaml"), "--waypoints", "0,0", "66,240", "-o", str(tmp_path / "x"))
     assert bad.returncode == 1 and "Traceback" not in bad.stderr
+
+
+@needs_real_maps
+@pytest.mark.parametrize(
+    "folder, waypoints",
+    [
+        ("nav2_depot/depot.yaml", ["50,150", "300,40", "560,100", "420,280", "100,280"]),
+        ("tum_kitchen/tum_kitchen.yaml", ["30,60", "100,60", "100,180", "40,200"]),
+    ],
+)
+def test_built_walls_are_where_the_walls_are(tmp_path, folder, waypoints):
+    """The issue's figures, through the command a user runs: precision at least 85 % exactly and
+    98 % within a cell, recall within a cell at least 90 %, agreement at least 97 %."""
+    import json
+
+    truth = MAPS_REAL / folder
+    out = run_tvo(
+        "map",
+        "build",
+        str(truth),
+        "--waypoints",
+        *waypoints,
+        "-o",
+        str(tmp_path / "built"),
+        "--seed",
+        "3",
+        "--truth",
+        str(truth),
+        "--json",
+    )
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["precision"] >= 0.85 and report["precision_within_1"] >= 0.98
+    assert report["recall_within_1"] >= 0.90 and report["agreement"] >= 0.97

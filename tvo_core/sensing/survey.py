@@ -82,3 +82,46 @@ def agreement(built: OccupancyGrid, truth: OccupancyGrid) -> float:
     truth_blocked = (truth.data >= 100) | (truth.data < 0)
     built_blocked = built.data >= 100
     return float(np.mean(truth_blocked[known] == built_blocked[known]))
+
+
+@dataclass(frozen=True)
+class Fidelity:
+    """How well a built map puts walls where they are, against a ground truth of the same geometry.
+
+    * ``agreement``: of the cells the built map knows, the share it gets right (free or not);
+    * ``precision``: of the cells it marks occupied, the share occupied in the truth;
+    * ``precision_within_1``: ... the share within one cell (8-neighbourhood) of a true obstacle;
+    * ``recall_within_1``: of the true obstacle cells the robot could have seen (next to a cell
+      the built map knows), the share within one cell of a cell the built map marks occupied.
+    Ground-truth unknown cells count as obstacles: they stopped the beams.
+    """
+
+    agreement: float
+    precision: float
+    precision_within_1: float
+    recall_within_1: float
+
+    def as_json(self) -> dict[str, float]:
+        return {k: round(v, 4) for k, v in self.__dict__.items()}
+
+
+def fidelity(built: OccupancyGrid, truth: OccupancyGrid) -> Fidelity:
+    from scipy.ndimage import binary_dilation
+
+    if built.shape != truth.shape:
+        raise NoPathError(
+            f"the truth is {truth.width} x {truth.height} pixels, the built map {built.width} x {built.height}"
+        )
+    ring = np.ones((3, 3), bool)
+    marked = built.data >= 100
+    obstacle = (truth.data >= 100) | (truth.data < 0)
+    near_obstacle = binary_dilation(obstacle, ring)
+    near_marked = binary_dilation(marked, ring)
+    seen = binary_dilation(built.data != -1, ring) & (truth.data >= 100)
+    count = max(1, int(marked.sum()))
+    return Fidelity(
+        agreement(built, truth),
+        float((marked & obstacle).sum() / count),
+        float((marked & near_obstacle).sum() / count),
+        float((seen & near_marked).sum() / max(1, int(seen.sum()))),
+    )

@@ -28,6 +28,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     build.add_argument("-o", "--output", required=True, metavar="PREFIX", help="writes PREFIX.yaml and PREFIX.pgm")
     add_robot(build)
     build.add_argument("--seed", type=int, default=0, help="sensor noise seed (default 0)")
+    build.add_argument(
+        "--truth",
+        metavar="MAP.yaml",
+        help="score the built map against this map (default: the ground truth MAP itself)",
+    )
     add_json(build)
     build.set_defaults(run=run_build)
 
@@ -68,9 +73,10 @@ def run_info(args: argparse.Namespace) -> Outcome:
 def run_build(args: argparse.Namespace) -> Outcome:
     from ...maps.mapio import save_map
     from ...robot.model import PRESETS
-    from ...sensing.survey import agreement, survey
+    from ...sensing.survey import fidelity, survey
 
     truth = load_map(args.map)
+    reference = load_map(args.truth) if args.truth else truth
     waypoints = [parse_point(w, truth, {}, "--waypoints") for w in args.waypoints]
     if len(waypoints) < 2:
         raise UsageError("--waypoints needs at least two points")
@@ -85,14 +91,17 @@ def run_build(args: argparse.Namespace) -> Outcome:
         "free": counts["free"],
         "occupied": counts["occupied"],
         "unknown": counts["unknown"],
-        "agreement": round(agreement(result.built, truth), 4),
     }
+    quality = fidelity(result.built, reference)
+    payload.update(quality.as_json())
 
     def text() -> str:
         return (
             f"wrote {meta} and {image}: {result.scans} scans over {result.distance_m:.1f} m; "
             f"{counts['free']:,} free, {counts['occupied']:,} occupied, {counts['unknown']:,} unknown; "
-            f"agrees with the ground truth on {payload['agreement'] * 100:.1f} % of the cells it knows"
+            f"agrees with the truth on {quality.agreement * 100:.1f} % of the cells it knows; of the cells it marks "
+            f"occupied {quality.precision * 100:.1f} % are (and {quality.precision_within_1 * 100:.1f} % within a cell); "
+            f"it finds {quality.recall_within_1 * 100:.1f} % of the walls it could see, within a cell"
         )
 
     return Outcome(payload, text)
