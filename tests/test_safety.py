@@ -191,26 +191,20 @@ def test_random_missions_keep_the_disc_clear_and_the_limits(preset, seed):
 # -- the reproductions from the issue, as regressions ----------------------------------------
 
 
-def test_the_lunch_detour_keeps_the_turtlebot_clear_of_every_wall():
-    schedule = load_schedule(SCHEDULES / "lunch.yaml")
-    grid = load_map(MAPS / "building.yaml")
-    robot = PRESETS["turtlebot"]
-    depart = datetime(2026, 12, 14, 11, 29, tzinfo=schedule.tz)
-    frames = list(
-        simulate(grid, schedule.closures, schedule.tz, depart, schedule.places["S"], schedule.places["G"], robot)
-    )
-    assert frames[-1].status == "arrived"
-    check_trace(grid, list(schedule.closures), frames, robot)
-
-
-def test_the_p3dx_keeps_its_disc_clear_on_the_lab_map():
-    schedule = load_schedule(SCHEDULES / "experiment1.yaml")
-    grid = load_map(MAPS / "lab.yaml")
-    robot = PRESETS["p3dx"]
-    depart = datetime(2026, 12, 14, 9, 5, tzinfo=schedule.tz)
-    frames = list(
-        simulate(grid, schedule.closures, schedule.tz, depart, schedule.places["S"], schedule.places["G"], robot)
-    )
+@pytest.mark.parametrize(
+    "schedule_name, map_name, preset, depart",
+    [
+        ("lunch.yaml", "building.yaml", "turtlebot", (11, 29)),  # was 6.6 cm inside a wall at t = 134 s
+        ("experiment1.yaml", "lab.yaml", "p3dx", (9, 5)),  # came within 0.2445 m with a 0.267 m radius
+    ],
+)
+def test_the_paper_routes_keep_the_disc_clear_of_every_wall(schedule_name, map_name, preset, depart):
+    schedule = load_schedule(SCHEDULES / schedule_name)
+    grid = load_map(MAPS / map_name)
+    robot = PRESETS[preset]
+    at = datetime(2026, 12, 14, *depart, tzinfo=schedule.tz)
+    places = schedule.places
+    frames = list(simulate(grid, schedule.closures, schedule.tz, at, places["S"], places["G"], robot))
     assert frames[-1].status == "arrived"
     check_trace(grid, list(schedule.closures), frames, robot)
 

@@ -34,7 +34,7 @@ from ..maps.grid import OccupancyGrid
 from ..planning.footprint import grown_mask, inflate
 from ..planning.planner import Planner, Point, plan
 from ..planning.sight import visible, waypoints
-from ..planning.with_closures import to_blame
+from ..planning.with_closures import connects, to_blame
 from ..schedules.closure import Closure
 from ..schedules.timeline import active, next_change
 from .control import braking, braking_distance, drive_profile, move, turn_profile
@@ -126,7 +126,7 @@ class Mission:
         try:
             main = plan(safe, start, self.goal)
         except NoPathError as exc:
-            culprits = to_blame(active_set, lambda others: _connects(self.safe_grid(others), start, self.goal))
+            culprits = to_blame(active_set, lambda others: connects(self.safe_grid(others), start, self.goal))
             if culprits:
                 verb = "is" if len(culprits) == 1 else "are"
                 raise NoPathError(
@@ -211,14 +211,6 @@ class Mission:
             out.append(node)
             node = parent[node]
         return out[::-1]
-
-
-def _connects(blocked: np.ndarray, start: Point, goal: Point) -> bool:
-    try:
-        plan(blocked, start, goal)
-    except NoPathError:
-        return False
-    return True
 
 
 def simulate(
