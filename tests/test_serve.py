@@ -431,3 +431,23 @@ def test_a_port_in_use_is_refused_before_anything_is_applied(tmp_path):
         _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 2 and "cannot listen" in stderr and "Traceback" not in stderr
     assert log_lines(out) == []
+
+
+def test_an_output_folder_that_goes_away_is_logged_and_retried(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    with serving(str(schedule), "--out", str(out), "--hook-retry", "0.2", "--clock-start", "2026-12-14T09:00") as proc:
+        wait_for(lambda: log_lines(out), what="the start")
+        blocked = tmp_path / "blocked"
+        out.rename(blocked)
+        out.write_text("not a folder any more")  # the next write fails
+        schedule.write_text(schedule.read_text().rstrip() + "\n" + LIFT_REPAIR)
+        time.sleep(1.0)
+        assert proc.poll() is None, "the service stays up"
+        out.unlink()
+        blocked.rename(out)
+        wait_for(
+            lambda: any(l["reason"] in ("edit", "retry") and l["active"] == ["lift-repair"] for l in log_lines(out)),
+            what="the retry once the folder is back",
+        )
+        assert state(out)["error"] is None

@@ -242,8 +242,28 @@ class Service:
     def apply(
         self, at: datetime, ids: tuple[str, ...], following: datetime | None, reason: str, *, attempt: int = 1
     ) -> Applied:
-        """Publish the maps for ``ids``, tell the robots (the hook) and write it down."""
-        keepout, effective = self._write_maps(ids)
+        """Publish the maps for ``ids``, tell the robots (the hook) and write it down.
+
+        If the maps cannot be written (a full disk, a folder gone), that is logged, recorded as the
+        state's ``error`` and retried like a failed hook: the service stays up."""
+        try:
+            keepout, effective = self._write_maps(ids)
+        except OSError as exc:
+            backoff = min(MAX_BACKOFF_S, self.options.hook_retry_s * 2.0 ** (attempt - 1))
+            why = f"cannot write the maps into {self.options.out}: {exc.strerror or exc}"
+            self.log(f"{why}; retrying in {backoff:.0f} s")
+            applied = Applied(at, ids, reason, following)
+            with self.lock:
+                self.last, self.error = applied, why
+            self._retry = (time.monotonic() + backoff, attempt + 1)
+            try:
+                self._write_state()
+            except OSError:
+                pass
+            return applied
+        if self.error is not None and self.error.startswith("cannot write the maps"):
+            with self.lock:
+                self.error = None
         applied = Applied(at, ids, reason, following)
         with self.lock:
             self.last = applied

@@ -68,6 +68,7 @@ class ConsoleScreen(Screen):
         self.robot = PRESETS[robot]
         self.body = BodyGrid(grid, self.robot.planning_radius)  # one footprint for route, forecast and robot
         self._started = False
+        self._gaps_told: set[str] = set()
         self.show_scan = False
         self.saving = SaveFlow(self, self.session, self.update_list)
         self._last_tick = time.monotonic()
@@ -244,13 +245,16 @@ class ConsoleScreen(Screen):
 
     @on(RoutePlanner.Ready)
     def _route_ready(self, message: RoutePlanner.Ready) -> None:
+        told = {str(g) for g in message.gaps}
         for gap in message.gaps:
-            self.notify(
-                f"{gap}. Press w to stretch it to the walls.",
-                title="The closure leaks",
-                severity="warning",
-                markup=False,
-            )
+            if str(gap) not in self._gaps_told:  # once per leak, not on every replan
+                self.notify(
+                    f"{gap}. Press w to stretch it to the walls.",
+                    title="The closure leaks",
+                    severity="warning",
+                    markup=False,
+                )
+        self._gaps_told = told
         self.refresh_bindings()
         self.update_map()
         self.update_status()
