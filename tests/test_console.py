@@ -416,3 +416,34 @@ async def test_console_plan_and_simulate_agree_on_the_route_for_the_robots_body(
         await settle(pilot)
         assert app.main_screen.path.length == pytest.approx(planned["length"], abs=1e-9)
         assert "Pioneer P3-DX r 0.267 m" in str(app.screen.query_one("#status").render())
+
+
+async def test_user_text_with_markup_brackets_never_crashes_the_console(tmp_path):
+    """`[/` in a place name, a file name and a typed field is shown as typed (issue: it crashed)."""
+    import shutil
+
+    schedule = site_copy(tmp_path)
+    odd = tmp_path / "a[" / "b].yaml"  # the path reads a[/b].yaml; its map is ../maps/ as before
+    odd.parent.mkdir()
+    shutil.move(schedule, odd)
+    assert str(odd).endswith("a[/b].yaml")
+    odd.write_text(odd.read_text().replace("  S: [499, 82]", "  S: [499, 82]\n  '[/b]': [502, 85]"))
+    app = demo_app(12, schedule=odd)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        app.main_screen.map_view.move_to((503, 86))
+        await pilot.press("s")  # snaps to the place named [/b] and says so
+        await settle(pilot)
+        assert app.main_screen.session.start == (502, 85)
+        await pilot.press("n", "right", "down", "enter")
+        await pilot.pause()
+        dialog = app.screen
+        assert isinstance(dialog, ClosureDialog)
+        dialog.query_one("#between").value = "[/b]11:30-[/"
+        await pilot.pause()
+        assert "time '[/b]11:30' is not HH:MM" in str(dialog.query_one("#preview").render())
+        await pilot.press("escape")
+        await pilot.pause()
+        await pilot.press("ctrl+s")  # saved; the toast names a[/b].yaml
+        await settle(pilot)
+        assert app.is_running and not app.main_screen.session.dirty

@@ -129,3 +129,19 @@ def test_naive_instants_are_in_the_schedule_zone_offsets_are_kept():
     assert parse_instant("2026-12-14T00:00Z", TOKYO).utcoffset() == timedelta(0)
     # A naive time in the skipped hour moves to the first valid minute after it.
     assert parse_instant("2026-03-08T02:30", NY).replace(tzinfo=None) == datetime(2026, 3, 8, 3, 0)
+
+
+def test_a_one_off_duration_is_elapsed_time_across_dst(tmp_path):
+    """90 minutes from 01:30 on a spring-forward night are 90 real minutes (ending at 04:00 local),
+    and 30 minutes from the first 01:30 of a fall-back night are 30 (ending at the first 02:00)."""
+    from tvo_core.schedules.schedule_file import load_schedule
+
+    for start, duration, minutes in (("2026-03-08T01:30", "90m", 90), ("2026-11-01T01:30", "30m", 30)):
+        path = tmp_path / "dst.yaml"
+        path.write_text(
+            "version: 1\ntimezone: America/New_York\nclosures:\n  - id: a\n    rect: [0, 0, 1, 1]\n"
+            f"    windows:\n      - start: {start}\n        duration: {duration}\n"
+        )
+        window = load_schedule(path).closure("a").windows[0]
+        assert (window.end - window.start).total_seconds() == minutes * 60
+        assert (window.end.astimezone(UTC) - window.start.astimezone(UTC)).total_seconds() == minutes * 60

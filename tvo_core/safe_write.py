@@ -8,9 +8,12 @@ was read; the caller decides whether to reload, save elsewhere or overwrite.
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
 import os
 import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -69,6 +72,19 @@ def _write_temp(directory: Path, name: str, data: bytes, mode: int | None) -> Pa
     return Path(tmp)
 
 
+@contextlib.contextmanager
+def locked(path: Path) -> Iterator[None]:
+    """Hold an exclusive advisory lock (``fcntl.flock``) on ``.NAME.lock`` beside ``path``, so that
+    "is it still as I read it?" and "replace it" happen as one step for every tvo process."""
+    lock = path.with_name(f".{path.name}.lock")
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # closing releases the lock
+
+
 def atomic_write(
     path: str | os.PathLike,
     data: bytes,
@@ -85,15 +101,22 @@ def atomic_write(
     path = Path(path)
     directory = path.parent if str(path.parent) else Path(".")
     directory.mkdir(parents=True, exist_ok=True)
-    current = fingerprint(path)
-    if check and current != expected:
-        if expected is None:
-            raise ConflictError(f"{path}: a file of that name already exists; not overwritten")
-        if current is None:
-            raise ConflictError(f"{path}: the file was deleted or moved since it was read")
-        raise ConflictError(f"{path}: the file changed on disk since it was read; not overwritten")
+    if not check:
+        return _replace(path, directory, data, backup)
+    with locked(path):  # the check and the rename are one step: no save slips in between
+        current = fingerprint(path)
+        if current != expected:
+            if expected is None:
+                raise ConflictError(f"{path}: a file of that name already exists; not overwritten")
+            if current is None:
+                raise ConflictError(f"{path}: the file was deleted or moved since it was read")
+            raise ConflictError(f"{path}: the file changed on disk since it was read; not overwritten")
+        return _replace(path, directory, data, backup)
+
+
+def _replace(path: Path, directory: Path, data: bytes, backup: bool) -> Fingerprint:
     mode = None
-    if current is not None:
+    if path.exists():
         mode = path.stat().st_mode & 0o7777
         if backup:
             old = path.read_bytes()

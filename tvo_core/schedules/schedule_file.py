@@ -324,7 +324,7 @@ class _Checker:
             return None
         if "duration" in entry:
             try:
-                end = start + self._duration(entry)
+                end = start.astimezone(UTC) + self._duration(entry)  # elapsed time, across DST too
             except OverflowError:
                 self.error(_line_of(entry, "duration"), "the window would end after the year 9999")
                 return None

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, replace
-from datetime import datetime, timedelta, tzinfo
+from datetime import datetime, timedelta, timezone, tzinfo
 
+from rich.text import Text
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -105,6 +106,7 @@ def build_window(values: dict[str, str], now: datetime) -> Window:
         if not text.isdigit() or int(text) <= 0:
             raise TvoError(f"minutes {text!r} must be a whole number above zero")
         begin = now.replace(second=0, microsecond=0)
+        begin = begin.astimezone(timezone.utc)  # minutes are elapsed time, across DST too
         return OneOffWindow(begin, begin + timedelta(minutes=int(text)))
     if kind == "always":
         return AlwaysWindow()
@@ -183,7 +185,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             window = build_window(self.values, self.now)
         except TvoError as exc:
             self.error = str(exc)
-            preview.update(f"[b red]✕ {self.error}[/]")
+            preview.update(Text(f"✕ {self.error}", style="bold red"))  # user text: never markup
             preview.add_class("invalid")
             self.query_one("#ok", Button).disabled = True
             return False
@@ -192,17 +194,17 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         self.query_one("#ok", Button).disabled = False
         occurrences = next_occurrences(window, self.now, self.tz)
         if not occurrences:
-            preview.update("[b yellow]No occurrence after now.[/]")
+            preview.update(Text("No occurrence after now.", style="bold yellow"))
             return True
         zone = getattr(self.tz, "key", str(self.tz))
-        lines = [f"[b]Next occurrences ({zone})[/]"]
+        lines = [Text(f"Next occurrences ({zone})", style="bold")]
         for start, end in occurrences:
             s, e = start.astimezone(self.tz), end.astimezone(self.tz)
             if isinstance(window, AlwaysWindow):
-                lines.append("  from now until removed")
+                lines.append(Text("  from now until removed"))
                 break
-            lines.append(f"  {s:%a %d %b %H:%M} → {e:%a %d %b %H:%M}")
-        preview.update("\n".join(lines))
+            lines.append(Text(f"  {s:%a %d %b %H:%M} → {e:%a %d %b %H:%M}"))
+        preview.update(Text("\n").join(lines))
         return True
 
     @on(Select.Changed, "#kind")
@@ -234,7 +236,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
 
     def action_submit(self) -> None:
         if not self._validate():
-            self.notify(self.error or "invalid window", severity="error", title="Not saved")
+            self.notify(self.error or "invalid window", severity="error", title="Not saved", markup=False)
             return
         window = build_window(self.values, self.now)
         label = self.query_one("#label", Input).value.strip()

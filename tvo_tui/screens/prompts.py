@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from rich.text import Text
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -28,9 +29,9 @@ class AskText(ModalScreen[str | None]):
 
     def compose(self) -> ComposeResult:
         with Vertical(id="ask", classes="dialog"):
-            yield Label(self.title_text, id="ask-title")
+            yield Label(self.title_text, id="ask-title", markup=False)
             if self.hint:
-                yield Label(self.hint, classes="hint")
+                yield Label(self.hint, classes="hint", markup=False)
             yield Input(value=self.value, id="ask-input")
             yield Static("", id="ask-error")
 
@@ -40,13 +41,13 @@ class AskText(ModalScreen[str | None]):
     @on(Input.Changed)
     def _changed(self, event: Input.Changed) -> None:
         message = self.check(event.value) if self.check else None
-        self.query_one("#ask-error", Static).update(f"[red]{message}[/]" if message else "")
+        self.query_one("#ask-error", Static).update(Text(message, style="red") if message else "")
 
     @on(Input.Submitted)
     def _submitted(self, event: Input.Submitted) -> None:
         message = self.check(event.value) if self.check else None
         if message:
-            self.query_one("#ask-error", Static).update(f"[red]{message}[/]")
+            self.query_one("#ask-error", Static).update(Text(message, style="red"))
             return
         self.dismiss(event.value)
 
@@ -67,9 +68,9 @@ class Choose(ModalScreen[str | None]):
 
     def compose(self) -> ComposeResult:
         with Vertical(id="choose", classes="dialog"):
-            yield Label(self.question, id="choose-title")
+            yield Label(self.question, id="choose-title", markup=False)
             if self.detail:
-                yield Label(self.detail, classes="hint")
+                yield Label(self.detail, classes="hint", markup=False)
             with Horizontal(id="choose-buttons"):
                 for index, (ident, text) in enumerate(self.choices):
                     yield Button(text, id=ident, variant="primary" if index == 0 else "default")
