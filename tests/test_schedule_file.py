@@ -319,3 +319,64 @@ def test_garbled_schedules_give_problems_not_crashes(tmp_path, cuts):
     assert schedule is not None or any(p.severity == "error" for p in problems)
     for p in problems:
         assert p.path.endswith("f.yaml") and p.message
+
+
+EVERY_SPELLING = """\
+version: 1
+timezone: America/New_York
+closures:
+  - id: a
+    label: First
+    rect: [0, 0, 4, 4]
+    windows:
+      # the second 01:30 of the fall-back night, written with its offset
+      - start: "2026-11-01T01:30:00-05:00"
+        end: "2026-11-01T02:15:00-05:00"
+      - start: 2026-12-14T09:00:30   # to the second
+        duration: 20m
+      - start: 2026-12-14T14:00:00Z
+        duration: 1h
+      - between: "22:00-02:00"
+        days: sat,sun
+      - cron: "*/15 9-17 * * mon-fri"   # every quarter hour in office hours
+        duration: 5m
+  - id: b
+    rect: [10, 10, 12, 12]
+    windows:
+      - always: true
+"""
+
+
+def test_editing_a_label_leaves_every_window_byte_for_byte(tmp_path):
+    import dataclasses
+
+    path = tmp_path / "s.yaml"
+    path.write_text(EVERY_SPELLING)
+    doc = ScheduleDocument.open(path)
+    doc.put(dataclasses.replace(doc.schedule.closure("a"), label="Renamed"))
+    doc.save()
+    before, after = EVERY_SPELLING.splitlines(), path.read_text().splitlines()
+    changed = [(x, y) for x, y in zip(before, after) if x != y]
+    assert changed == [("    label: First", "    label: Renamed")] and len(before) == len(after)
+
+
+def test_an_edited_window_means_exactly_what_was_set(tmp_path):
+    import dataclasses
+    from datetime import datetime, timedelta
+
+    from tvo_core.schedules.windows import OneOffWindow
+
+    path = tmp_path / "s.yaml"
+    path.write_text(EVERY_SPELLING)
+    doc = ScheduleDocument.open(path)
+    closure = doc.schedule.closure("a")
+    second_0130 = datetime(2026, 11, 1, 6, 30, tzinfo=UTC)  # 01:30 EST, the repeated hour's second pass
+    edited = OneOffWindow(second_0130, second_0130 + timedelta(minutes=30, seconds=15))
+    doc.put(dataclasses.replace(closure, windows=(edited, *closure.windows[1:])))
+    doc.save()
+    again = load_schedule(path).closure("a")
+    assert again.windows[0] == edited
+    assert again.windows[1:] == closure.windows[1:]
+    text = path.read_text()
+    assert "start: 2026-11-01T01:30-05:00" in text and "duration: 30m15s" in text
+    assert "# to the second" in text and "2026-12-14T14:00:00Z" in text

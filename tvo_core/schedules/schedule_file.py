@@ -25,7 +25,7 @@ from ..errors import Problem, ScheduleError, TimeFormatError, TvoError, WindowEr
 from ..maps.geometry import Rect
 from ..safe_write import Fingerprint, atomic_write, fingerprint_bytes
 from .closure import Closure
-from .timeparse import UTC, format_duration, parse_between, parse_duration, parse_instant, zone
+from .timeparse import UTC, format_duration, localize, parse_between, parse_duration, parse_instant, zone
 from .windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow, Window, check_cron, days_to_cron
 
 TOP_KEYS = {"version", "timezone", "map", "closures", "places", "site", "notes"}
@@ -470,6 +470,18 @@ def load_schedule(
 # --- writing -------------------------------------------------------------------------------
 
 
+def instant_text(at: datetime, tz: tzinfo) -> str:
+    """How to write ``at`` so that it reads back as the same instant: the wall-clock time in the
+    schedule's zone (to the minute, or the second if it has one), with the UTC offset added only
+    where the wall-clock time alone would be another instant (the repeated hour of a fall-back day)."""
+    local = at.astimezone(tz)
+    spec = "seconds" if local.second or local.microsecond else "minutes"
+    naive = local.replace(tzinfo=None, microsecond=0)
+    if localize(naive, tz).astimezone(UTC) == at.astimezone(UTC).replace(microsecond=0):
+        return naive.isoformat(timespec=spec)
+    return local.replace(microsecond=0).isoformat(timespec=spec)
+
+
 def window_to_yaml(window: Window, tz: tzinfo) -> CommentedMap:
     out = CommentedMap()
     if isinstance(window, CronWindow):
@@ -482,7 +494,7 @@ def window_to_yaml(window: Window, tz: tzinfo) -> CommentedMap:
         if days:
             out["days"] = days
     elif isinstance(window, OneOffWindow):
-        out["start"] = window.start.astimezone(tz).replace(tzinfo=None).isoformat(timespec="minutes")
+        out["start"] = instant_text(window.start, tz)
         out["duration"] = format_duration(window.end - window.start)
     else:
         out["always"] = True
@@ -504,6 +516,19 @@ def closure_to_yaml(closure: Closure, tz: tzinfo) -> CommentedMap:
     if closure.note:
         out["note"] = closure.note
     return out
+
+
+def _merge_windows(seq: CommentedSeq, old: tuple[Window, ...], new: tuple[Window, ...], fresh: CommentedSeq) -> None:
+    """Make ``seq`` say ``new``, keeping the node (its spelling, its comments) of every window that
+    did not change: a label edit must not rewrite ``start: 2026-11-01T01:30:00-05:00`` as ``01:30``."""
+    for index, window in enumerate(new):
+        if index < len(seq) and index < len(old) and old[index] == window:
+            continue
+        if index < len(seq):
+            seq[index] = fresh[index]
+        else:
+            seq.append(fresh[index])
+    del seq[len(new) :]
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -553,13 +578,16 @@ class ScheduleDocument:
     def put(self, closure: Closure) -> None:
         """Add ``closure`` or replace the one with its id, touching only the keys that changed."""
         fresh = closure_to_yaml(closure, self.schedule.tz)
+        before = next((c for c in self.schedule.closures if c.id == closure.id), None)
         items = self._items()
         for node in items:
             if isinstance(node, CommentedMap) and node.get("id") == closure.id:
                 for key in [k for k in node if k not in fresh]:
                     del node[key]
                 for key, value in fresh.items():
-                    if key not in node or not _same(node[key], value):
+                    if key == "windows" and before is not None and isinstance(node.get(key), CommentedSeq):
+                        _merge_windows(node[key], before.windows, closure.windows, value)
+                    elif key not in node or not _same(node[key], value):
                         node[key] = value
                 break
         else:
