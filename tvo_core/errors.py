@@ -49,6 +49,14 @@ class UsageError(TvoError):
     """A command-line argument is malformed."""
 
 
+class ReadOnlyError(TvoError):
+    """A file may not be written: read-only, a folder, or its backup place is not a file."""
+
+
+class WriteError(TvoError):
+    """The system refused to write a file (no such folder, no permission, a full disk)."""
+
+
 class ConflictError(TvoError):
     """A file changed on disk since it was read; saving would lose someone's edits."""
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import glob
 import hashlib
 import os
 import tempfile
@@ -17,7 +18,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import ConflictError
+from .errors import ConflictError, ReadOnlyError, WriteError
 
 
 @dataclass(frozen=True)
@@ -57,19 +58,50 @@ def _fsync_dir(directory: Path) -> None:
         os.close(fd)
 
 
-def _write_temp(directory: Path, name: str, data: bytes, mode: int | None) -> Path:
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{name}.", suffix=".tmp")
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _write_temp(directory: Path, name: str, data: bytes, like: os.stat_result | None) -> Path:
+    """A fsynced temporary file beside the target, with the target's mode and owner (or, for a
+    new file, the mode the umask gives, as editors do). Its name carries our pid, so a later save
+    can tell a leftover of a killed writer from a save in progress."""
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{name}.{os.getpid()}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
-        if mode is not None:
-            os.chmod(tmp, mode)
+        os.chmod(tmp, (like.st_mode & 0o7777) if like is not None else 0o666 & ~_umask())
+        if like is not None and (like.st_uid, like.st_gid) != (os.getuid(), os.getgid()):
+            try:
+                os.chown(tmp, like.st_uid, like.st_gid)  # root saving a user's file leaves it theirs
+            except PermissionError:
+                pass
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
     return Path(tmp)
+
+
+def _sweep(directory: Path, name: str) -> None:
+    """Remove temporary files that killed writers left beside ``name`` (their pid is gone)."""
+    for leftover in directory.glob(f".{glob.escape(name)}.*.tmp"):
+        parts = leftover.name[len(name) + 2 :].split(".")
+        if parts and parts[0].isdigit() and not _alive(int(parts[0])):
+            leftover.unlink(missing_ok=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 @contextlib.contextmanager
@@ -92,20 +124,37 @@ def atomic_write(
     expected: Fingerprint | None = None,
     check: bool = True,
     backup: bool = True,
+    through_links: bool = False,
 ) -> Fingerprint:
     """Replace ``path`` with ``data`` atomically; returns the new fingerprint.
 
     With ``check`` (the default) the file must still match ``expected`` (None: must not exist),
-    else :class:`ConflictError`. ``backup`` keeps the replaced version as ``NAME.bak``.
+    else :class:`ConflictError`. ``backup`` keeps the replaced version as ``NAME.bak``. With
+    ``through_links`` a symlink is followed and its target replaced (a schedule kept elsewhere);
+    without, the link itself is replaced (an export never writes into another file). A file
+    nobody may write (mode 0444) is refused with :class:`ReadOnlyError`, even for root.
     """
     path = Path(path)
+    try:
+        return _atomic_write(path, data, expected, check, backup, through_links)
+    except OSError as exc:
+        raise WriteError(f"{path}: cannot write it there: {exc.strerror or exc}") from None
+
+
+def _atomic_write(
+    path: Path, data: bytes, expected: Fingerprint | None, check: bool, backup: bool, through_links: bool
+) -> Fingerprint:
+    if through_links and path.is_symlink():
+        path = Path(os.path.realpath(path))
     directory = path.parent if str(path.parent) else Path(".")
     directory.mkdir(parents=True, exist_ok=True)
-    if not check:
+    if path.is_dir():
+        raise ReadOnlyError(f"{path}: is a folder; give a file name")
+    if not check and not backup:  # an export or a published map: nobody else edits it
         return _replace(path, directory, data, backup)
     with locked(path):  # the check and the rename are one step: no save slips in between
         current = fingerprint(path)
-        if current != expected:
+        if check and current != expected:
             if expected is None:
                 raise ConflictError(f"{path}: a file of that name already exists; not overwritten")
             if current is None:
@@ -115,14 +164,22 @@ def atomic_write(
 
 
 def _replace(path: Path, directory: Path, data: bytes, backup: bool) -> Fingerprint:
-    mode = None
-    if path.exists():
-        mode = path.stat().st_mode & 0o7777
-        if backup:
-            old = path.read_bytes()
-            bak = _write_temp(directory, path.name + ".bak", old, mode)
-            os.replace(bak, path.with_name(path.name + ".bak"))
-    tmp = _write_temp(directory, path.name, data, mode)
-    os.replace(tmp, path)
+    like = path.stat() if path.exists() and not path.is_symlink() else None
+    if like is not None and not like.st_mode & 0o222:
+        raise ReadOnlyError(f"{path}: the file is read-only (mode {like.st_mode & 0o777:o}); not overwritten")
+    bak = path.with_name(path.name + ".bak")
+    if backup and like is not None and (bak.is_symlink() or (bak.exists() and not bak.is_file())):
+        raise ReadOnlyError(f"{bak}: is not a regular file, so the backup cannot go there; not saved")
+    _sweep(directory, path.name)
+    temps: list[Path] = []
+    try:
+        if backup and like is not None:
+            temps.append(_write_temp(directory, bak.name, path.read_bytes(), like))
+            os.replace(temps[-1], bak)
+        temps.append(_write_temp(directory, path.name, data, like))
+        os.replace(temps[-1], path)
+    finally:
+        for tmp in temps:
+            tmp.unlink(missing_ok=True)  # renamed ones are gone already; this clears a failed one
     _fsync_dir(directory)
     return fingerprint_bytes(path, data)

@@ -117,6 +117,10 @@ def main(argv: Sequence[str] | None = None, *, now: datetime | None = None, extr
     except TvoError as exc:
         print(f"tvo: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError as exc:  # a file or folder the system refused: say which and why, no traceback
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"tvo: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:

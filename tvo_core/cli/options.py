@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..errors import UsageError
 from ..robot.model import PRESETS
 from .output import EXIT_BAD_INPUT
 
@@ -27,6 +28,17 @@ def add_robot(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--robot", default=DEFAULT_ROBOT, choices=sorted(PRESETS), help=f"the robot preset (default {DEFAULT_ROBOT})"
     )
+
+
+def output_prefix(text: str, flag: str = "-o") -> str:
+    """``PREFIX`` for ``PREFIX.yaml`` and its image: refused when it names a folder."""
+    import os
+
+    if not text or text.endswith(("/", os.sep)) or os.path.isdir(text):
+        raise UsageError(
+            f"{flag} {text}: that is a folder; give a file prefix such as {text.rstrip('/') or '.'}/keepout"
+        )
+    return text
 
 
 def add_json(parser: argparse.ArgumentParser) -> None:

@@ -32,7 +32,7 @@ from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any, Protocol
 
-from ..errors import TvoError
+from ..errors import TvoError, WriteError
 from ..maps.grid import OccupancyGrid
 from ..maps.mapio import load_map
 from ..safe_write import atomic_write
@@ -248,9 +248,9 @@ class Service:
         state's ``error`` and retried like a failed hook: the service stays up."""
         try:
             keepout, effective = self._write_maps(ids)
-        except OSError as exc:
+        except (OSError, WriteError) as exc:
             backoff = min(MAX_BACKOFF_S, self.options.hook_retry_s * 2.0 ** (attempt - 1))
-            why = f"cannot write the maps into {self.options.out}: {exc.strerror or exc}"
+            why = f"cannot write the maps into {self.options.out}: {getattr(exc, 'strerror', None) or exc}"
             self.log(f"{why}; retrying in {backoff:.0f} s")
             applied = Applied(at, ids, reason, following)
             with self.lock:
@@ -258,7 +258,7 @@ class Service:
             self._retry = (time.monotonic() + backoff, attempt + 1)
             try:
                 self._write_state()
-            except OSError:
+            except (OSError, WriteError):
                 pass
             return applied
         if self.error is not None and self.error.startswith("cannot write the maps"):

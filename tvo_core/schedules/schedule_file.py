@@ -8,6 +8,7 @@ the first, so ``tvo check`` can list them all.
 
 from __future__ import annotations
 
+import codecs
 import io
 import os
 import re
@@ -372,7 +373,7 @@ def _plain(value: Any) -> Any:
 
 def _parse_text(path: Path, data: bytes) -> tuple[Any, list[Problem]]:
     try:
-        text = data.decode("utf-8")
+        text = data.decode("utf-8-sig")  # a byte-order mark is not part of the YAML
     except UnicodeDecodeError as exc:
         return None, [Problem(str(path), None, f"not UTF-8 text (byte {exc.start})")]
     if "\x00" in text:
@@ -544,6 +545,8 @@ class ScheduleDocument:
         self.tree = tree
         self.path = path
         self.read_as = read_as
+        self.bom = False  # the file began with a UTF-8 byte-order mark
+        self.crlf = False  # its lines end with CR LF
 
     @classmethod
     def open(
@@ -554,7 +557,10 @@ class ScheduleDocument:
         schedule, tree, problems = check_text(path, data, map_size=map_size, now=now)
         if schedule is None:
             raise ScheduleError([p for p in problems if p.severity == "error"])
-        return cls(schedule, tree, path, fingerprint_bytes(path, data))
+        doc = cls(schedule, tree, path, fingerprint_bytes(path, data))
+        doc.bom = data.startswith(codecs.BOM_UTF8)
+        doc.crlf = b"\r\n" in data
+        return doc
 
     @classmethod
     def new(cls, timezone: str, *, map_path: str | None = None) -> "ScheduleDocument":
@@ -623,9 +629,13 @@ class ScheduleDocument:
     # -- saving --------------------------------------------------------------------------------
 
     def dumps(self) -> bytes:
+        """The file's bytes, with the line ends and byte-order mark it was read with."""
         buffer = io.StringIO()
         _yaml().dump(self.tree, buffer)
-        return buffer.getvalue().encode("utf-8")
+        text = buffer.getvalue()
+        if self.crlf:
+            text = text.replace("\r\n", "\n").replace("\n", "\r\n")
+        return (codecs.BOM_UTF8 if self.bom else b"") + text.encode("utf-8")
 
     def save(self, path: str | os.PathLike | None = None, *, overwrite: bool = False) -> Path:
         """Write atomically; refuses (ConflictError) if the file changed since it was read, or if
@@ -639,7 +649,9 @@ class ScheduleDocument:
             # Saved elsewhere, the file must still find its map.
             self.tree["map"] = os.path.relpath(self.schedule.map_path.resolve(), target.resolve().parent)
         try:
-            self.read_as = atomic_write(target, self.dumps(), expected=expected, check=not overwrite)
+            self.read_as = atomic_write(
+                target, self.dumps(), expected=expected, check=not overwrite, through_links=True
+            )
         except BaseException:
             if old_map is not None:
                 self.tree["map"] = old_map

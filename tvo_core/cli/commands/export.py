@@ -8,7 +8,7 @@ from ...maps.mapio import load_map
 from ...ros.export import export_at
 from ...schedules.schedule_file import load_schedule
 from ...schedules.timeparse import parse_instant
-from ..options import add_json
+from ..options import add_json, output_prefix
 from ..output import Outcome
 
 
@@ -26,10 +26,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> Outcome:
+    prefix = output_prefix(args.output)
     grid = load_map(args.map)
     schedule = load_schedule(args.schedule, map_size=(grid.width, grid.height), now=args.now)
     at = parse_instant(args.at, schedule.tz)
-    meta, image, ids = export_at(grid, schedule.closures, at, schedule.tz, args.output, effective=args.effective)
+    meta, image, ids = export_at(grid, schedule.closures, at, schedule.tz, prefix, effective=args.effective)
     payload = {
         "yaml": str(meta),
         "image": str(image),

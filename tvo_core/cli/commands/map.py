@@ -8,7 +8,7 @@ from typing import Any
 from ...errors import UsageError
 from ...maps.mapio import load_map
 from ...planning.points import parse_point
-from ..options import Parser, add_json, add_robot
+from ..options import Parser, add_json, add_robot, output_prefix
 from ..output import Outcome
 
 
@@ -75,13 +75,16 @@ def run_build(args: argparse.Namespace) -> Outcome:
     from ...robot.model import PRESETS
     from ...sensing.survey import fidelity, survey
 
+    prefix = output_prefix(args.output)
+    if args.seed < 0:
+        raise UsageError(f"--seed must be zero or more, got {args.seed}")
     truth = load_map(args.map)
     reference = load_map(args.truth) if args.truth else truth
     waypoints = [parse_point(w, truth, {}, "--waypoints") for w in args.waypoints]
     if len(waypoints) < 2:
         raise UsageError("--waypoints needs at least two points")
     result = survey(truth, waypoints, PRESETS[args.robot], seed=args.seed)
-    meta, image = save_map(result.built, args.output)
+    meta, image = save_map(result.built, prefix)
     counts = result.built.counts()
     payload: dict[str, Any] = {
         "yaml": str(meta),
