@@ -202,7 +202,7 @@ def _yaml(tmp_path, text):
         ),
         (
             "image: x.pgm\nresolution: -1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n",
-            "positive",
+            "'resolution' must be between",
         ),
         (
             "image: x.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\nmode: fancy\n",

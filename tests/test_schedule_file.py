@@ -120,7 +120,7 @@ def test_absurd_durations_and_dates_are_problems(tmp_path):
     found = problems_of(tmp_path, base + '      - cron: "0 9 * * *"\n        duration: 999999999d\n')
     assert any("longer than a year" in m for _, _, m in found)
     found = problems_of(tmp_path, base + "      - start: 9999-12-31T00:00\n        duration: 300d\n")
-    assert any("after the year 9999" in m for _, _, m in found)
+    assert any("outside the years tvo handles (1970 to 9000)" in m for _, _, m in found)
 
 
 def test_past_one_off_is_a_warning_not_an_error(tmp_path):

@@ -7,6 +7,57 @@ class TvoError(Exception):
     """Base of every error tvo raises on purpose."""
 
 
+class ReadError(TvoError):
+    """A file cannot be read: missing, not a regular file, or larger than tvo reads."""
+
+    def __init__(self, path: object, reason: str) -> None:
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"{self.path}: {reason}")
+
+
+def brief(value: object, limit: int = 80) -> str:
+    """``repr(value)`` cut to ``limit`` characters without walking more of it than that needs:
+    a value from a file may be an alias bomb whose full repr would not fit in memory."""
+    out: list[str] = []
+    budget = [limit + 1]
+
+    def walk(v: object) -> None:
+        if budget[0] <= 0:
+            return
+        if isinstance(v, (list, tuple)):
+            out.append("[")
+            budget[0] -= 1
+            for i, item in enumerate(v):
+                if budget[0] <= 0:
+                    break
+                if i:
+                    out.append(", ")
+                    budget[0] -= 2
+                walk(item)
+            out.append("]")
+        elif isinstance(v, dict):
+            out.append("{")
+            budget[0] -= 1
+            for i, (k, item) in enumerate(v.items()):
+                if budget[0] <= 0:
+                    break
+                if i:
+                    out.append(", ")
+                walk(k)
+                out.append(": ")
+                walk(item)
+            out.append("}")
+        else:
+            text = repr(v)[: budget[0]]
+            out.append(text)
+            budget[0] -= len(text)
+
+    walk(value)
+    text = "".join(out)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
 class MapError(TvoError):
     """A map file (YAML or image) could not be read; the message names the file and why."""
 

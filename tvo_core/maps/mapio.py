@@ -12,6 +12,7 @@ from __future__ import annotations
 import io
 import math
 import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,13 +20,16 @@ import numpy as np
 import yaml
 from PIL import Image, UnidentifiedImageError
 
-from ..errors import MapError
+from ..errors import MapError, ReadError, brief
+from ..reading import MAX_IMAGE_BYTES, MAX_MAP_YAML_BYTES, check_regular, read_regular
 from ..safe_write import atomic_write
 from .grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 #: The most cells a map may have (8000 x 8000, 64 M cells, 64 MB as int8). Larger headers are
 #: refused before decoding, which also defeats decompression bombs.
 MAX_CELLS = 64_000_000
+#: Metres per pixel outside these are no map (and 1e-320 m would overflow every transform).
+MIN_RESOLUTION, MAX_RESOLUTION = 1e-4, 1e3
 
 MODES = ("trinary", "scale", "raw")
 _REQUIRED = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
@@ -45,28 +49,58 @@ class MapMeta:
     mode: str = "trinary"
 
 
+def _as_number(value: object) -> float | None:
+    """A number as Nav2's yaml-cpp reads one: ints, floats, and text that spells a number
+    (``"0.05"``, or ``5e-2``, which YAML 1.1 leaves as text)."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, (int, float)):
+        return float(value)
+    if isinstance(value, str) and _NUMBER.match(value.strip()):
+        return float(value.strip())
+    return None
+
+
+_NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+
+
 def _number(path: Path, doc: dict, key: str) -> float:
-    value = doc[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise MapError(path, f"'{key}' must be a number, got {value!r}")
+    value = _as_number(doc[key])
+    if value is None:
+        raise MapError(path, f"'{key}' must be a number, got {brief(doc[key])}")
     if not math.isfinite(value):
-        raise MapError(path, f"'{key}' must be finite, got {value!r}")
-    return float(value)
+        raise MapError(path, f"'{key}' must be finite, got {brief(doc[key])}")
+    return value
+
+
+def _load_yaml(text: str) -> object:
+    """pyyaml's safe load; a tab before a comment or at a line's end, which yaml-cpp (Nav2)
+    accepts and pyyaml refuses, is read as a space."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError:
+        if "\t" not in text:
+            raise
+        return yaml.safe_load(re.sub(r"\t+(?=#|$)", " ", text, flags=re.M))
 
 
 def read_map_yaml(yaml_path: str | os.PathLike) -> MapMeta:
     """Parse and validate a map YAML; raises :class:`MapError` naming the file and the field."""
     path = Path(yaml_path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise MapError(path, "file not found") from None
-    except IsADirectoryError:
-        raise MapError(path, "is a directory, not a map YAML") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MapError(path, f"cannot read: {exc}") from None
+        data = read_regular(path, MAX_MAP_YAML_BYTES)
+    except ReadError as exc:
+        if path.suffix.lower() in (".pgm", ".png", ".ppm") and path.is_file():
+            raise MapError(path, "is an image; give the map's YAML (the file that names this image)") from None
+        raise MapError(path, exc.reason) from None
+    if data[:2] in (b"P2", b"P5", b"P6") or data[:8] == b"\x89PNG\r\n\x1a\n":
+        raise MapError(path, "is an image; give the map's YAML (the file that names this image)")
     try:
-        doc = yaml.safe_load(text)
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise MapError(path, f"not UTF-8 text (byte {exc.start})") from None
+    try:
+        doc = _load_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}: " if mark is not None else ""
@@ -80,26 +114,30 @@ def read_map_yaml(yaml_path: str | os.PathLike) -> MapMeta:
 
     image = doc["image"]
     if not isinstance(image, str) or not image.strip():
-        raise MapError(path, f"'image' must be a file name, got {image!r}")
+        raise MapError(path, f"'image' must be a file name, got {brief(image)}")
     image_path = Path(image.strip())
     if not image_path.is_absolute():
         image_path = path.parent / image_path
 
     resolution = _number(path, doc, "resolution")
-    if resolution <= 0:
-        raise MapError(path, f"'resolution' must be positive, got {resolution}")
+    if not MIN_RESOLUTION <= resolution <= MAX_RESOLUTION:
+        raise MapError(
+            path, f"'resolution' must be between {MIN_RESOLUTION} and {MAX_RESOLUTION} m per pixel, got {resolution}"
+        )
 
     origin = doc["origin"]
     if not isinstance(origin, (list, tuple)) or len(origin) != 3:
-        raise MapError(path, f"'origin' must be [x, y, yaw], 3 numbers, got {origin!r}")
-    if any(isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) for v in origin):
-        raise MapError(path, f"'origin' must hold 3 finite numbers, got {origin!r}")
+        raise MapError(path, f"'origin' must be [x, y, yaw], 3 numbers, got {brief(origin)}")
+    numbers = [_as_number(v) for v in origin]
+    if any(v is None or not math.isfinite(v) for v in numbers):
+        raise MapError(path, f"'origin' must hold 3 finite numbers, got {brief(origin)}")
+    origin = [float(v) for v in numbers if v is not None]
 
     negate = doc["negate"]
     if negate in (0, 1, True, False) and not isinstance(negate, float):
         negate = bool(negate)
     else:
-        raise MapError(path, f"'negate' must be 0 or 1, got {negate!r}")
+        raise MapError(path, f"'negate' must be 0 or 1, got {brief(negate)}")
 
     occ = _number(path, doc, "occupied_thresh")
     free = _number(path, doc, "free_thresh")
@@ -110,7 +148,7 @@ def read_map_yaml(yaml_path: str | os.PathLike) -> MapMeta:
 
     mode = doc.get("mode", "trinary")
     if mode not in MODES:
-        raise MapError(path, f"'mode' must be one of {', '.join(MODES)}, got {mode!r}")
+        raise MapError(path, f"'mode' must be one of {', '.join(MODES)}, got {brief(mode)}")
 
     return MapMeta(
         yaml_path=path,
@@ -153,10 +191,42 @@ def _table(sums: int, channels: int, maxval: int, meta: MapMeta) -> np.ndarray:
     return _classify(occ, meta)
 
 
+#: A PGM header (magic, comments, width, height, maxval) longer than this is refused: Pillow reads
+#: header comments a byte at a time, and no real map needs more.
+MAX_PGM_HEADER = 64 << 10
+
+
+def _check_pgm_header(path: Path) -> None:
+    with open(path, "rb") as handle:
+        head = handle.read(MAX_PGM_HEADER + 1)
+    if head[:2] not in (b"P2", b"P5"):
+        return
+    tokens, i = 0, 2
+    while tokens < 3 and i < len(head):
+        if head[i : i + 1] == b"#":
+            end = head.find(b"\n", i)
+            if end < 0:
+                break
+            i = end + 1
+        elif head[i : i + 1].isspace():
+            i += 1
+        else:
+            while i < len(head) and not head[i : i + 1].isspace() and head[i : i + 1] != b"#":
+                i += 1
+            tokens += 1
+    if tokens < 3 and len(head) > MAX_PGM_HEADER:
+        raise MapError(path, f"the PGM header runs past {MAX_PGM_HEADER:,} bytes (a comment that long is no map's)")
+
+
 def _open_image(meta: MapMeta) -> Image.Image:
     path = meta.image
-    if not path.exists():
-        raise MapError(meta.yaml_path, f"image not found: {path}")
+    try:
+        check_regular(path, MAX_IMAGE_BYTES)
+    except ReadError as exc:
+        if exc.reason == "file not found":
+            raise MapError(meta.yaml_path, f"image not found: {path}") from None
+        raise MapError(meta.yaml_path, f"image {path}: {exc.reason}") from None
+    _check_pgm_header(path)
     try:
         image = Image.open(path)
     except Image.DecompressionBombError as exc:

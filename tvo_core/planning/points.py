@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
+import re
 
 from ..errors import PointError
 from ..maps.grid import OccupancyGrid
+
+_PLAIN_NUMBER = re.compile(r"^[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?$")
 
 
 def parse_point(
@@ -23,10 +26,10 @@ def parse_point(
     metres = [p.lower().endswith("m") for p in parts]
     if any(metres) and not all(metres):
         raise PointError(f"{what} {text!r}: give both coordinates in pixels or both in metres (e.g. 3.5m,-2m)")
-    try:
-        values = [float(p[:-1] if m else p) for p, m in zip(parts, metres)]
-    except ValueError:
-        raise PointError(f"{what} {text!r}: coordinates must be numbers") from None
+    numbers = [p[:-1] if m else p for p, m in zip(parts, metres)]
+    if not all(_PLAIN_NUMBER.match(n) for n in numbers):  # not 1_0, not Arabic-Indic digits, not nan
+        raise PointError(f"{what} {text!r}: coordinates must be plain numbers like 12, -3.5 or 1e2")
+    values = [float(n) for n in numbers]
     if not all(math.isfinite(v) for v in values):
         raise PointError(f"{what} {text!r}: coordinates must be finite")
     if all(metres):

@@ -7,7 +7,7 @@ from datetime import datetime, timedelta, tzinfo
 
 from ..maps.geometry import Rect
 from .timeparse import UTC
-from .windows import Interval, Window, merge_intervals
+from .windows import HorizonError, Interval, Window, merge_intervals
 
 
 @dataclass(frozen=True)
@@ -45,8 +45,11 @@ class Closure:
             if found:
                 start, end = found[0]
                 if end >= after + span:  # it may run on past the look-ahead: see how far
-                    longer = self.occurrences(after, after + span * 8, tz)
-                    end = longer[0][1] if longer else end
+                    try:
+                        longer = self.occurrences(after, after + span * 8, tz)
+                        end = longer[0][1] if longer else end
+                    except HorizonError:
+                        pass  # windows back to back for longer than tvo looks: "until at least end"
                 return start, end
             span *= 8
         return None

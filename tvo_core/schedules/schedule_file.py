@@ -22,8 +22,9 @@ from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError
 from ruamel.yaml.scalarstring import DoubleQuotedScalarString
 
-from ..errors import Problem, ScheduleError, TimeFormatError, TvoError, WindowError
+from ..errors import Problem, ReadError, ScheduleError, TimeFormatError, TvoError, WindowError, brief
 from ..maps.geometry import Rect
+from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from ..safe_write import Fingerprint, atomic_write, fingerprint_bytes
 from .closure import Closure
 from .timeparse import UTC, format_duration, localize, parse_between, parse_duration, parse_instant, zone
@@ -158,7 +159,7 @@ class _Checker:
         for name, value in raw.items():
             line = _line_of(raw, name)
             if not _is_int_list(value, 2):
-                self.error(line, f"place {name!r} must be [x, y] in whole pixels, got {_plain(value)!r}")
+                self.error(line, f"place {name!r} must be [x, y] in whole pixels, got {brief(value)}")
                 continue
             x, y = int(value[0]), int(value[1])
             if self.map_size and not (0 <= x < self.map_size[0] and 0 <= y < self.map_size[1]):
@@ -212,7 +213,7 @@ class _Checker:
             self.error(line, "closure has no 'id'")
             ok = False
         elif not isinstance(ident, str) or not ID_PATTERN.match(ident):
-            self.error(_line_of(item, "id"), f"id {_plain(ident)!r} must be a name of letters, digits, '-', '_' or '.'")
+            self.error(_line_of(item, "id"), f"id {brief(ident)} must be a name of letters, digits, '-', '_' or '.'")
             ok = False
         label = item.get("label", "")
         if not isinstance(label, str):
@@ -224,7 +225,7 @@ class _Checker:
             ok = False
         enabled = item.get("enabled", True)
         if not isinstance(enabled, bool):
-            self.error(_line_of(item, "enabled"), f"enabled must be true or false, got {_plain(enabled)!r}")
+            self.error(_line_of(item, "enabled"), f"enabled must be true or false, got {brief(enabled)}")
             ok = False
         rect = self.rect(item, line)
         windows = self.windows(item, tz)
@@ -242,7 +243,7 @@ class _Checker:
         value = item["rect"]
         where = _line_of(item, "rect")
         if not _is_int_list(value, 4):
-            self.error(where, f"rect must be [x1, y1, x2, y2], four whole pixel numbers, got {_plain(value)!r}")
+            self.error(where, f"rect must be [x1, y1, x2, y2], four whole pixel numbers, got {brief(value)}")
             return None
         rect = Rect(*(int(v) for v in value))
         if rect.x2 < rect.x1 or rect.y2 < rect.y1:
@@ -292,11 +293,12 @@ class _Checker:
                 return None
         try:
             if kind == "cron":
-                expr = check_cron(entry["cron"])
                 if "duration" not in entry:
+                    check_cron(entry["cron"])
                     self.error(_line_of(entry, "cron"), "a cron window needs a duration (e.g. duration: 2h)")
                     return None
-                return CronWindow(expr, self._duration(entry))
+                duration = self._duration(entry)
+                return CronWindow(check_cron(entry["cron"], duration), duration)
             if kind == "between":
                 start, end = parse_between(entry["between"])
                 days = days_to_cron(entry.get("days"))
@@ -371,7 +373,26 @@ def _plain(value: Any) -> Any:
 # --- reading -------------------------------------------------------------------------------
 
 
-def _parse_text(path: Path, data: bytes) -> tuple[Any, list[Problem]]:
+_handed_over: tuple[tuple[str, bytes], tuple[Any, list[Problem]]] | None = None
+
+
+def _parse_text(path: Path, data: bytes, *, hand_over: bool = False) -> tuple[Any, list[Problem]]:
+    """Parse once where a schedule is first asked for its map and then checked (``tvo check``,
+    the console): ruamel is slow on big files. ``declared_map`` parses with ``hand_over``, which
+    leaves the tree for the next parse of the same bytes; that parse takes it and clears it, so
+    a tree that a document then edits is never handed to anyone else."""
+    global _handed_over
+    key = (str(path), data)
+    if _handed_over is not None and _handed_over[0] == key:
+        result = _handed_over[1]
+        _handed_over = None
+        return result
+    result = _parse_uncached(path, data)
+    _handed_over = (key, result) if hand_over else None
+    return result
+
+
+def _parse_uncached(path: Path, data: bytes) -> tuple[Any, list[Problem]]:
     try:
         text = data.decode("utf-8-sig")  # a byte-order mark is not part of the YAML
     except UnicodeDecodeError as exc:
@@ -421,14 +442,11 @@ def check_text(
 
 
 def _read(path: Path) -> bytes:
+    """The schedule's bytes: a regular file of at most MAX_SCHEDULE_BYTES, else ScheduleError."""
     try:
-        return path.read_bytes()
-    except FileNotFoundError:
-        raise ScheduleError([Problem(str(path), None, "file not found")]) from None
-    except IsADirectoryError:
-        raise ScheduleError([Problem(str(path), None, "is a directory, not a schedule file")]) from None
-    except OSError as exc:
-        raise ScheduleError([Problem(str(path), None, f"cannot read: {exc.strerror or exc}")]) from None
+        return read_regular(path, MAX_SCHEDULE_BYTES)
+    except ReadError as exc:
+        raise ScheduleError([Problem(str(path), None, exc.reason)]) from None
 
 
 def check_schedule(
@@ -448,8 +466,8 @@ def declared_map(path: str | os.PathLike) -> Path | None:
     """The map a schedule file names, even if the rest of the file is invalid."""
     path = Path(path)
     try:
-        doc, problems = _parse_text(path, path.read_bytes())
-    except OSError:
+        doc, problems = _parse_text(path, read_regular(path, MAX_SCHEDULE_BYTES), hand_over=True)
+    except ReadError:
         return None
     value = doc.get("map") if isinstance(doc, CommentedMap) and not problems else None
     if not isinstance(value, str) or not value.strip():

@@ -11,6 +11,7 @@ from typing import Iterable, Sequence
 
 from .closure import Closure
 from .timeparse import UTC
+from .windows import HorizonError
 
 
 def active(closures: Iterable[Closure], at: datetime, tz: tzinfo) -> tuple[Closure, ...]:
@@ -64,7 +65,10 @@ def next_change(
     span = timedelta(days=1)
     while True:
         span = min(span, horizon)
-        segments = timeline(closures, after, after + span, tz)
+        try:
+            segments = timeline(closures, after, after + span, tz)
+        except HorizonError:
+            return None  # windows that follow each other without a gap for longer than tvo looks
         if len(segments) > 1:
             return segments[0].end
         if span >= horizon:

@@ -11,12 +11,14 @@ import re
 from datetime import date, datetime, time, timedelta, timezone, tzinfo
 from zoneinfo import ZoneInfo, ZoneInfoNotFoundError
 
-from ..errors import TimeFormatError
+from ..errors import TimeFormatError, brief
 
 UTC = timezone.utc
 
 
 MAX_DURATION_S = 366 * 86400
+#: Instants outside these years are refused: schedules look years ahead, and datetime ends at 9999.
+EARLIEST, LATEST = datetime(1970, 1, 2), datetime(9000, 12, 31)
 _DURATION = re.compile(r"^\s*(?:(\d+)\s*d)?\s*(?:(\d+)\s*h)?\s*(?:(\d+)\s*m)?\s*(?:(\d+)\s*s)?\s*$")
 
 
@@ -124,6 +126,10 @@ def parse_instant(value: object, tz: tzinfo) -> datetime:
             raise TimeFormatError(f"time {value!r} is not ISO 8601 like 2026-12-14T09:00") from None
     else:
         raise TimeFormatError(f"time {value!r} must be ISO 8601 like 2026-12-14T09:00")
+    if not EARLIEST <= dt.replace(tzinfo=None) <= LATEST:
+        raise TimeFormatError(
+            f"time {brief(value)} is outside the years tvo handles ({EARLIEST.year} to {LATEST.year})"
+        )
     if dt.tzinfo is None:
         return localize(dt, tz)
     return dt

@@ -51,15 +51,53 @@ def days_to_cron(days: object) -> str:
     return field_
 
 
-def check_cron(expr: object) -> str:
+#: What tvo accepts of croniter's syntax; the rest is refused with the line.
+CRON_ACCEPTS = (
+    "five fields (minute hour day-of-month month day-of-week) with ranges, lists, steps, month and "
+    "day names, L, W, # and ?, or @yearly, @annually, @monthly, @weekly, @daily, @midnight, @hourly"
+)
+_ALIASES = {"@yearly", "@annually", "@monthly", "@weekly", "@daily", "@midnight", "@hourly"}
+#: A window that overlaps itself more than this many times (a minutely cron lasting a day) is
+#: refused: every query would walk all of its starts, and it means "always" anyway.
+MAX_OVERLAP = 1000
+#: No query walks more window starts than this; past it the question is too big to answer.
+MAX_STARTS = 50_000
+
+
+class HorizonError(WindowError):
+    """A question about a window would walk more than MAX_STARTS of its starts."""
+
+
+def check_cron(expr: object, duration: timedelta | None = None) -> str:
     if not isinstance(expr, str) or not expr.strip():
         raise WindowError(f'cron {expr!r} must be an expression like "30 11 * * 1-5" or @daily')
-    expr = expr.strip()
+    expr = " ".join(expr.split())
+    fields = expr.split(" ")
+    if expr.startswith("@"):
+        if expr.lower() not in _ALIASES:
+            raise WindowError(f"cron {expr!r} is not one of {', '.join(sorted(_ALIASES))}")
+    elif len(fields) != 5:
+        extra = {6: " (a seconds field)", 7: " (seconds and year fields)"}.get(len(fields), "")
+        raise WindowError(f"cron {expr!r} has {len(fields)} fields{extra}; tvo accepts {CRON_ACCEPTS}")
+    elif any(token in ("R", "H") or token.startswith(("R(", "H(")) for f in fields for token in f.split(",")):
+        raise WindowError(
+            f"cron {expr!r} uses a random or hashed field (R, H), which would give another "
+            f"window on every query; tvo accepts {CRON_ACCEPTS}"
+        )
     try:
-        croniter(expr, datetime(2026, 1, 1, tzinfo=UTC)).get_next(datetime)
+        iterator = croniter(expr, datetime(2026, 1, 1, tzinfo=UTC))
+        starts = [iterator.get_next(datetime) for _ in range(64)]
     except (CroniterError, ValueError, KeyError, TypeError, OverflowError) as exc:
         reason = str(exc).rstrip(".") or type(exc).__name__
         raise WindowError(f"cron {expr!r} is not valid: {reason}") from None
+    if duration is not None:
+        period = min(b - a for a, b in zip(starts, starts[1:]))
+        overlap = duration / period
+        if overlap > MAX_OVERLAP:
+            raise WindowError(
+                f"cron {expr!r} for {format_duration(duration)} overlaps itself {int(overlap):,} times "
+                f"(a start every {format_duration(period)}); for a closure that never lifts use 'always: true'"
+            )
     return expr
 
 
@@ -71,11 +109,15 @@ def _cron_starts(expr: str, after: datetime, before: datetime, tz: tzinfo) -> It
     """
     iterator = croniter(expr, after.astimezone(tz))
     before = before.astimezone(UTC)
-    while True:
+    for _ in range(MAX_STARTS):
         start = iterator.get_next(datetime).astimezone(UTC)
         if start >= before:
             return
         yield start
+    raise HorizonError(
+        f"cron {expr!r} starts more than {MAX_STARTS:,} times between {after:%Y-%m-%d %H:%M} and "
+        f"{before:%Y-%m-%d %H:%M}; ask about a shorter span"
+    )
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,340 @@
+"""A hostile corpus, generated (nothing big is committed): maps, schedules and command lines that
+once hung tvo, crashed it with a traceback, ran it out of memory, or were wrongly accepted.
+
+``cases(folder)`` writes the files and returns ``(name, argv, expected)``: ``expected`` is the set
+of exit codes a clean answer may have, and optionally a phrase the error must contain.
+Run as a script, it runs every case in this one process (each under an alarm), and prints one
+JSON line per case: the exit code, whether a traceback escaped, the seconds taken.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import os
+import resource
+import signal
+import sys
+import time
+import traceback
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+BUILDING = ROOT / "maps" / "building.yaml"
+LUNCH = ROOT / "schedules" / "lunch.yaml"
+MAP_YAML = (
+    "image: {image}\nresolution: {res}\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+)
+SCHEDULE = "version: 1\ntimezone: UTC\nmap: {map}\nclosures:\n{closures}"
+ALIAS_BOMB = "\n".join(
+    ["a: &a [lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
+    + [f"{chr(98 + i)}: &{chr(98 + i)} [" + ", ".join([f"*{chr(97 + i)}"] * 9) + "]" for i in range(8)]
+)
+CLEAN = {0, 1, 2}
+BAD = {2}
+
+
+def _pgm(path: Path, width: int = 20, height: int = 10) -> Path:
+    path.write_bytes(f"P5\n{width} {height}\n255\n".encode() + bytes([254]) * (width * height))
+    return path
+
+
+def _map(folder: Path, name: str, **fields: str) -> Path:
+    image = fields.pop("image", None)
+    if image is None:
+        image = _pgm(folder / f"{name}.pgm").name
+    text = MAP_YAML.format(image=image, res=fields.pop("res", "0.05"))
+    for key, value in fields.items():
+        text = (
+            text.replace(f"{key}: ", f"{key}: {value}  # was: ", 1)
+            if f"{key}: " in text
+            else text + f"{key}: {value}\n"
+        )
+    path = folder / f"{name}.yaml"
+    path.write_text(text)
+    return path
+
+
+def _schedule(folder: Path, name: str, closures: str, map_path: Path | None = None) -> Path:
+    path = folder / f"{name}.schedule.yaml"
+    path.write_text(SCHEDULE.format(map=map_path or BUILDING, closures=closures))
+    return path
+
+
+def _closure(window: str, rect: str = "[0, 0, 4, 4]", ident: str = "a") -> str:
+    return f"  - id: {ident}\n    rect: {rect}\n    windows:\n      - {window}\n"
+
+
+def cases(folder: Path, *, many: int = 2000) -> list[tuple[str, list[str], set[int], str]]:
+    folder.mkdir(parents=True, exist_ok=True)
+    out: list[tuple[str, list[str], set[int], str]] = []
+
+    def add(name: str, argv: list[str], expected: set[int] = BAD, phrase: str = "") -> None:
+        out.append((name, argv, expected, phrase))
+
+    # -- maps -------------------------------------------------------------------------------------
+    fifo = folder / "fifo.yaml"
+    os.mkfifo(fifo)
+    add("map: a FIFO as the YAML", ["map", "info", str(fifo)], BAD, "FIFO")
+    os.mkfifo(folder / "fifo.pgm")
+    add("map: a FIFO as the image", ["map", "info", str(_map(folder, "fifo-image", image="fifo.pgm"))], BAD, "FIFO")
+    (folder / "zero.yaml").symlink_to("/dev/zero")
+    add("map: /dev/zero through a symlink", ["map", "info", str(folder / "zero.yaml")], BAD, "device")
+    (folder / "zero.pgm").symlink_to("/dev/zero")
+    add(
+        "map: /dev/zero as the image", ["map", "info", str(_map(folder, "zero-image", image="zero.pgm"))], BAD, "device"
+    )
+    add("map: a folder", ["map", "info", str(folder)], BAD, "folder")
+    huge = folder / "huge.yaml"
+    with open(huge, "wb") as handle:
+        handle.truncate(150 << 20)  # sparse: 150 MB on paper, nothing on disk
+    add("map: a 150 MB YAML", ["map", "info", str(huge)], BAD, "more than")
+    comment = folder / "comment.pgm"
+    with open(comment, "wb") as handle:
+        handle.write(b"P5\n# ")
+        handle.truncate(50 << 20)
+    add(
+        "map: a PGM with a 50 MB comment",
+        ["map", "info", str(_map(folder, "comment", image="comment.pgm"))],
+        BAD,
+        "header",
+    )
+    bomb = folder / "bomb.yaml"
+    bomb.write_text(
+        ALIAS_BOMB
+        + "\nimage: x.pgm\nresolution: 0.05\norigin: *i\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n"
+    )
+    add("map: a billion laughs in origin", ["map", "info", str(bomb)], BAD, "origin")
+    add("map: resolution 1e-320", ["map", "info", str(_map(folder, "tiny", res="1.0e-320"))], BAD, "resolution")
+    add("map: resolution nan", ["map", "info", str(_map(folder, "nan", res=".nan"))], BAD, "resolution")
+    add("map: resolution as text, as Nav2 reads it", ["map", "info", str(_map(folder, "quoted", res='"0.05"'))], {0})
+    add("map: resolution 5e-2, as Nav2 reads it", ["map", "info", str(_map(folder, "exp", res="5e-2"))], {0})
+    tab = _map(folder, "tab")
+    tab.write_text(tab.read_text().replace("negate: 0\n", "negate: 0\t# a tab before a comment\n"))
+    add("map: a tab before a comment, as Nav2 reads it", ["map", "info", str(tab)], {0})
+    truncated = folder / "short.pgm"
+    truncated.write_bytes(b"P5\n20 10\n255\n" + bytes(50))
+    add("map: a truncated PGM", ["map", "info", str(_map(folder, "short", image="short.pgm"))], BAD, "")
+    (folder / "junk.png").write_bytes(b"\x89PNG\r\n\x1a\n" + os.urandom(200))
+    add("map: a broken PNG", ["map", "info", str(_map(folder, "junk", image="junk.png"))], BAD, "")
+    (folder / "giant.pgm").write_bytes(b"P5 100000 100000 255\n" + bytes(10))
+    add(
+        "map: a header claiming 10 G cells",
+        ["map", "info", str(_map(folder, "giant", image="giant.pgm"))],
+        BAD,
+        "refused before decoding",
+    )
+    (folder / "empty.yaml").write_text("")
+    add("map: an empty YAML", ["map", "info", str(folder / "empty.yaml")], BAD, "")
+    (folder / "binary.yaml").write_bytes(os.urandom(300))
+    add("map: binary junk", ["map", "info", str(folder / "binary.yaml")], BAD, "")
+    add(
+        "map: the image given instead of the YAML",
+        ["plan", str(ROOT / "maps" / "building.pgm"), "--start", "1,1", "--goal", "2,2"],
+        BAD,
+        "is an image",
+    )
+    # -- schedules --------------------------------------------------------------------------------
+    os.mkfifo(folder / "fifo.schedule.yaml")
+    add("schedule: a FIFO", ["check", str(folder / "fifo.schedule.yaml")], BAD, "FIFO")
+    (folder / "zero.schedule.yaml").symlink_to("/dev/zero")
+    add("schedule: /dev/zero", ["check", str(folder / "zero.schedule.yaml")], BAD, "device")
+    laughs = folder / "laughs.schedule.yaml"
+    laughs.write_text(
+        ALIAS_BOMB + "\nversion: 1\ntimezone: UTC\nclosures:\n  - id: *i\n    rect: *i\n    windows: []\n"
+    )
+    add("schedule: a billion laughs in rect and id", ["check", str(laughs)], BAD, "")
+    add(
+        "schedule: cron with R",
+        ["check", str(_schedule(folder, "random", _closure('cron: "R 12 * * *"\n        duration: 1h')))],
+        BAD,
+        "random",
+    )
+    add(
+        "schedule: cron with seconds",
+        ["check", str(_schedule(folder, "seconds", _closure('cron: "0 12 * * * 30"\n        duration: 1h')))],
+        BAD,
+        "seconds",
+    )
+    add(
+        "schedule: cron with a year",
+        ["check", str(_schedule(folder, "year", _closure('cron: "0 12 * * * * 2027"\n        duration: 1h')))],
+        BAD,
+        "year",
+    )
+    add(
+        "schedule: a minutely cron lasting 366 days",
+        ["check", str(_schedule(folder, "overlap", _closure('cron: "* * * * *"\n        duration: 366d')))],
+        BAD,
+        "overlaps itself",
+    )
+    minutely = _schedule(folder, "minutely", _closure('cron: "* * * * *"\n        duration: 1m'))
+    add("schedule: minutely windows back to back, checked", ["check", str(minutely)], {0})
+    add(
+        "schedule: minutely windows, a plan",
+        [
+            "plan",
+            str(BUILDING),
+            "--schedule",
+            str(minutely),
+            "--at",
+            "2026-12-14T12:00",
+            "--start",
+            "499,82",
+            "--goal",
+            "760,1255",
+        ],
+        {0},
+    )
+    add(
+        "schedule: minutely windows, a simulation",
+        [
+            "simulate",
+            str(BUILDING),
+            "--schedule",
+            str(minutely),
+            "--at",
+            "2026-12-14T12:00",
+            "--start",
+            "499,82",
+            "--goal",
+            "520,82",
+        ],
+        {0},
+    )
+    add(
+        "schedule: 20 years of minutely windows",
+        ["timeline", str(minutely), "--from", "2026-01-01T00:00", "--to", "2046-01-01T00:00"],
+        BAD,
+        "shorter span",
+    )
+    add(
+        "schedule: the year 1",
+        ["check", str(_schedule(folder, "year1", _closure("start: 0001-01-01T00:00\n        duration: 1h")))],
+        BAD,
+        "outside the years",
+    )
+    add(
+        "schedule: the year 9999",
+        ["check", str(_schedule(folder, "year9999", _closure("start: 9999-12-31T00:00\n        duration: 1h")))],
+        BAD,
+        "outside the years",
+    )
+    deep = folder / "deep.schedule.yaml"
+    deep.write_text("version: 1\ntimezone: UTC\nclosures: " + "[" * 5000 + "]" * 5000 + "\n")
+    add("schedule: nested 5000 deep", ["check", str(deep)], BAD, "")
+    (folder / "nul.schedule.yaml").write_bytes(b"version: 1\x00\n")
+    add("schedule: NUL bytes", ["check", str(folder / "nul.schedule.yaml")], BAD, "NUL")
+    (folder / "latin.schedule.yaml").write_bytes("label: caf\xe9\n".encode("latin-1"))
+    add("schedule: not UTF-8", ["check", str(folder / "latin.schedule.yaml")], BAD, "UTF-8")
+    lots = "".join(
+        _closure('between: "11:30-13:30"', f"[{i % 1000}, {i // 1000}, {i % 1000 + 2}, {i // 1000 + 2}]", f"c{i}")
+        for i in range(many)
+    )
+    add(f"schedule: {many:,} closures", ["check", str(_schedule(folder, "many", lots))], {0})
+    # -- command lines ----------------------------------------------------------------------------
+    plan = ["plan", str(BUILDING)]
+    for point, words in (
+        ("1_0,1", "plain numbers"),
+        ("\u0661,\u0662", "plain numbers"),
+        ("nan,1", "plain numbers"),
+        ("inf,1", "plain numbers"),
+        ("1,2,3", "expected X,Y"),
+    ):
+        add(f"cli: the point {point!r}", [*plan, "--start", point, "--goal", "760,1255"], BAD, words)
+    add("cli: --radius nan", [*plan, "--start", "499,82", "--goal", "760,1255", "--radius", "nan"], BAD, "--radius")
+    add("cli: --radius -1", [*plan, "--start", "499,82", "--goal", "760,1255", "--radius", "-1"], BAD, "--radius")
+    for at in ("0001-01-01T00:00", "9999-12-31T23:59", "2026-13-01T00:00", "yesterday"):
+        add(f"cli: --at {at}", [*plan, "--schedule", str(LUNCH), "--at", at, "--start", "S", "--goal", "G"], BAD, "")
+    add(
+        "cli: timeline across all of time",
+        ["timeline", str(LUNCH), "--from", "0001-01-01T00:00", "--to", "9999-12-31T00:00"],
+        BAD,
+        "outside the years",
+    )
+    for prefix in ("/dev/null/x", "/proc/x", f"{folder}/"):
+        add(
+            f"cli: export -o {prefix}",
+            ["export", str(BUILDING), "--schedule", str(LUNCH), "--at", "2026-12-14T12:00", "-o", prefix],
+            BAD,
+            "",
+        )
+    add(
+        "cli: map build -o /dev/null/b",
+        ["map", "build", str(BUILDING), "--waypoints", "499,82", "520,82", "-o", "/dev/null/b"],
+        BAD,
+        "",
+    )
+    add(
+        "cli: map build --seed -1",
+        ["map", "build", str(BUILDING), "--waypoints", "499,82", "520,82", "-o", str(folder / "b"), "--seed", "-1"],
+        BAD,
+        "--seed",
+    )
+    add(
+        "cli: simulate --rate 0",
+        [
+            "simulate",
+            str(BUILDING),
+            "--schedule",
+            str(LUNCH),
+            "--at",
+            "2026-12-14T12:00",
+            "--start",
+            "S",
+            "--goal",
+            "G",
+            "--rate",
+            "0",
+        ],
+        BAD,
+        "--rate",
+    )
+    add("cli: an unknown command", ["frobnicate"], BAD, "unknown command")
+    add("cli: a negative metre point written with =", [*plan, "--start=-1.5m,2m", "--goal", "760,1255"], {1, 2})
+    return out
+
+
+def run_all(folder: Path, many: int) -> None:
+    from tvo_core.cli.main import main
+
+    resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30))
+
+    def too_slow(signum: int, frame: object) -> None:
+        raise TimeoutError("took longer than its limit")
+
+    signal.signal(signal.SIGALRM, too_slow)
+    for name, argv, expected, phrase in cases(folder, many=many):
+        stdout, stderr = io.StringIO(), io.StringIO()
+        t0 = time.monotonic()
+        escaped = None
+        signal.alarm(30)
+        try:
+            with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+                code = main(argv)
+        except SystemExit as exc:  # argparse's own refusals
+            code = exc.code if isinstance(exc.code, int) else 2
+        except BaseException:  # noqa: BLE001 - the point is to catch what escapes
+            code = None
+            escaped = traceback.format_exc(limit=3)
+        finally:
+            signal.alarm(0)
+        print(
+            json.dumps(
+                {
+                    "name": name,
+                    "code": code,
+                    "expected": sorted(expected),
+                    "phrase": phrase,
+                    "stderr": stderr.getvalue()[-400:],
+                    "escaped": escaped,
+                    "seconds": round(time.monotonic() - t0, 2),
+                }
+            ),
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    run_all(Path(sys.argv[1]), int(sys.argv[2]) if len(sys.argv) > 2 else 2000)
