@@ -380,3 +380,21 @@ def test_an_edited_window_means_exactly_what_was_set(tmp_path):
     text = path.read_text()
     assert "start: 2026-11-01T01:30-05:00" in text and "duration: 30m15s" in text
     assert "# to the second" in text and "2026-12-14T14:00:00Z" in text
+
+
+@settings(max_examples=fuzz_examples(25), deadline=None)
+@given(st.sampled_from(["a", "b"]), st.text(alphabet="abcdefghij XYZ-", min_size=1, max_size=20).filter(str.strip))
+def test_any_label_edit_changes_only_its_own_line(tmp_path_factory, closure_id, label):
+    import dataclasses
+
+    path = tmp_path_factory.mktemp("edit") / "s.yaml"
+    path.write_text(EVERY_SPELLING)
+    doc = ScheduleDocument.open(path)
+    doc.put(dataclasses.replace(doc.schedule.closure(closure_id), label=label.strip()))
+    doc.save()
+    before, after = EVERY_SPELLING.splitlines(), path.read_text().splitlines()
+    removed = [line for line in before if line not in after]
+    added = [line for line in after if line not in before]
+    assert removed in ([], ["    label: First"]) and len(added) <= 1
+    assert load_schedule(path).closure(closure_id).label == label.strip()
+    assert load_schedule(path).closure(closure_id).windows == doc.schedule.closure(closure_id).windows

@@ -145,3 +145,26 @@ def test_a_one_off_duration_is_elapsed_time_across_dst(tmp_path):
         window = load_schedule(path).closure("a").windows[0]
         assert (window.end - window.start).total_seconds() == minutes * 60
         assert (window.end.astimezone(UTC) - window.start.astimezone(UTC)).total_seconds() == minutes * 60
+
+
+def test_lord_howe_half_hour_shifts_the_answer_at_an_instant_agrees_with_the_timeline():
+    """Australia/Lord_Howe moves its clocks by 30 minutes: ``active_at`` (what ``--at`` asks) and
+    the timeline agree at every minute of both transition days."""
+    from tvo_core.schedules.timeline import timeline
+
+    tz = zone("Australia/Lord_Howe")
+    windows = (
+        BetweenWindow(parse_clock("01:00"), parse_clock("03:00")),
+        BetweenWindow(parse_clock("02:10"), parse_clock("02:40")),
+        CronWindow("15 1 * * *", timedelta(hours=1)),
+        CronWindow("45 2 * * *", timedelta(minutes=30)),
+    )
+    for day in ("2026-04-04", "2026-10-03"):
+        t0 = parse_instant(day + "T12:00", tz).astimezone(UTC)
+        for window in windows:
+            closure = Closure("a", Rect(0, 0, 1, 1), windows=(window,))
+            segments = timeline([closure], t0, t0 + timedelta(days=1), tz)
+            for minute in range(24 * 60):
+                at = t0 + timedelta(minutes=minute)
+                segment = next(s for s in segments if s.start <= at < s.end)
+                assert ("a" in segment.active) == closure.active_at(at, tz), (day, window.describe(), at)
