@@ -171,38 +171,23 @@ def cases(folder: Path, *, many: int = 2000) -> list[tuple[str, list[str], set[i
     )
     minutely = _schedule(folder, "minutely", _closure('cron: "* * * * *"\n        duration: 1m'))
     add("schedule: minutely windows back to back, checked", ["check", str(minutely)], {0})
-    add(
-        "schedule: minutely windows, a plan",
-        [
-            "plan",
-            str(BUILDING),
-            "--schedule",
-            str(minutely),
-            "--at",
-            "2026-12-14T12:00",
-            "--start",
-            "499,82",
-            "--goal",
-            "760,1255",
-        ],
-        {0},
-    )
-    add(
-        "schedule: minutely windows, a simulation",
-        [
-            "simulate",
-            str(BUILDING),
-            "--schedule",
-            str(minutely),
-            "--at",
-            "2026-12-14T12:00",
-            "--start",
-            "499,82",
-            "--goal",
-            "520,82",
-        ],
-        {0},
-    )
+    for command, goal in (("plan", "760,1255"), ("simulate", "520,82")):
+        add(
+            f"schedule: minutely windows, {command}",
+            [
+                command,
+                str(BUILDING),
+                "--schedule",
+                str(minutely),
+                "--at",
+                "2026-12-14T12:00",
+                "--start",
+                "499,82",
+                "--goal",
+                goal,
+            ],
+            {0},
+        )
     add(
         "schedule: 20 years of minutely windows",
         ["timeline", str(minutely), "--from", "2026-01-01T00:00", "--to", "2046-01-01T00:00"],

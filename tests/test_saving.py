@@ -17,6 +17,20 @@ from .console_helpers import site_copy
 from .helpers import ROOT, run_tvo
 
 
+def export_lunch(prefix: str):
+    """``tvo export`` of the lunch schedule at noon to ``prefix``, as a user runs it."""
+    return run_tvo(
+        "export",
+        str(ROOT / "maps" / "building.yaml"),
+        "--schedule",
+        str(ROOT / "schedules" / "lunch.yaml"),
+        "--at",
+        "2026-12-14T12:00",
+        "-o",
+        prefix,
+    )
+
+
 def relabel(path, label="Edited"):
     doc = ScheduleDocument.open(path)
     doc.put(dataclasses.replace(doc.schedule.closure("cafeteria"), label=label))
@@ -96,16 +110,7 @@ def test_export_replaces_a_link_at_its_prefix_and_never_writes_through_it(tmp_pa
     victim = tmp_path / "unrelated.txt"
     victim.write_text("keep me")
     (tmp_path / "mask.yaml").symlink_to(victim)
-    out = run_tvo(
-        "export",
-        str(ROOT / "maps" / "building.yaml"),
-        "--schedule",
-        str(ROOT / "schedules" / "lunch.yaml"),
-        "--at",
-        "2026-12-14T12:00",
-        "-o",
-        str(tmp_path / "mask"),
-    )
+    out = export_lunch(str(tmp_path / "mask"))
     assert out.returncode == 0, out.stderr
     assert victim.read_text() == "keep me"
     assert not (tmp_path / "mask.yaml").is_symlink() and "image: mask.pgm" in (tmp_path / "mask.yaml").read_text()
@@ -116,16 +121,7 @@ def test_export_replaces_a_link_at_its_prefix_and_never_writes_through_it(tmp_pa
     [("{tmp}/", "that is a folder"), ("/dev/null/x", "cannot write it there"), ("/proc/x", "cannot write it there")],
 )
 def test_unwritable_outputs_are_one_clean_line(tmp_path, prefix, words):
-    out = run_tvo(
-        "export",
-        str(ROOT / "maps" / "building.yaml"),
-        "--schedule",
-        str(ROOT / "schedules" / "lunch.yaml"),
-        "--at",
-        "2026-12-14T12:00",
-        "-o",
-        prefix.format(tmp=tmp_path),
-    )
+    out = export_lunch(prefix.format(tmp=tmp_path))
     assert out.returncode == 2 and words in out.stderr and "Traceback" not in out.stderr
     assert not list(tmp_path.parent.glob(f"{tmp_path.name}.yaml"))
 
