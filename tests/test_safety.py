@@ -18,7 +18,7 @@ from tvo_core.data import MAPS, SCHEDULES
 from tvo_core.maps.geometry import Rect
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.mapio import load_map
-from tvo_core.planning.footprint import grow_rect, inflate, square_distance
+from tvo_core.planning.footprint import blocks, grow_rect, inflate, square_distance
 from tvo_core.planning.gaps import gaps_used, seal
 from tvo_core.planning.planner import plan
 from tvo_core.planning.sight import visible
@@ -115,6 +115,8 @@ def test_a_closure_grows_by_the_same_rule(x, y, w, h, radius):
     out = np.zeros((40, 40), bool)
     grow_rect(out, rect, radius)
     assert np.array_equal(out, inflate(as_cells, radius) if radius > 0 else as_cells)
+    probes = [(0, 0), (x, y), (x + w, y + h), (min(39, x + w + 2), y), (x, min(39, y + h + 3))]
+    assert all(blocks(rect, cell, radius) == out[cell[1], cell[0]] for cell in probes), "the one-cell test agrees"
 
 
 @settings(max_examples=fuzz_examples(60), deadline=None)

@@ -188,7 +188,7 @@ def test_edits_are_applied_refused_when_broken_and_applied_again(tmp_path):
         fixed.write_text(good)
         fixed.replace(schedule)
         wait_for(lambda: len([l for l in log_lines(out) if l["reason"] == "edit"]) == 2, what="the fix")
-        assert state(out)["error"] is None and state(out)["active"] == []
+        wait_for(lambda: state(out).get("error") is None and state(out).get("active") == [], what="the state")
         assert proc.poll() is None
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=10) == 0, "SIGTERM stops cleanly"
@@ -448,6 +448,11 @@ def test_an_output_folder_that_goes_away_is_logged_and_retried(tmp_path):
         blocked.rename(out)
         wait_for(
             lambda: any(l["reason"] in ("edit", "retry") and l["active"] == ["lift-repair"] for l in log_lines(out)),
+            timeout=30,
             what="the retry once the folder is back",
         )
-        assert state(out)["error"] is None
+        # The log line is written just before state.json: wait for the state too.
+        wait_for(
+            lambda: state(out).get("error") is None and state(out).get("active") == ["lift-repair"],
+            what="the state to say so",
+        )

@@ -10,16 +10,20 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
-from datetime import datetime, tzinfo
+from datetime import datetime, timedelta, tzinfo
 
 from tvo_core.maps.geometry import Rect
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.schedule_file import ScheduleDocument
-from tvo_core.schedules.timeline import active
+from tvo_core.schedules.timeline import Ledger
 
 from .clock import SimClock
 
 Cell = tuple[int, int]
+#: The ledger spans the console's day (24 hours from two hours before now) and two hours more,
+#: so the clock runs a while before it is worked out again.
+LEDGER_SPAN = timedelta(hours=26)
+DAY = timedelta(hours=24)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -48,9 +52,11 @@ class EditSession:
         places = doc.schedule.places
         self.start: Cell | None = places.get("S")
         self.goal: Cell | None = places.get("G")
-        #: Bumped on every edit, so cached plans and forecasts know they are stale.
+        #: Bumped on every edit, so cached plans, forecasts and the ledger know they are stale.
         self.generation = 0
-        self.active_ids: tuple[str, ...] = self._active_now()
+        self._ledger: Ledger | None = None
+        self._ledger_generation = -1
+        self.active_ids = self._active_now()
 
     # -- what is there ------------------------------------------------------------------------
 
@@ -81,10 +87,19 @@ class EditSession:
         """``active``, ``later`` or ``off``: how the map and the list colour it."""
         if not closure.enabled:
             return "off"
-        return "active" if closure.id in self.active_ids else "later"
+        return "active" if closure.id in self._active_set else "later"
 
     def active_closures(self) -> list[Closure]:
-        return [c for c in self.closures if c.id in self.active_ids]
+        return [c for c in self.closures if c.id in self._active_set]
+
+    @property
+    def active_ids(self) -> tuple[str, ...]:
+        """The closures active at the clock's time, in file order."""
+        return self._active_ids
+
+    @active_ids.setter
+    def active_ids(self, ids: tuple[str, ...]) -> None:
+        self._active_ids, self._active_set = ids, frozenset(ids)  # the set: thousands of lookups a repaint
 
     # -- edits (each undoable) ----------------------------------------------------------------
 
@@ -166,8 +181,28 @@ class EditSession:
 
     # -- the clock ------------------------------------------------------------------------------
 
+    def day_start(self, at: datetime) -> datetime:
+        """Where the console's day begins for ``at``: two hours before it, on the hour."""
+        return at.astimezone(self.tz).replace(minute=0, second=0, microsecond=0) - timedelta(hours=2)
+
+    def ledger(self, at: datetime | None = None) -> Ledger:
+        """Every closure's intervals over the day around ``at`` (default: the clock), worked out
+        once per edit and day: the clock's tick, the timeline and the list read from it."""
+        at = at or self.clock.now
+        ledger = self._ledger
+        if (
+            ledger is None
+            or self._ledger_generation != self.generation
+            or not ledger.covers(at)
+            or self.day_start(at) + DAY > ledger.t1
+        ):
+            start = self.day_start(at)
+            ledger = self._ledger = Ledger(self.closures, start, start + LEDGER_SPAN, self.tz)
+            self._ledger_generation = self.generation
+        return ledger
+
     def _active_now(self) -> tuple[str, ...]:
-        return tuple(c.id for c in active(self.closures, self.clock.now, self.tz))
+        return self.ledger().active_at(self.clock.now)
 
     def time_moved(self) -> Change:
         """Recompute what is active at the clock's time; says what opened and closed."""

@@ -9,6 +9,7 @@ from datetime import datetime, timedelta, tzinfo
 
 from tvo_core.planning.planner import Path
 from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.timeline import Ledger
 
 
 def clock_text(at: datetime, now: datetime, tz: tzinfo) -> str:
@@ -21,13 +22,16 @@ def clock_text(at: datetime, now: datetime, tz: tzinfo) -> str:
     return f"{local:%a %d %b %H:%M}"
 
 
-def when_text(closure: Closure, now: datetime, tz: tzinfo) -> str:
-    """What the closure does next: ``closed until 13:30``, ``closes 11:30 tomorrow``."""
+def when_text(closure: Closure, now: datetime, tz: tzinfo, ledger: Ledger | None = None) -> str:
+    """What the closure does next: ``closed until 13:30``, ``closes 11:30 tomorrow``. With a
+    ``ledger`` covering ``now``, an interval that ends inside it is read from it; else (or when it
+    runs past the ledger's end) the closure is asked, which walks its windows."""
     if not closure.enabled:
         return "disabled"
     if not closure.windows:
         return "no window: never applies"
-    interval = closure.next_interval(now, tz)
+    known = ledger.interval_at_or_after(closure.id, now) if ledger is not None and ledger.covers(now) else None
+    interval = known if known is not None and known[1] < ledger.t1 else closure.next_interval(now, tz)  # type: ignore[union-attr]
     if interval is None:
         return "no further windows"
     start, end = interval

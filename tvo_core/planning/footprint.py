@@ -57,6 +57,16 @@ def grow_rect(out: np.ndarray, rect: Rect, radius_cells: float) -> None:
     out[y0:y1, x0:x1] |= near
 
 
+def blocks(rect: Rect, cell: tuple[int, int], radius_cells: float) -> bool:
+    """Is ``cell`` in ``rect`` grown by ``radius_cells`` (the rule of :func:`grow_rect`, for one cell)?"""
+    if radius_cells <= 0:
+        return rect.contains(*cell)
+    x, y = cell
+    gap_x = max(0, rect.x1 - (x + 1), x - rect.x2)
+    gap_y = max(0, rect.y1 - (y + 1), y - rect.y2)
+    return math.hypot(gap_x, gap_y) <= radius_cells
+
+
 def grown_mask(shape: tuple[int, int], rects: Iterable[Rect], radius_cells: float) -> np.ndarray:
     """The cells the robot may not occupy because of ``rects`` (closures), grown by its radius."""
     out = np.zeros(shape, bool)

@@ -45,7 +45,8 @@ def forecast(
     out = []
     for segment in timeline(closures, t0, t1, tz):
         if segment.active not in lengths:
-            on = [c for c in closures if c.id in segment.active]
+            now_on = set(segment.active)
+            on = [c for c in closures if c.id in now_on]
             try:
                 lengths[segment.active] = plan(closed(base, on, grow), start, goal).length
             except NoPathError:

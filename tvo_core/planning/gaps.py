@@ -31,8 +31,11 @@ class Gap:
         return f"closure '{self.closure}' leaves a {self.width_m:.2f} m gap at its {self.side} end; the route passes through it"
 
 
-def _side(walls: np.ndarray, rect: Rect, side: str, reach: int) -> tuple[np.ndarray, int, Rect] | None:
-    """(mask of the gap's cells, widest free run in cells, the sealed rect), or None when no wall
+Window = tuple[int, int, np.ndarray]  # x0, y0 and a mask of the cells from there
+
+
+def _side(walls: np.ndarray, rect: Rect, side: str, reach: int) -> tuple[Window, int, Rect] | None:
+    """(the gap's cells as a window, widest free run in cells, the sealed rect), or None when no wall
     lies within ``reach`` all along that side (open space: nothing there to seal against)."""
     h, w = walls.shape
     # Turn every side into "north": look at rows above the rect, columns x1..x2.
@@ -54,23 +57,24 @@ def _side(walls: np.ndarray, rect: Rect, side: str, reach: int) -> tuple[np.ndar
         return None
     steps = np.arange(band.shape[0])[:, None]
     gap = steps < runs[None, :]  # in "band" coordinates
-    mask = np.zeros(walls.shape, bool)
     # Stretched by the deepest run, the box meets the wall in every column (overlapping a wall
-    # where it is nearer is harmless: the wall is there anyway).
+    # where it is nearer is harmless: the wall is there anyway). The gap's cells are kept as a
+    # window of the map (its top-left corner and a mask), never as a map-sized array.
     deepest = int(runs.max())
+    depth = band.shape[0]
     if side == "north":
-        mask[rect.y1 - band.shape[0] : rect.y1, rect.x1 : rect.x2] = gap[::-1]
+        window = (rect.x1, rect.y1 - depth, gap[::-1])
         sealed = replace(rect, y1=rect.y1 - deepest)
     elif side == "south":
-        mask[rect.y2 : rect.y2 + band.shape[0], rect.x1 : rect.x2] = gap
+        window = (rect.x1, rect.y2, gap)
         sealed = replace(rect, y2=rect.y2 + deepest)
     elif side == "west":
-        mask[rect.y1 : rect.y2, rect.x1 - band.shape[0] : rect.x1] = gap[::-1].T
+        window = (rect.x1 - depth, rect.y1, gap[::-1].T)
         sealed = replace(rect, x1=rect.x1 - deepest)
     else:
-        mask[rect.y1 : rect.y2, rect.x2 : rect.x2 + band.shape[0]] = gap.T
+        window = (rect.x2, rect.y1, gap.T)
         sealed = replace(rect, x2=rect.x2 + deepest)
-    return mask, deepest, sealed
+    return window, deepest, sealed
 
 
 def gaps_used(
@@ -83,14 +87,22 @@ def gaps_used(
 ) -> list[Gap]:
     """The gaps beside ``closures`` that ``path`` ((N, 2) cells [x, y]) passes through."""
     reach = max(1, int(round(reach_m / resolution)))
-    out = []
+    out: list[Gap] = []
+    if not len(path):
+        return out
+    px, py = path[:, 0], path[:, 1]
     for closure in closures:
+        r = closure.rect
+        if not ((px >= r.x1 - reach) & (px < r.x2 + reach) & (py >= r.y1 - reach) & (py < r.y2 + reach)).any():
+            continue  # the route does not come near this closure
         for side in ("north", "south", "west", "east"):
-            found = _side(walls, closure.rect, side, reach)
+            found = _side(walls, r, side, reach)
             if found is None:
                 continue
-            mask, deepest, sealed = found
-            if len(path) and mask[path[:, 1], path[:, 0]].any():
+            (x0, y0, mask), deepest, sealed = found
+            h, w = mask.shape
+            near = (px >= x0) & (px < x0 + w) & (py >= y0) & (py < y0 + h)
+            if near.any() and mask[py[near] - y0, px[near] - x0].any():
                 out.append(Gap(closure.id, side, deepest * resolution, sealed))
     return out
 

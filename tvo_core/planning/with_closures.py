@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import NoPathError
 from ..schedules.closure import Closure
 from ..schedules.timeline import active
-from .footprint import grown_mask
+from .footprint import blocks, grown_mask
 from .planner import Path, Point, check_endpoint, plan
 
 
@@ -25,8 +25,7 @@ class TimedPlan:
 
 
 def _inside(closures: Iterable[Closure], point: Point, grow: float) -> list[Closure]:
-    shape = (point[1] + 1, point[0] + 1)
-    return [c for c in closures if grown_mask(shape, [c.rect], grow)[point[1], point[0]]]
+    return [c for c in closures if blocks(c.rect, point, grow)]
 
 
 def closed(base: np.ndarray, closures: Sequence[Closure], grow: float = 0.0) -> np.ndarray:

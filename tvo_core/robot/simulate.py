@@ -31,7 +31,7 @@ import numpy as np
 
 from ..errors import NoPathError
 from ..maps.grid import OccupancyGrid
-from ..planning.footprint import grown_mask, inflate
+from ..planning.footprint import blocks, grown_mask, inflate
 from ..planning.planner import Planner, Point, plan
 from ..planning.sight import visible, waypoints
 from ..planning.with_closures import connects, to_blame
@@ -101,7 +101,7 @@ class Mission:
 
     def near(self, active_set: Sequence[Closure], cell: Point) -> list[str]:
         """The closures (grown by the robot's radius) that ``cell`` is in."""
-        return [c.id for c in active_set if grown_mask(self.walls.shape, [c.rect], self.radius)[cell[1], cell[0]]]
+        return [c.id for c in active_set if blocks(c.rect, cell, self.radius)]
 
     def route(self, point: tuple[float, float], active_set: Sequence[Closure]) -> Route:
         """The way from ``point`` (fractional pixels) to the goal; NoPathError names the culprits."""

@@ -11,7 +11,27 @@ from typing import Iterable, Sequence
 
 from .closure import Closure
 from .timeparse import UTC
-from .windows import HorizonError
+from .windows import HorizonError, merge_intervals
+
+WindowCache = dict[tuple[object, datetime, datetime], list[tuple[datetime, datetime]]]
+
+
+def merged_occurrences(
+    closure: Closure, t0: datetime, t1: datetime, tz: tzinfo, cache: WindowCache
+) -> list[tuple[datetime, datetime]]:
+    """``closure.occurrences(t0, t1, tz)``, with each distinct window worked out once per
+    ``cache``: sites reuse a few windows ("11:30-13:30 daily") across many closures."""
+    t0, t1 = t0.astimezone(UTC), t1.astimezone(UTC)
+    if not closure.enabled or t1 <= t0:
+        return []
+    raw = []
+    for window in closure.windows:
+        key = (window, t0, t1)
+        if key not in cache:
+            cache[key] = window.occurrences(t0, t1, tz)
+        raw += cache[key]
+    clipped = [(max(a, t0), min(b, t1)) for a, b in raw]
+    return [iv for iv in merge_intervals(clipped) if iv[0] < iv[1]]
 
 
 def active(closures: Iterable[Closure], at: datetime, tz: tzinfo) -> tuple[Closure, ...]:
@@ -34,8 +54,9 @@ def timeline(closures: Sequence[Closure], t0: datetime, t1: datetime, tz: tzinfo
     if t1 <= t0:
         return []
     events: dict[datetime, list[tuple[int, int]]] = {}
+    cache: WindowCache = {}
     for index, closure in enumerate(closures):
-        for start, end in closure.occurrences(t0, t1, tz):
+        for start, end in merged_occurrences(closure, t0, t1, tz, cache):
             events.setdefault(start, []).append((index, +1))
             events.setdefault(end, []).append((index, -1))
     counts = [0] * len(closures)
@@ -74,3 +95,28 @@ def next_change(
         if span >= horizon:
             return None
         span *= 8
+
+
+class Ledger:
+    """Every closure's merged intervals over ``[t0, t1)``, worked out once: what is active at any
+    instant in the span, and when each closure is closed, without asking croniter again. A
+    console with thousands of closures reads its clock, its timeline and its list from one."""
+
+    def __init__(self, closures: Sequence[Closure], t0: datetime, t1: datetime, tz: tzinfo) -> None:
+        self.t0, self.t1 = t0.astimezone(UTC), t1.astimezone(UTC)
+        self.order = tuple(c.id for c in closures)
+        cache: WindowCache = {}
+        self.intervals = {c.id: merged_occurrences(c, self.t0, self.t1, tz, cache) for c in closures}
+
+    def covers(self, at: datetime) -> bool:
+        return self.t0 <= at.astimezone(UTC) < self.t1
+
+    def active_at(self, at: datetime) -> tuple[str, ...]:
+        """The ids active at ``at`` (which must lie in the span), in file order."""
+        at = at.astimezone(UTC)
+        return tuple(cid for cid in self.order if any(s <= at < e for s, e in self.intervals[cid]))
+
+    def interval_at_or_after(self, closure_id: str, at: datetime) -> tuple[datetime, datetime] | None:
+        """The first interval of the closure that ends after ``at``, within the span."""
+        at = at.astimezone(UTC)
+        return next(((s, e) for s, e in self.intervals.get(closure_id, ()) if e > at), None)

@@ -10,6 +10,7 @@ This module wraps croniter and turns its errors into ours; it never reads the cl
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from datetime import date, datetime, time, timedelta, tzinfo
 from typing import Iterator, Union
@@ -31,13 +32,20 @@ DAY_ALIASES = {
 
 def days_to_cron(days: object) -> str:
     """The cron day-of-week field for ``days`` (``weekdays``, ``mon-fri``, ``sat,sun``, ``1-5``)."""
-    if days is None:
-        return "*"
     if isinstance(days, list):
         days = ",".join(str(d) for d in days)
     if isinstance(days, int) and not isinstance(days, bool):
         days = str(days)
-    if not isinstance(days, str) or not days.strip():
+    if days is not None and not isinstance(days, str):
+        raise WindowError(f"days {days!r} must be daily, weekdays, weekends, mon-fri, sat,sun or a cron day list")
+    return _days_field(days)
+
+
+@functools.lru_cache(maxsize=256)
+def _days_field(days: str | None) -> str:
+    if days is None:
+        return "*"
+    if not days.strip():
         raise WindowError(f"days {days!r} must be daily, weekdays, weekends, mon-fri, sat,sun or a cron day list")
     text = days.strip().lower().replace(" ", "")
     field_ = DAY_ALIASES.get(text, text)

@@ -45,6 +45,8 @@ from .prompts import AskText
 from .saving import SaveFlow
 
 PLACE_SNAP = 3  # squares: s/g near a named place pick the place
+LIST_ROWS = 40  # closures the list shows around the selection
+MAX_LANES = 200  # the timeline has room for a few lanes; beyond this many nobody could read them
 ROBOT_NEWS = ("replan", "blocked", "escape", "arrived", "resume", "stuck", "stopped")
 
 
@@ -166,10 +168,15 @@ class ConsoleScreen(Screen):
 
     def update_list(self) -> None:
         s, widget = self.session, self.query_one(ClosureList)
-        now = self.clock.now
+        now, ledger = self.clock.now, s.ledger()
+        # The rows around the selection only: words for ten thousand closures nobody can see cost seconds.
+        index = next((i for i, c in enumerate(s.closures) if c.id == s.selected), 0)
+        first = max(0, min(index - LIST_ROWS // 2, len(s.closures) - LIST_ROWS))
+        shown = s.closures[first : first + LIST_ROWS]
         widget.rows = tuple(
-            Row(c.id, c.title, s.state_of(c), when_text(c, now, s.tz), windows_text(c)) for c in s.closures
+            Row(c.id, c.title, s.state_of(c), when_text(c, now, s.tz, ledger), windows_text(c)) for c in shown
         )
+        widget.hidden = (first, len(s.closures) - first - len(shown))
         widget.selected = s.selected
         widget.dirty = s.dirty
         name = s.doc.path.name if s.doc.path else "new schedule"
@@ -177,24 +184,25 @@ class ConsoleScreen(Screen):
 
     def _day_shown(self) -> tuple[datetime, datetime]:
         """The timeline's span: from two hours before now (on the hour), for 24 hours."""
-        start = self.clock.now.astimezone(self.session.tz).replace(minute=0, second=0, microsecond=0)
-        start -= timedelta(hours=2)
+        start = self.session.day_start(self.clock.now)
         return start, start + timedelta(hours=24)
 
     def update_timeline(self) -> None:
         widget, s = self.query_one(Timeline), self.session
         start, end = self._day_shown()
         span = (end - start).total_seconds()
+        intervals = s.ledger().intervals  # the same day, worked out once per edit
         widget.lanes = tuple(
             Lane(
                 c.id,
                 tuple(
-                    ((a - start).total_seconds() / span, (b - start).total_seconds() / span)
-                    for a, b in c.occurrences(start, end, s.tz)
+                    ((max(a, start) - start).total_seconds() / span, (min(b, end) - start).total_seconds() / span)
+                    for a, b in intervals.get(c.id, ())
+                    if a < end
                 ),
                 s.state_of(c),
             )
-            for c in s.closures
+            for c in s.closures[:MAX_LANES]
         )
         widget.start_hour = start.hour
         widget.now_frac = (self.clock.now - start).total_seconds() / span

@@ -31,6 +31,7 @@ class ClosureList(Widget):
     selected: reactive[str | None] = reactive(None)
     dirty: reactive[bool] = reactive(False)
     title: reactive[str] = reactive("Closures")
+    hidden: reactive[tuple[int, int]] = reactive((0, 0), layout=True)  # closures not shown above, below
 
     @dataclass
     class Selected(Message):
@@ -43,6 +44,9 @@ class ClosureList(Widget):
         text.append(head[:width] + "\n", style="bold")
         if not self.rows:
             text.append(" none yet: press n to box one\n", style="dim")
+        above, below = self.hidden
+        if above:
+            text.append(f"   ↑ {above:,} more (c selects the next)\n"[: width + 1], style="dim")
         for row in self.rows:
             mark, colour = MARK[row.state]
             chosen = row.id == self.selected
@@ -52,15 +56,17 @@ class ClosureList(Widget):
             text.append(f"{name:<{width - 3}}"[: width - 3] + "\n", style=f"bold {line_style}".strip())
             text.append(f"   {row.when}"[:width] + "\n", style="dim")
             text.append(f"   {row.window}"[:width] + "\n", style="dim italic")
+        if below:
+            text.append(f"   ↓ {below:,} more"[:width] + "\n", style="dim")
         return text
 
     def get_content_height(self, container, viewport, width: int) -> int:
-        return 1 + max(1, 3 * len(self.rows))
+        return 1 + max(1, 3 * len(self.rows)) + sum(1 for n in self.hidden if n)
 
     def on_click(self, event: events.Click) -> None:
         offset = event.get_content_offset(self)
         if offset is None or offset.y < 1:
             return
-        index = (offset.y - 1) // 3
+        index = (offset.y - 1 - (1 if self.hidden[0] else 0)) // 3
         if 0 <= index < len(self.rows):
             self.post_message(self.Selected(self.rows[index].id))
