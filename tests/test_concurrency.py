@@ -18,6 +18,10 @@ WRITER = textwrap.dedent("""\
     from tvo_core.schedules.schedule_file import ScheduleDocument
     from tvo_core.schedules.windows import AlwaysWindow
     path, name, count = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    if name == "slow":  # a slow disk: time passes between "is it as I read it?" and the rename
+        import tvo_core.safe_write as sw
+        replace = sw._replace
+        sw._replace = lambda *a, **k: (time.sleep(0.03), replace(*a, **k))[1]
     saved = conflicts = 0
     deadline = time.monotonic() + 60
     for i in range(count):
@@ -40,19 +44,19 @@ def test_two_processes_saving_at_once_lose_no_edit(tmp_path):
     schedule = site_copy(tmp_path)
     writers = [
         subprocess.Popen(
-            [sys.executable, "-c", WRITER, str(schedule), name, "60"],
+            [sys.executable, "-c", WRITER, str(schedule), name, "30"],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
         )
-        for name in ("left", "right")
+        for name in ("slow", "quick")
     ]
     reported: list[str] = []
     for proc in writers:
         out, err = proc.communicate(timeout=120)
         assert proc.returncode == 0, err
         reported += out.split()
-    assert len(reported) == 120, "every writer got all its saves in (re-reading on a conflict)"
+    assert len(reported) == 60, "every writer got all its saves in (re-reading on a conflict)"
     final = {c.id for c in load_schedule(schedule).closures}
     lost = sorted(set(reported) - final)
     assert lost == [], f"{len(lost)} reported saves were overwritten: {lost[:5]}"
