@@ -447,3 +447,34 @@ async def test_user_text_with_markup_brackets_never_crashes_the_console(tmp_path
         await pilot.press("ctrl+s")  # saved; the toast names a[/b].yaml
         await settle(pilot)
         assert app.is_running and not app.main_screen.session.dirty
+
+
+async def test_the_console_warns_of_a_leaking_closure_and_w_seals_it(tmp_path):
+    """A closure 0.6 m short of the wall: the TurtleBot's route slips through, the console says so,
+    and w stretches the box to the wall (then there is no route)."""
+    from datetime import datetime
+
+    from tvo_core.maps.grid import OccupancyGrid
+    from tvo_core.maps.mapio import save_map
+    from tvo_core.schedules.timeparse import UTC
+
+    walls = np.ones((60, 80), np.int8) * 100
+    walls[10:50, :] = 0  # a corridor 2 m wide
+    save_map(OccupancyGrid(walls, 0.05), tmp_path / "corridor")
+    schedule = tmp_path / "s.yaml"
+    schedule.write_text(
+        "version: 1\ntimezone: UTC\nmap: corridor.yaml\nplaces: {S: [5, 30], G: [75, 30]}\n"
+        "closures:\n  - id: works\n    rect: [40, 22, 44, 50]\n    windows:\n      - always: true\n"
+    )
+    app = make_app(schedule=schedule, now=datetime(2026, 12, 14, 9, tzinfo=UTC), robot="turtlebot")
+    app.animation_level = "none"
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        assert [g.closure for g in screen.planner.gaps] == ["works"]
+        assert screen.path is not None
+        await pilot.press("w")
+        await settle(pilot)
+        assert screen.session.closure("works").rect.as_list() == [40, 10, 44, 50]
+        assert screen.path is None and "no route" in screen.route_text()
+        assert screen.session.dirty
