@@ -121,3 +121,32 @@ def test_the_shipped_demo_is_never_the_file_a_session_saves_to():
     assert session.demo  # the console asks where to save a copy; mark_saved clears it
     session.mark_saved()
     assert not session.demo
+
+
+def test_the_presenter_says_what_the_widgets_show(tmp_path):
+    """Rows, lanes, status and news from the session alone: no Textual."""
+    from datetime import timedelta
+
+    from tvo_tui.editing import Change
+    from tvo_tui.presenting import LIST_ROWS, change_news, closure_rows, day_lanes, mode_text, status_line
+
+    session = session_at(tmp_path, 12)
+    rows, hidden, title = closure_rows(session, session.clock.now)
+    assert [(r.id, r.state, r.when) for r in rows] == [("cafeteria", "active", "closed until 13:30")]
+    assert hidden == (0, 0) and title == "Closures · lunch.yaml"
+    for i in range(60):
+        session.put(Closure(f"x{i}", Rect(i, 0, i + 1, 1), windows=(AlwaysWindow(),)))
+    session.select("x30")
+    rows, hidden, _ = closure_rows(session, session.clock.now)
+    assert len(rows) == LIST_ROWS and "x30" in [r.id for r in rows] and sum(hidden) == 61 - LIST_ROWS
+    start = session.day_start(session.clock.now)
+    lane = day_lanes(session, start, start + timedelta(hours=24))[0]
+    assert lane.name == "cafeteria" and lane.spans == ((1.5 / 24, 3.5 / 24),)  # 11:30-13:30 from 10:00
+    assert mode_text(session, Rect(0, 0, 3, 2), None, False) == "BOX 3 x 2 px"
+    status = status_line(session, (1, 2), (0.1, 0.2), "", "2478 px", "TurtleBot")
+    assert status.active[0] == "cafeteria" and status.robot == "TurtleBot"
+    news = change_news(Change(session.clock.now, ("a",), ("b",)), TOKYO)
+    assert [n[:2] for n in news] == [
+        ("'a' is closed from 12:00", "Window opened"),
+        ("'b' is open again from 12:00", "Window closed"),
+    ]

@@ -31,23 +31,21 @@ from tvo_core.schedules.timeparse import parse_when
 from .. import keys
 from ..clock import SimClock
 from ..editing import Change, EditSession
-from ..formatting import route_text, when_text, windows_text
-from ..widgets.closure_list import ClosureList, Row
-from ..widgets.map_view import MapView, Overlay
+from ..formatting import route_text, windows_text
+from ..presenting import change_news, closure_rows, day_lanes, map_overlay, mode_text, robot_news, status_line
+from ..widgets.closure_list import ClosureList
+from ..widgets.map_view import MapView
 from ..widgets.robot_driver import RobotDriver
 from ..widgets.route_planner import RoutePlanner
 from ..widgets.serve_status import ServeStatus
-from ..widgets.status_bar import Status, StatusBar
-from ..widgets.timeline import Lane, Timeline
+from ..widgets.status_bar import StatusBar
+from ..widgets.timeline import Timeline
 from .closure_dialog import ClosureDialog, DialogResult
 from .help import HelpScreen
 from .prompts import AskText
 from .saving import SaveFlow
 
 PLACE_SNAP = 3  # squares: s/g near a named place pick the place
-LIST_ROWS = 40  # closures the list shows around the selection
-MAX_LANES = 200  # the timeline has room for a few lanes; beyond this many nobody could read them
-ROBOT_NEWS = ("replan", "blocked", "escape", "arrived", "resume", "stuck", "stopped")
 
 
 class ConsoleScreen(Screen):
@@ -142,20 +140,10 @@ class ConsoleScreen(Screen):
         self.request_plan()
 
     def update_map(self) -> None:
-        s = self.session
-        selected = s.selected_closure
         frame = self.robot_frame
         path = frame.path if frame is not None and self.driver.driving else (self.path.cells if self.path else None)
-        self.map_view.overlay = Overlay(
-            closures=tuple((c.rect, s.state_of(c)) for c in s.closures),
-            selected=selected.rect if selected else None,
-            path=path,
-            start=s.start,
-            goal=s.goal,
-            robot=(frame.x, frame.y, frame.theta) if frame is not None else None,
-            scan=self.scan_points() if self.show_scan else None,
-            body_radius=self.robot.radius / self.grid.resolution,
-        )
+        scan = self.scan_points() if self.show_scan else None
+        self.map_view.overlay = map_overlay(self.session, path, frame, scan, self.robot.radius / self.grid.resolution)
 
     def scan_points(self) -> np.ndarray | None:
         """Where the laser's beams hit, seen from the robot (or from the start when idle)."""
@@ -167,20 +155,9 @@ class ConsoleScreen(Screen):
         return hits_in_pixels(self.grid, start[0] + 0.5, start[1] + 0.5, 0.0) if start is not None else None
 
     def update_list(self) -> None:
-        s, widget = self.session, self.query_one(ClosureList)
-        now, ledger = self.clock.now, s.ledger()
-        # The rows around the selection only: words for ten thousand closures nobody can see cost seconds.
-        index = next((i for i, c in enumerate(s.closures) if c.id == s.selected), 0)
-        first = max(0, min(index - LIST_ROWS // 2, len(s.closures) - LIST_ROWS))
-        shown = s.closures[first : first + LIST_ROWS]
-        widget.rows = tuple(
-            Row(c.id, c.title, s.state_of(c), when_text(c, now, s.tz, ledger), windows_text(c)) for c in shown
-        )
-        widget.hidden = (first, len(s.closures) - first - len(shown))
-        widget.selected = s.selected
-        widget.dirty = s.dirty
-        name = s.doc.path.name if s.doc.path else "new schedule"
-        widget.title = f"Closures · {name}{' (demo)' if s.demo else ''}"
+        widget = self.query_one(ClosureList)
+        widget.rows, widget.hidden, widget.title = closure_rows(self.session, self.clock.now)
+        widget.selected, widget.dirty = self.session.selected, self.session.dirty
 
     def _day_shown(self) -> tuple[datetime, datetime]:
         """The timeline's span: from two hours before now (on the hour), for 24 hours."""
@@ -190,45 +167,19 @@ class ConsoleScreen(Screen):
     def update_timeline(self) -> None:
         widget, s = self.query_one(Timeline), self.session
         start, end = self._day_shown()
-        span = (end - start).total_seconds()
-        intervals = s.ledger().intervals  # the same day, worked out once per edit
-        widget.lanes = tuple(
-            Lane(
-                c.id,
-                tuple(
-                    ((max(a, start) - start).total_seconds() / span, (min(b, end) - start).total_seconds() / span)
-                    for a, b in intervals.get(c.id, ())
-                    if a < end
-                ),
-                s.state_of(c),
-            )
-            for c in s.closures[:MAX_LANES]
-        )
+        widget.lanes = day_lanes(s, start, end)
         widget.start_hour = start.hour
-        widget.now_frac = (self.clock.now - start).total_seconds() / span
+        widget.now_frac = (self.clock.now - start).total_seconds() / (end - start).total_seconds()
         if self._started:
             ends = (s.start, s.goal) if s.start is not None and s.goal is not None else None
             widget.request_forecast((ends, start, s.generation), self.body, s.closures, ends, start, end, s.tz)
 
     def update_status(self) -> None:
-        s, view, frame = self.session, self.map_view, self.robot_frame
-        box = view.box
-        if box is not None:
-            mode = f"{f'REDRAW {s.reshaping}' if s.reshaping else 'BOX'} {box.width} x {box.height} px"
-        elif self.driver.driving and frame is not None:
-            mode = f"ROBOT {frame.status} {frame.speed:.2f} m/s"
-        else:
-            mode = ""
-        self.query_one(StatusBar).status = Status(
-            cell=view.cursor,
-            world=self.grid.cell_centre_world(*view.cursor),
-            local=self.clock.now.astimezone(s.tz),
-            clock_label=self.clock.label(),
-            active=s.active_ids,
-            mode=mode,
-            route=self.route_text(),
-            robot=f"{self.robot.name} r {self.robot.radius:.3f} m",
-        )
+        view, s = self.map_view, self.session
+        mode = mode_text(s, view.box, self.robot_frame, self.driver.driving)
+        robot = f"{self.robot.name} r {self.robot.radius:.3f} m"
+        world = self.grid.cell_centre_world(*view.cursor)
+        self.query_one(StatusBar).status = status_line(s, view.cursor, world, mode, self.route_text(), robot)
 
     @property
     def path(self) -> Route | None:
@@ -279,16 +230,8 @@ class ConsoleScreen(Screen):
 
     @on(RobotDriver.Moved)
     def _robot_moved(self, message: RobotDriver.Moved) -> None:
-        for frame in message.frames:
-            for event in frame.events:
-                if event.kind in ROBOT_NEWS:
-                    warn = event.kind in ("blocked", "stuck", "stopped")
-                    self.notify(
-                        event.detail,
-                        title=f"Robot: {event.kind}",
-                        markup=False,
-                        severity="warning" if warn else "information",
-                    )
+        for text, title, severity in robot_news(message.frames):
+            self.notify(text, title=title, severity=severity, markup=False)  # type: ignore[arg-type]
         self.update_map()
         self.update_status()
 
@@ -307,11 +250,8 @@ class ConsoleScreen(Screen):
         self.update_timeline()
 
     def _announce(self, change: Change) -> None:
-        at = f"{change.at.astimezone(self.session.tz):%H:%M}"
-        for cid in change.opened:
-            self.notify(f"'{cid}' is closed from {at}", title="Window opened", markup=False)
-        for cid in change.closed:
-            self.notify(f"'{cid}' is open again from {at}", title="Window closed", markup=False)
+        for text, title, _ in change_news(change, self.session.tz):
+            self.notify(text, title=title, markup=False)
 
     # -- messages up from the widgets -----------------------------------------------------------
 

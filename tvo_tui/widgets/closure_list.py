@@ -11,17 +11,9 @@ from textual.reactive import reactive
 from textual.widget import Widget
 
 from .. import palette as P
+from ..views import Row
 
 MARK = {"active": ("●", P.HEX[P.ACTIVE]), "later": ("○", P.HEX[P.LATER]), "off": ("◌", P.HEX[P.OFF])}
-
-
-@dataclass(frozen=True)
-class Row:
-    id: str
-    title: str
-    state: str  # active, later, off
-    when: str  # "closes 13:30", "opens 11:30 tomorrow", "disabled", "never"
-    window: str  # "11:30-13:30 daily"
 
 
 class ClosureList(Widget):

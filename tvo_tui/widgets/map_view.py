@@ -34,22 +34,9 @@ from tvo_core.maps.grid import OccupancyGrid
 
 from .. import keys
 from .. import palette as P
+from ..views import Overlay
 
 ARROWS = "→↗↑↖←↙↓↘"
-
-
-@dataclass(frozen=True, eq=False)
-class Overlay:
-    """What to draw over the map. Closures come as (rect, state) with state active/later/off."""
-
-    closures: tuple[tuple[Rect, str], ...] = ()
-    selected: Rect | None = None
-    path: np.ndarray | None = None
-    start: tuple[int, int] | None = None
-    goal: tuple[int, int] | None = None
-    robot: tuple[float, float, float] | None = None  # pixels x, y and heading (rad, y up)
-    scan: np.ndarray | None = None  # (N, 2) pixels where the laser's beams hit
-    body_radius: float = 0.0  # pixels: the robot's radius, to draw the ground its body sweeps
 
 
 def downsample(grid: OccupancyGrid, scale: int) -> np.ndarray:

@@ -2,29 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from datetime import datetime
-
 from rich.text import Text
 from textual.reactive import reactive
 from textual.widget import Widget
 
+from ..views import Status
+
 #: Narrower than this, the bar says the same facts in fewer words.
 WIDE = 100
-
-
-@dataclass(frozen=True)
-class Status:
-    """What the bar shows; it picks the words to fit its width."""
-
-    cell: tuple[int, int] = (0, 0)
-    world: tuple[float, float] = (0.0, 0.0)
-    local: datetime | None = None  # the clock, in the schedule's zone
-    clock_label: str = ""
-    active: tuple[str, ...] = ()
-    mode: str = ""  # "BOX 12 x 4 px", "ROBOT driving 0.70 m/s"
-    route: str = ""
-    robot: str = ""  # the robot planned for: its name and radius
 
 
 class StatusBar(Widget):

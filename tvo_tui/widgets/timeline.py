@@ -18,16 +18,10 @@ from tvo_core.planning.forecast import Stretch, forecast
 from tvo_core.schedules.closure import Closure
 
 from .. import palette as P
+from ..views import Lane
 
 SPARK = "▁▂▃▄▅▆▇█"
 LABEL = 12
-
-
-@dataclass(frozen=True)
-class Lane:
-    name: str
-    spans: tuple[tuple[float, float], ...]  # fractions of the window [0, 1)
-    state: str
 
 
 class Timeline(Widget):

@@ -1,0 +1,118 @@
+"""From the editing session to what each widget shows: rows, lanes, the map's overlay, the status.
+
+Plain functions over plain data, no Textual (an import contract says so): the screen calls them
+and sets the results on its widgets, and unit tests call them directly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from datetime import datetime, tzinfo
+
+import numpy as np
+
+from tvo_core.maps.geometry import Rect
+from tvo_core.robot.simulate import Frame
+
+from .editing import Change, EditSession
+from .formatting import when_text, windows_text
+from .views import Lane, Overlay, Row, Status
+
+LIST_ROWS = 40  # closures the list shows around the selection
+MAX_LANES = 200  # the timeline has room for a few lanes; beyond this many nobody could read them
+ROBOT_NEWS = ("replan", "blocked", "escape", "arrived", "resume", "stuck", "stopped")
+Note = tuple[str, str, str]  # text, title, severity
+
+
+def closure_rows(session: EditSession, now: datetime) -> tuple[tuple[Row, ...], tuple[int, int], str]:
+    """The list's rows around the selection (words for thousands nobody sees would cost seconds),
+    how many are hidden above and below, and its title."""
+    closures = session.closures
+    ledger = session.ledger(now)
+    index = next((i for i, c in enumerate(closures) if c.id == session.selected), 0)
+    first = max(0, min(index - LIST_ROWS // 2, len(closures) - LIST_ROWS))
+    shown = closures[first : first + LIST_ROWS]
+    rows = tuple(
+        Row(c.id, c.title, session.state_of(c), when_text(c, now, session.tz, ledger), windows_text(c)) for c in shown
+    )
+    name = session.doc.path.name if session.doc.path else "new schedule"
+    title = f"Closures · {name}{' (demo)' if session.demo else ''}"
+    return rows, (first, len(closures) - first - len(shown)), title
+
+
+def day_lanes(session: EditSession, start: datetime, end: datetime) -> tuple[Lane, ...]:
+    """Each closure's windows over ``[start, end)`` as fractions of it, from the session's ledger."""
+    span = (end - start).total_seconds()
+    intervals = session.ledger().intervals  # the same day, worked out once per edit
+    return tuple(
+        Lane(
+            c.id,
+            tuple(
+                ((max(a, start) - start).total_seconds() / span, (min(b, end) - start).total_seconds() / span)
+                for a, b in intervals.get(c.id, ())
+                if a < end
+            ),
+            session.state_of(c),
+        )
+        for c in session.closures[:MAX_LANES]
+    )
+
+
+def map_overlay(
+    session: EditSession, path: np.ndarray | None, frame: Frame | None, scan: np.ndarray | None, body_radius: float
+) -> Overlay:
+    selected = session.selected_closure
+    return Overlay(
+        closures=tuple((c.rect, session.state_of(c)) for c in session.closures),
+        selected=selected.rect if selected else None,
+        path=path,
+        start=session.start,
+        goal=session.goal,
+        robot=(frame.x, frame.y, frame.theta) if frame is not None else None,
+        scan=scan,
+        body_radius=body_radius,
+    )
+
+
+def mode_text(session: EditSession, box: Rect | None, frame: Frame | None, driving: bool) -> str:
+    """The status bar's mode: a box being drawn, the robot under way, or nothing."""
+    if box is not None:
+        return f"{f'REDRAW {session.reshaping}' if session.reshaping else 'BOX'} {box.width} x {box.height} px"
+    if driving and frame is not None:
+        return f"ROBOT {frame.status} {frame.speed:.2f} m/s"
+    return ""
+
+
+def status_line(
+    session: EditSession, cell: tuple[int, int], world: tuple[float, float], mode: str, route: str, robot: str
+) -> Status:
+    clock = session.clock
+    return Status(
+        cell=cell,
+        world=world,
+        local=clock.now.astimezone(session.tz),
+        clock_label=clock.label(),
+        active=session.active_ids,
+        mode=mode,
+        route=route,
+        robot=robot,
+    )
+
+
+def robot_news(frames: Sequence[Frame]) -> list[Note]:
+    """The robot's events worth a toast: replans, escapes, waiting, arrival."""
+    out = []
+    for frame in frames:
+        for event in frame.events:
+            if event.kind in ROBOT_NEWS:
+                warn = event.kind in ("blocked", "stuck", "stopped")
+                out.append((event.detail, f"Robot: {event.kind}", "warning" if warn else "information"))
+    return out
+
+
+def change_news(change: Change, tz: tzinfo) -> list[Note]:
+    """What a window opening or closing tells the operator."""
+    at = f"{change.at.astimezone(tz):%H:%M}"
+    return [(f"'{cid}' is closed from {at}", "Window opened", "information") for cid in change.opened] + [
+        (f"'{cid}' is open again from {at}", "Window closed", "information") for cid in change.closed
+    ]

@@ -1,0 +1,58 @@
+"""What the widgets show, as plain data: the console's presenter builds these, the widgets draw them.
+
+No Textual here (an import contract says so), so the words and numbers the operator sees are
+unit-tested without a terminal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from datetime import datetime
+
+import numpy as np
+
+from tvo_core.maps.geometry import Rect
+
+
+@dataclass(frozen=True)
+class Row:
+    id: str
+    title: str
+    state: str  # active, later, off
+    when: str  # "closes 13:30", "opens 11:30 tomorrow", "disabled", "never"
+    window: str  # "11:30-13:30 daily"
+
+
+@dataclass(frozen=True)
+class Lane:
+    name: str
+    spans: tuple[tuple[float, float], ...]  # fractions of the window [0, 1)
+    state: str
+
+
+@dataclass(frozen=True, eq=False)
+class Overlay:
+    """What to draw over the map. Closures come as (rect, state) with state active/later/off."""
+
+    closures: tuple[tuple[Rect, str], ...] = ()
+    selected: Rect | None = None
+    path: np.ndarray | None = None
+    start: tuple[int, int] | None = None
+    goal: tuple[int, int] | None = None
+    robot: tuple[float, float, float] | None = None  # pixels x, y and heading (rad, y up)
+    scan: np.ndarray | None = None  # (N, 2) pixels where the laser's beams hit
+    body_radius: float = 0.0  # pixels: the robot's radius, to draw the ground its body sweeps
+
+
+@dataclass(frozen=True)
+class Status:
+    """What the bar shows; it picks the words to fit its width."""
+
+    cell: tuple[int, int] = (0, 0)
+    world: tuple[float, float] = (0.0, 0.0)
+    local: datetime | None = None  # the clock, in the schedule's zone
+    clock_label: str = ""
+    active: tuple[str, ...] = ()
+    mode: str = ""  # "BOX 12 x 4 px", "ROBOT driving 0.70 m/s"
+    route: str = ""
+    robot: str = ""  # the robot planned for: its name and radius
