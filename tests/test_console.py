@@ -478,3 +478,16 @@ async def test_the_console_warns_of_a_leaking_closure_and_w_seals_it(tmp_path):
         assert screen.session.closure("works").rect.as_list() == [40, 10, 44, 50]
         assert screen.path is None and "no route" in screen.route_text()
         assert screen.session.dirty
+
+
+async def test_ctrl_q_asks_about_unsaved_changes_as_q_does():
+    app = demo_app(11)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        app.main_screen.session.remove("cafeteria")
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        assert isinstance(app.screen, Choose) and app.is_running
+        await pilot.press("escape")
+        await pilot.pause()
+        assert app.is_running

@@ -53,3 +53,33 @@ def test_subcommand_help_and_the_robot_choices_are_shared():
 def test_map_needs_an_action():
     out = run_tvo("map")
     assert out.returncode == 2 and "ACTION" in out.stderr
+
+
+def test_times_as_operators_write_them_and_sensible_defaults():
+    """HH:MM (today, in the schedule's zone) wherever a time is asked; --schedule without --at
+    means now; a timeline without a span is the next 24 hours; a negative metre point after
+    --start needs no '='."""
+    import json
+
+    maps, schedules = ROOT / "maps", ROOT / "schedules"
+    plan = [
+        "plan",
+        str(maps / "building.yaml"),
+        "--schedule",
+        str(schedules / "lunch.yaml"),
+        "--start",
+        "S",
+        "--goal",
+        "G",
+        "--json",
+    ]
+    at_noon = json.loads(run_tvo(*plan, "--at", "12:00").stdout)
+    assert at_noon["at"].endswith("T12:00:00+09:00") and at_noon["active"] == ["cafeteria"]
+    assert run_tvo(*plan).returncode == 0, "--schedule without --at plans for now"
+    span = json.loads(run_tvo("timeline", str(schedules / "lunch.yaml"), "--json").stdout)["intervals"]
+    from datetime import datetime
+
+    first, last = datetime.fromisoformat(span[0]["start"]), datetime.fromisoformat(span[-1]["end"])
+    assert (last - first).total_seconds() == 24 * 3600
+    negative = run_tvo("plan", str(maps / "building.yaml"), "--start", "-1m,2m", "--goal", "760,1255")
+    assert "expected one argument" not in negative.stderr and "(80, 1207)" in negative.stderr

@@ -25,7 +25,14 @@ class TvoApp(App):
     CSS_PATH = "tvo.tcss"
     TITLE = "tvo"
     COMMANDS = App.COMMANDS | {ConsoleCommands}
-    BINDINGS = [Binding("ctrl+p", "command_palette", "Commands", id="command_palette", show=False)]
+    BINDINGS = [
+        Binding("ctrl+p", "command_palette", "Commands", id="command_palette", show=False),
+        # Every way out asks about unsaved changes, as q does (Textual's own ctrl+q would not).
+        Binding("ctrl+q", "quit", "Quit", id="quit_ctrl_q", show=False, priority=True),
+    ]
+
+    async def action_quit(self) -> None:
+        self.main_screen.action_quit()
 
     def __init__(
         self,

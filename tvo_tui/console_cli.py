@@ -19,7 +19,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     console = sub.add_parser("console", help="open the operator console (the default command)")
     console.add_argument("file", nargs="?", help="a map YAML or a schedule YAML (default: the bundled demo)")
     console.add_argument("--schedule", metavar="FILE", help="with a map: the schedule to edit (created on save)")
-    console.add_argument("--at", metavar="ISO", help="start the clock at this time instead of now (paused)")
+    console.add_argument(
+        "--at", metavar="TIME", help="start the clock here, paused: ISO or HH:MM today (default: now, running)"
+    )
     add_robot(console)
     console.set_defaults(run=run)
 
@@ -36,7 +38,7 @@ def _is_map_yaml(path: Path) -> bool:
 
 def run(options: argparse.Namespace) -> Outcome:
     from tvo_core.data import demo_schedule
-    from tvo_core.schedules.timeparse import UTC, parse_instant
+    from tvo_core.schedules.timeparse import UTC, parse_when
 
     now: datetime = options.now or datetime.now(timezone.utc)  # the clock starts here unless --at says otherwise
     demo = options.file is None and options.schedule is None
@@ -64,7 +66,7 @@ def run(options: argparse.Namespace) -> Outcome:
         from tvo_core.schedules.schedule_file import check_schedule
 
         found, _ = check_schedule(schedule) if schedule else (None, [])
-        now = parse_instant(options.at, found.tz if found else UTC)
+        now = parse_when(options.at, found.tz if found else UTC, now)
     from .app import make_app
 
     app = make_app(

@@ -88,5 +88,5 @@ GROUPS = [
         "Route and time",
         ["set_start", "set_goal", "clock_back", "clock_forward", "jump_time", "run_pause", "faster", "slower"],
     ),
-    ("Console", ["help", "command_palette", "quit"]),
+    ("Console", ["help", "command_palette", "quit", "quit_ctrl_q"]),
 ]

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from collections.abc import Callable, Sequence
 from datetime import datetime
@@ -85,6 +86,24 @@ def _with_default_command(argv: list[str], names: set[str]) -> list[str]:
     return argv  # argparse says "invalid choice"; main turns that into "unknown command"
 
 
+_POINT_FLAGS = ("--start", "--goal")
+_NEGATIVE_POINT = re.compile(r"^-[0-9.][^,]*,")
+
+
+def _join_negative_points(argv: list[str]) -> list[str]:
+    """``--start -1.5m,2m`` as ``--start=-1.5m,2m``: argparse would take the value for an option."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        if argv[i] in _POINT_FLAGS and i + 1 < len(argv) and _NEGATIVE_POINT.match(argv[i + 1]):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
 def _looks_like_file(word: str) -> bool:
     return os.sep in word or Path(word).suffix.lower() in (".yaml", ".yml", ".pgm", ".png") or Path(word).exists()
 
@@ -103,7 +122,7 @@ def main(argv: Sequence[str] | None = None, *, now: datetime | None = None, extr
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
-    args = parser.parse_args(args_list)
+    args = parser.parse_args(_join_negative_points(args_list))
     args.now = now
     run: Callable[[argparse.Namespace], Outcome] | None = getattr(args, "run", None)
     if run is None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from datetime import datetime, tzinfo
 
 from ..errors import UsageError
 from ..robot.model import PRESETS
@@ -39,6 +40,19 @@ def output_prefix(text: str, flag: str = "-o") -> str:
             f"{flag} {text}: that is a folder; give a file prefix such as {text.rstrip('/') or '.'}/keepout"
         )
     return text
+
+
+TIME_HELP = "ISO (2026-12-14T12:00) or HH:MM today, in the schedule's zone"
+
+
+def when(text: str | None, tz: tzinfo, now: datetime | None) -> datetime:
+    """``--at`` and friends: ISO, or ``HH:MM`` on today's date, in the schedule's zone; none
+    given means now (the time the command line was started)."""
+    from ..schedules.timeparse import parse_when
+    from .clocks import WallClock
+
+    reference = now or WallClock().now()  # the launcher passes the time it was started
+    return reference if text is None else parse_when(text, tz, reference)
 
 
 def add_json(parser: argparse.ArgumentParser) -> None:

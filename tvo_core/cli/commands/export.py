@@ -7,8 +7,7 @@ import argparse
 from ...maps.mapio import load_map
 from ...ros.export import export_at
 from ...schedules.schedule_file import load_schedule
-from ...schedules.timeparse import parse_instant
-from ..options import add_json, output_prefix
+from ..options import TIME_HELP, add_json, output_prefix, when
 from ..output import Outcome
 
 
@@ -16,7 +15,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     export = sub.add_parser("export", help="write a Nav2 keepout mask (or the merged map) for an instant")
     export.add_argument("map", metavar="MAP.yaml")
     export.add_argument("--schedule", required=True, metavar="FILE")
-    export.add_argument("--at", required=True, metavar="ISO")
+    export.add_argument("--at", metavar="TIME", help=f"{TIME_HELP} (default: now)")
     export.add_argument("-o", "--output", required=True, metavar="PREFIX", help="writes PREFIX.yaml and PREFIX.pgm")
     export.add_argument(
         "--effective", action="store_true", help="write the merged map (map_server) instead of a keepout mask"
@@ -29,7 +28,7 @@ def run(args: argparse.Namespace) -> Outcome:
     prefix = output_prefix(args.output)
     grid = load_map(args.map)
     schedule = load_schedule(args.schedule, map_size=(grid.width, grid.height), now=args.now)
-    at = parse_instant(args.at, schedule.tz)
+    at = when(args.at, schedule.tz, args.now)
     meta, image, ids = export_at(grid, schedule.closures, at, schedule.tz, prefix, effective=args.effective)
     payload = {
         "yaml": str(meta),

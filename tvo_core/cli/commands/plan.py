@@ -10,7 +10,7 @@ from ...errors import UsageError
 from ...maps.mapio import load_map
 from ...planning.points import parse_point
 from ...robot.model import PRESETS
-from ..options import add_json
+from ..options import TIME_HELP, add_json, when
 from ..output import Outcome
 
 POINT_HELP = "X,Y in pixels, Xm,Ym in world metres (write --start=-1m,2m for negatives), or a place name"
@@ -36,7 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     plan.add_argument("--allow-unknown", action="store_true", help="let the path cross unknown cells")
     plan.add_argument("--schedule", metavar="FILE", help="apply the closures of this schedule")
-    plan.add_argument("--at", metavar="ISO", help="the time to plan at (with --schedule)")
+    plan.add_argument("--at", metavar="TIME", help=f"with --schedule: the time to plan at, {TIME_HELP} (default: now)")
     add_json(plan)
     plan.set_defaults(run=run)
 
@@ -67,11 +67,8 @@ def run(args: argparse.Namespace) -> Outcome:
     gaps: list = []
     if schedule is not None:
         from ...planning.with_closures import plan_at
-        from ...schedules.timeparse import parse_instant
 
-        if not args.at:
-            raise UsageError("--schedule needs --at ISO (the time to plan at)")
-        at = parse_instant(args.at, schedule.tz)
+        at = when(args.at, schedule.tz, args.now)
         from ...planning.gaps import gaps_used
 
         result = plan_at(base, schedule.closures, at, start, goal, schedule.tz, grow=grow)

@@ -11,8 +11,8 @@ from ...planning.points import parse_point
 from ...robot.model import PRESETS
 from ...robot.simulate import Frame, simulate
 from ...schedules.schedule_file import load_schedule
-from ...schedules.timeparse import iso, parse_instant
-from ..options import add_json, add_robot
+from ...schedules.timeparse import iso
+from ..options import TIME_HELP, add_json, add_robot, when
 from ..output import EXIT_NEGATIVE, EXIT_OK, Outcome
 
 
@@ -20,7 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     sim = sub.add_parser("simulate", help="drive a simulated robot from start to goal on the schedule")
     sim.add_argument("map", metavar="MAP.yaml")
     sim.add_argument("--schedule", required=True, metavar="FILE")
-    sim.add_argument("--at", required=True, metavar="ISO", help="departure time")
+    sim.add_argument("--at", metavar="TIME", help=f"departure: {TIME_HELP} (default: now)")
     sim.add_argument("--start", required=True, help="X,Y pixels, Xm,Ym metres, or a place name")
     sim.add_argument("--goal", required=True, help="as --start")
     add_robot(sim)
@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> Outcome:
     places = schedule.place_cells()
     start = parse_point(args.start, grid, places, "--start")
     goal = parse_point(args.goal, grid, places, "--goal")
-    depart = parse_instant(args.at, schedule.tz)
+    depart = when(args.at, schedule.tz, args.now)
     robot = PRESETS[args.robot]
     events: list[dict[str, Any]] = []
     planned: float | None = None

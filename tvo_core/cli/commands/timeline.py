@@ -3,28 +3,29 @@
 from __future__ import annotations
 
 import argparse
+from datetime import timedelta
 
 from ...errors import UsageError
 from ...schedules.schedule_file import load_schedule
 from ...schedules.timeline import timeline
-from ...schedules.timeparse import iso, parse_instant
-from ..options import add_json
+from ...schedules.timeparse import iso
+from ..options import TIME_HELP, add_json, when
 from ..output import Outcome
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     tl = sub.add_parser("timeline", help="which closures apply when, over a span of time")
     tl.add_argument("schedule", metavar="FILE")
-    tl.add_argument("--from", dest="t_from", required=True, metavar="ISO")
-    tl.add_argument("--to", dest="t_to", required=True, metavar="ISO")
+    tl.add_argument("--from", dest="t_from", metavar="TIME", help=f"{TIME_HELP} (default: now)")
+    tl.add_argument("--to", dest="t_to", metavar="TIME", help="as --from (default: 24 hours after --from)")
     add_json(tl)
     tl.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> Outcome:
     schedule = load_schedule(args.schedule, now=args.now)
-    t0 = parse_instant(args.t_from, schedule.tz)
-    t1 = parse_instant(args.t_to, schedule.tz)
+    t0 = when(args.t_from, schedule.tz, args.now)
+    t1 = when(args.t_to, schedule.tz, args.now) if args.t_to else t0 + timedelta(hours=24)
     if t1 <= t0:
         raise UsageError(f"--to {args.t_to} is not after --from {args.t_from}")
     segments = timeline(schedule.closures, t0, t1, schedule.tz)
