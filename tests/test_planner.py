@@ -202,3 +202,15 @@ def test_jps_and_astar_agree_on_a_real_sized_map():
     planner = Planner(blocked)
     for goal in [(152, 1187), (1001, 402), s]:
         assert planner.plan(s, goal).length == pytest.approx(plan(blocked, s, goal, algorithm="astar").length, abs=1e-9)
+
+
+def test_a_corridor_longer_than_int16_is_planned_exactly():
+    """Jump distances past 32,767 cells once wrapped around and gave a false NoPathError."""
+    from tvo_core.planning.planner import Planner
+
+    corridor = np.zeros((1, 40000), bool)
+    jps, astar = Planner(corridor), Planner(corridor, algorithm="astar")
+    for start, goal in (((5, 0), (39000, 0)), ((39999, 0), (0, 0)), ((100, 0), (33000, 0))):
+        assert jps.plan(start, goal).length == astar.plan(start, goal).length == abs(goal[0] - start[0])
+    tall = np.zeros((40000, 3), bool)
+    assert Planner(tall).plan((1, 10), (1, 39990)).length == 39980

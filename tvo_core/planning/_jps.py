@@ -76,9 +76,9 @@ def _scan(grid, forced, table):
 
 
 def jump_tables(grid: np.ndarray, *, compiled: bool = True) -> np.ndarray:
-    """(4, H, W) int16 over a padded grid: for each direction, the distance to the next jump
+    """(4, H, W) int32 over a padded grid: for each direction, the distance to the next jump
     point if positive, else minus the number of free cells before a wall."""
-    table = np.zeros((4,) + grid.shape, np.int16)
+    table = np.zeros((4,) + grid.shape, np.int32)  # int16 wrapped past 32,767 cells: a false "no path"
     (_scan if compiled else _scan.py_func)(grid, forced_masks(grid), table)
     return table
 
