@@ -456,3 +456,15 @@ def test_an_output_folder_that_goes_away_is_logged_and_retried(tmp_path):
             lambda: state(out).get("error") is None and state(out).get("active") == ["lift-repair"],
             what="the state to say so",
         )
+
+
+def test_a_fifo_swapped_in_for_the_schedule_is_refused_not_waited_on(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    with serving(str(schedule), "--out", str(out), "--clock-start", "2026-12-14T09:00") as proc:
+        wait_for(lambda: log_lines(out), what="the start")
+        schedule.unlink()
+        os.mkfifo(schedule)  # reading this would block for ever
+        error = wait_for(lambda: state(out).get("error"), what="the refusal")
+        assert "FIFO" in error and proc.poll() is None
+        assert state(out)["active"] == [], "the last good schedule stays in force"

@@ -32,9 +32,10 @@ from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any, Protocol
 
-from ..errors import TvoError, WriteError
+from ..errors import ReadError, TvoError, WriteError
 from ..maps.grid import OccupancyGrid
 from ..maps.mapio import load_map
+from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from ..safe_write import atomic_write
 from ..schedules.closure import Closure
 from ..schedules.schedule_file import Schedule, check_text, declared_map
@@ -170,13 +171,22 @@ class Service:
 
     # -- the schedule and its map -------------------------------------------------------------
 
-    def _read(self) -> tuple[_Loaded | None, str | None]:
-        """The schedule file now, checked against its map; (None, why) if it does not pass."""
-        path = self.options.schedule
+    def _bytes(self) -> tuple[bytes | None, str | None]:
+        """The schedule file's bytes, read as every tvo reader reads: a regular file under its cap
+        (a FIFO or a device swapped in for it must not hang the service)."""
         try:
-            data = path.read_bytes()
-        except OSError as exc:
-            return None, f"{path}: cannot read: {exc.strerror or exc}"
+            return read_regular(self.options.schedule, MAX_SCHEDULE_BYTES), None
+        except ReadError as exc:
+            return None, str(exc)
+
+    def _read(self, data: bytes | None = None) -> tuple[_Loaded | None, str | None]:
+        """The schedule file now (or ``data``, its bytes just read), checked against its map;
+        (None, why) if it does not pass."""
+        path = self.options.schedule
+        if data is None:
+            data, why = self._bytes()
+            if data is None:
+                return None, why
         map_path = self.options.map_path or declared_map(path)
         if map_path is None:
             return None, f"{path}: the schedule names no map; pass --map"
@@ -372,13 +382,10 @@ class Service:
 
     def check_edit(self) -> None:
         """Apply the schedule file if it changed and passes; else keep the last good one."""
-        try:
-            sha = file_sha256(self.options.schedule.read_bytes())
-        except OSError:
-            sha = None
-        if sha == self.loaded.sha256 and self.error is None:
+        data, unreadable = self._bytes()
+        if data is not None and file_sha256(data) == self.loaded.sha256 and self.error is None:
             return
-        loaded, why = self._read()
+        loaded, why = self._read(data) if data is not None else (None, unreadable)
         if loaded is None:
             if why != self.error:
                 self.log(f"edit refused, the last good schedule stays in force: {why}")
