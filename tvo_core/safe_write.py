@@ -90,17 +90,20 @@ def _sweep(directory: Path, name: str) -> None:
     """Remove temporary files that killed writers left beside ``name`` (their pid is gone)."""
     for leftover in directory.glob(f".{glob.escape(name)}.*.tmp"):
         parts = leftover.name[len(name) + 2 :].split(".")
-        if parts and parts[0].isdigit() and not _alive(int(parts[0])):
+        if parts and parts[0].isdigit() and not pid_alive(int(parts[0])):
             leftover.unlink(missing_ok=True)
 
 
-def _alive(pid: int) -> bool:
+def pid_alive(pid: object) -> bool:
+    """Is there a process with this id (under any user)? For a writer's leftovers, a service's state."""
+    if not isinstance(pid, int) or isinstance(pid, bool) or pid <= 0:
+        return False
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
-        return True
+        return True  # it exists, under another user
     return True
 
 

@@ -31,10 +31,10 @@ import numpy as np
 
 from ..errors import NoPathError
 from ..maps.grid import OccupancyGrid
-from ..planning.footprint import blocks, grown_mask, inflate
+from ..planning.footprint import blocks, inflate
 from ..planning.planner import Planner, Point, plan
 from ..planning.sight import visible, waypoints
-from ..planning.with_closures import connects, to_blame
+from ..planning.with_closures import closed, connects, to_blame
 from ..schedules.closure import Closure
 from ..schedules.timeline import active, next_change
 from .control import braking, braking_distance, drive_profile, move, turn_profile
@@ -95,9 +95,7 @@ class Mission:
         self.safe_walls = inflate(self.walls, self.radius)
 
     def safe_grid(self, active_set: Sequence[Closure]) -> np.ndarray:
-        if not active_set:
-            return self.safe_walls
-        return self.safe_walls | grown_mask(self.walls.shape, [c.rect for c in active_set], self.radius)
+        return closed(self.safe_walls, active_set, self.radius)
 
     def near(self, active_set: Sequence[Closure], cell: Point) -> list[str]:
         """The closures (grown by the robot's radius) that ``cell`` is in."""

@@ -36,7 +36,7 @@ from ..errors import ReadError, TvoError, WriteError
 from ..maps.grid import OccupancyGrid
 from ..maps.mapio import load_map
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
-from ..safe_write import atomic_write
+from ..safe_write import atomic_write, pid_alive
 from ..schedules.closure import Closure
 from ..schedules.schedule_file import Schedule, check_text, declared_map
 from ..schedules.timeline import active, next_change, timeline
@@ -171,6 +171,10 @@ class Service:
 
     # -- the schedule and its map -------------------------------------------------------------
 
+    def _backoff(self, attempt: int) -> float:
+        """Seconds before retry ``attempt + 1``: ``--hook-retry``, doubling, at most MAX_BACKOFF_S."""
+        return min(MAX_BACKOFF_S, self.options.hook_retry_s * 2.0 ** (attempt - 1))
+
     def _bytes(self) -> tuple[bytes | None, str | None]:
         """The schedule file's bytes, read as every tvo reader reads: a regular file under its cap
         (a FIFO or a device swapped in for it must not hang the service)."""
@@ -259,7 +263,7 @@ class Service:
         try:
             keepout, effective = self._write_maps(ids)
         except (OSError, WriteError) as exc:
-            backoff = min(MAX_BACKOFF_S, self.options.hook_retry_s * 2.0 ** (attempt - 1))
+            backoff = self._backoff(attempt)
             why = f"cannot write the maps into {self.options.out}: {getattr(exc, 'strerror', None) or exc}"
             self.log(f"{why}; retrying in {backoff:.0f} s")
             applied = Applied(at, ids, reason, following)
@@ -284,7 +288,7 @@ class Service:
             if hook.ok:
                 self._retry = None
             else:
-                backoff = min(MAX_BACKOFF_S, self.options.hook_retry_s * 2.0 ** (attempt - 1))
+                backoff = self._backoff(attempt)
                 self._retry = (time.monotonic() + backoff, attempt + 1)
                 what = "timed out" if hook.timed_out else f"exited {hook.exit}"
                 self.log(
@@ -495,16 +499,4 @@ def find_service(schedule: Path) -> ServiceState | None:
     if not found:
         return None
     _, path, data = max(found, key=lambda item: item[0])
-    return ServiceState(path, data, _alive(data.get("pid")))
-
-
-def _alive(pid: object) -> bool:
-    if not isinstance(pid, int) or pid <= 0:
-        return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True  # it exists, under another user
-    return True
+    return ServiceState(path, data, pid_alive(data.get("pid")))
