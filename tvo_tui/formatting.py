@@ -30,8 +30,8 @@ def when_text(closure: Closure, now: datetime, tz: tzinfo, ledger: Ledger | None
         return "disabled"
     if not closure.windows:
         return "no window: never applies"
-    known = ledger.interval_at_or_after(closure.id, now) if ledger is not None and ledger.covers(now) else None
-    interval = known if known is not None and known[1] < ledger.t1 else closure.next_interval(now, tz)  # type: ignore[union-attr]
+    known = ledger.next_interval(closure.id, now) if ledger is not None else None
+    interval = known or closure.next_interval(now, tz)
     if interval is None:
         return "no further windows"
     start, end = interval

@@ -116,7 +116,11 @@ class Ledger:
         at = at.astimezone(UTC)
         return tuple(cid for cid in self.order if any(s <= at < e for s, e in self.intervals[cid]))
 
-    def interval_at_or_after(self, closure_id: str, at: datetime) -> tuple[datetime, datetime] | None:
-        """The first interval of the closure that ends after ``at``, within the span."""
+    def next_interval(self, closure_id: str, at: datetime) -> tuple[datetime, datetime] | None:
+        """The closure's first interval ending after ``at``, when the ledger knows it whole: it
+        lies in the span and ends before the span does. None means ask the closure itself."""
+        if not self.covers(at):
+            return None
         at = at.astimezone(UTC)
-        return next(((s, e) for s, e in self.intervals.get(closure_id, ()) if e > at), None)
+        found = next(((s, e) for s, e in self.intervals.get(closure_id, ()) if e > at), None)
+        return found if found is not None and found[1] < self.t1 else None
