@@ -89,10 +89,19 @@ class BodyGrid:
         self.radius_m = radius_m
         self.radius_cells = radius_m / grid.resolution
         self._base: np.ndarray | None = None
+        self._walls: np.ndarray | None = None
         self._lock = threading.Lock()
 
+    def walls(self) -> np.ndarray:
+        """The map's own blocked cells (uninflated), computed once."""
+        with self._lock:
+            if self._walls is None:
+                self._walls = self.grid.blocked()
+            return self._walls
+
     def base(self) -> np.ndarray:
+        walls = self.walls()
         with self._lock:
             if self._base is None:
-                self._base = inflate(self.grid.blocked(), self.radius_cells)
+                self._base = inflate(walls, self.radius_cells)
             return self._base

@@ -353,7 +353,7 @@ class ConsoleScreen(Screen):
         chosen = next((g for g in gaps if g.closure == self.session.selected), gaps[0])
         closure = self.session.closure(chosen.closure)
         if closure is not None:
-            rect = seal(self.grid.blocked(), closure, self.grid.resolution)
+            rect = seal(self.body.walls(), closure, self.grid.resolution)
             self.session.reshape(closure.id, rect)
             self._edited()
             self.notify(f"'{closure.id}' now reaches the walls: {rect}", title="Gap sealed", markup=False)

@@ -71,7 +71,7 @@ class RoutePlanner(Widget):
         gaps: list[Gap] = []
         try:
             path, error = plan_with(base, active, start, goal, grow=self.body.radius_cells), None
-            gaps = gaps_used(self.body.grid.blocked(), active, path.cells, self.body.grid.resolution)
+            gaps = gaps_used(self.body.walls(), active, path.cells, self.body.grid.resolution)
         except NoPathError as exc:  # the same words as 'tvo plan': which end, which closures
             path, error = None, str(exc)
         self._baselines[(start, goal)] = baseline
