@@ -38,12 +38,12 @@ async def test_the_console_shows_the_service_and_a_save_reaches_it(tmp_path):
             assert applied[-1]["active"] == ["spill"]
             deadline = time.monotonic() + 10
             while "spill closed" not in str(panel.render()) and time.monotonic() < deadline:
-                screen.watch_service()
+                panel.poll()
                 await pilot.pause(0.1)
             assert "applied spill closed" in str(panel.render())
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait(timeout=10)
-            screen.watch_service()
+            panel.poll()
             await pilot.pause()
             assert "tvo serve stopped; it last applied spill closed" in str(panel.render())
             assert json.loads((out / "state.json").read_text())["active"] == ["spill"]

@@ -9,10 +9,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from datetime import datetime, timedelta, tzinfo
 
+import numpy as np
+
 from tvo_core.maps.geometry import Rect
+from tvo_core.planning.gaps import Gap, seal
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.schedule_file import ScheduleDocument
 from tvo_core.schedules.timeline import Ledger
@@ -132,6 +135,16 @@ class EditSession:
         closure = self.closure(closure_id)
         if closure is not None:
             self.put(dataclasses.replace(closure, rect=rect))
+
+    def seal(self, gaps: Sequence[Gap], walls: np.ndarray, resolution: float) -> Closure | None:
+        """Stretch a leaking closure (the selected one, else the first that leaks) to the walls;
+        returns it as it is now, or None when nothing leaks."""
+        chosen = next((g for g in gaps if g.closure == self.selected), gaps[0] if gaps else None)
+        closure = self.closure(chosen.closure) if chosen is not None else None
+        if closure is None:
+            return None
+        self.reshape(closure.id, seal(walls, closure, resolution))
+        return self.closure(closure.id)
 
     def undo(self) -> bool:
         """Go back one edit; False when there is nothing to undo."""

@@ -12,7 +12,9 @@ from datetime import datetime, tzinfo
 import numpy as np
 
 from tvo_core.maps.geometry import Rect
+from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.robot.simulate import Frame
+from tvo_core.sensing.laser import hits_in_pixels
 
 from .editing import Change, EditSession
 from .formatting import when_text, windows_text
@@ -72,6 +74,13 @@ def map_overlay(
         scan=scan,
         body_radius=body_radius,
     )
+
+
+def scan_from(grid: OccupancyGrid, frame: Frame | None, start: tuple[int, int] | None) -> np.ndarray | None:
+    """Where the laser's beams hit, seen from the robot (or from the start when idle)."""
+    if frame is not None:
+        return hits_in_pixels(grid, frame.x, frame.y, frame.theta)
+    return hits_in_pixels(grid, start[0] + 0.5, start[1] + 0.5, 0.0) if start is not None else None
 
 
 def mode_text(session: EditSession, box: Rect | None, frame: Frame | None, driving: bool) -> str:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from datetime import datetime, tzinfo
 
 from rich.text import Text
 from textual import on
@@ -11,6 +12,9 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Label, Static
+
+from tvo_core.errors import TvoError
+from tvo_core.schedules.timeparse import parse_when
 
 
 class AskText(ModalScreen[str | None]):
@@ -53,6 +57,22 @@ class AskText(ModalScreen[str | None]):
 
     def action_cancel(self) -> None:
         self.dismiss(None)
+
+
+class AskTime(AskText):
+    """Where to put the clock: ``HH:MM`` today or an ISO time, in the schedule's zone, as ``t`` and
+    ``--at`` take it. Dismisses with the text; :func:`parse_when` reads it the same way."""
+
+    def __init__(self, tz: tzinfo, now: datetime) -> None:
+        def check(text: str) -> str | None:
+            try:
+                parse_when(text, tz, now)
+            except TvoError as exc:
+                return str(exc)
+            return None
+
+        hint = "HH:MM today, or an ISO time like 2026-12-14T12:00 (schedule's zone)"
+        super().__init__("Jump to a time", f"{now.astimezone(tz):%H:%M}", check, hint=hint)
 
 
 class Choose(ModalScreen[str | None]):

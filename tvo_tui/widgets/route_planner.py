@@ -22,6 +22,8 @@ from tvo_core.planning.planner import Path, Point, plan
 from tvo_core.planning.with_closures import plan_with
 from tvo_core.schedules.closure import Closure
 
+from ..formatting import route_text
+
 
 class RoutePlanner(Widget):
     """Call :meth:`request`; read ``path``, ``error`` and :meth:`baseline_for`."""
@@ -49,6 +51,12 @@ class RoutePlanner(Widget):
 
     def baseline_for(self, start: Point | None, goal: Point | None) -> float | None:
         return self._baselines.get((start, goal)) if start and goal else None
+
+    def describe(self, start: Point | None, goal: Point | None) -> str:
+        """The status bar's words for the route between these ends."""
+        baseline = self.baseline_for(start, goal)
+        ends_set = start is not None and goal is not None
+        return route_text(self.path, self.error, baseline, self.body.grid.resolution, ends_set=ends_set)
 
     def request(self, key: Hashable, start: Point | None, goal: Point | None, active: Sequence[Closure]) -> None:
         """Plan from ``start`` to ``goal`` with ``active`` closed, unless ``key`` was asked already."""

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from datetime import datetime, tzinfo
+from pathlib import Path
 
 from rich.text import Text
 from textual.reactive import reactive
 from textual.widget import Widget
 
-from tvo_core.ros.service import ServiceState
+from tvo_core.ros.service import ServiceState, find_service
+
+POLL_S = 2.0  # how often it looks for the service's state.json
 
 
 def describe(found: ServiceState | None, tz: tzinfo) -> tuple[str, str]:
@@ -36,10 +39,23 @@ def describe(found: ServiceState | None, tz: tzinfo) -> tuple[str, str]:
 
 
 class ServeStatus(Widget):
-    """Set ``found`` and ``tz``; it says what the service did, in words."""
+    """Set ``path`` (None hides it) and ``tz``; it looks for a ``tvo serve`` applying that file
+    every couple of seconds and says what the service did, in words."""
 
     found: reactive[ServiceState | None] = reactive(None, layout=True)
+    path: reactive[Path | None] = reactive(None)
     tz: tzinfo | None = None
+
+    def on_mount(self) -> None:
+        self.set_interval(POLL_S, self.poll, name="serve")
+
+    def watch_path(self) -> None:
+        self.poll()
+
+    def poll(self) -> None:
+        self.display = self.path is not None
+        if self.path is not None:
+            self.found = find_service(self.path)
 
     def render(self) -> Text:
         style, words = describe(self.found, self.tz) if self.tz is not None else ("dim", "")

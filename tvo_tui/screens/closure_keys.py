@@ -1,0 +1,171 @@
+"""The console's closure keys, and the map's drawing messages that end in a closure.
+
+Select, draw, edit, redraw, seal, enable, delete and undo: each turns into a call on the
+:class:`~tvo_tui.editing.EditSession` and a redraw. A mixin of the console screen, which
+provides the widgets and the ``update_*`` methods that push the session down to them.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from tvo_core.maps.geometry import Rect
+from tvo_core.maps.grid import OccupancyGrid
+from tvo_core.planning.footprint import BodyGrid
+from tvo_core.schedules.closure import Closure
+
+from ..clock import SimClock
+from ..editing import EditSession
+from ..formatting import windows_text
+from ..widgets.closure_list import ClosureList
+from ..widgets.map_view import MapView
+from ..widgets.route_planner import RoutePlanner
+from .closure_dialog import ClosureDialog, DialogResult
+
+if TYPE_CHECKING:
+    from textual.screen import Screen as _Screen
+else:
+    _Screen = object
+
+
+class ClosureKeys(_Screen):
+    """The closure half of the console's routing (named handlers, so Textual finds them here)."""
+
+    grid: OccupancyGrid
+    body: BodyGrid
+    session: EditSession
+
+    @property
+    def clock(self) -> SimClock:
+        return self.session.clock
+
+    @property
+    def map_view(self) -> MapView:
+        return self.query_one(MapView)
+
+    @property
+    def planner(self) -> RoutePlanner:
+        return self.query_one(RoutePlanner)
+
+    def update_all(self) -> None:
+        raise NotImplementedError
+
+    def update_list(self) -> None:
+        raise NotImplementedError
+
+    def update_map(self) -> None:
+        raise NotImplementedError
+
+    def update_status(self) -> None:
+        raise NotImplementedError
+
+    def on_map_view_cursor_moved(self, message: MapView.CursorMoved) -> None:
+        s = self.session
+        if message.box is not None:
+            if s.reshaping is None and s.selected is not None:
+                s.select(None)
+                self._selection_changed()
+        elif s.select_under((message.x, message.y)):
+            self._selection_changed()
+        self.update_status()
+
+    def on_map_view_box_drawn(self, message: MapView.BoxDrawn) -> None:
+        s = self.session
+        self.update_status()
+        if s.reshaping is not None:
+            cid, s.reshaping = s.reshaping, None
+            s.reshape(cid, message.rect)
+            self._edited()
+            self.notify(f"'{cid}' now covers {message.rect}", title="Box redrawn", markup=False)
+            return
+        self._open_dialog(message.rect)
+
+    def on_map_view_box_cancelled(self) -> None:
+        self.session.reshaping = None
+        self.update_status()
+
+    def on_closure_list_selected(self, message: ClosureList.Selected) -> None:
+        self.session.select(message.closure_id)
+        self._go_to_selected()
+
+    def _selection_changed(self) -> None:
+        self.update_list()
+        self.update_map()
+        self.refresh_bindings()
+
+    def _go_to_selected(self) -> None:
+        closure = self.session.selected_closure
+        if closure is not None:
+            r = closure.rect
+            self.map_view.cursor = ((r.x1 + r.x2) // 2, (r.y1 + r.y2) // 2)
+        self._selection_changed()
+        self.update_status()
+
+    def _edited(self) -> None:
+        self.update_all()
+        self.refresh_bindings()
+
+    def _dialog_done(self, result: DialogResult | None) -> None:
+        if result is None:
+            return
+        self.session.put(result.closure)
+        self._edited()
+        self.notify(
+            f"'{result.closure.id}': {windows_text(result.closure)}",
+            markup=False,
+            title="Closure changed (not saved yet)",
+        )
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        if action in ("edit", "delete", "toggle_enabled", "reshape"):
+            return True if self.session.selected is not None and self.map_view.box_anchor is None else None
+        if action == "undo":
+            return True if self.session.history else None
+        if action == "seal":  # shown only when the route slips past a closure
+            return bool(self.planner.gaps)
+        return True
+
+    def action_next_closure(self) -> None:
+        if self.session.select_next() is not None:
+            self._go_to_selected()
+
+    def action_reshape(self) -> None:
+        """Redraw the selected closure's box from its top-left corner; its label and windows stay."""
+        closure = self.session.selected_closure
+        if closure is not None:
+            self.session.reshaping = closure.id
+            self.map_view.begin_box((closure.rect.x1, closure.rect.y1), (closure.rect.x2 - 1, closure.rect.y2 - 1))
+
+    def action_seal(self) -> None:
+        """Stretch the leaking closure to the walls (w, shown when the route slips past one)."""
+        sealed = self.session.seal(self.planner.gaps, self.body.walls(), self.grid.resolution)
+        if sealed is not None:
+            self._edited()
+            self.notify(f"'{sealed.id}' now reaches the walls: {sealed.rect}", title="Gap sealed", markup=False)
+
+    def action_edit(self) -> None:
+        closure = self.session.selected_closure
+        if closure is not None:
+            self._open_dialog(closure.rect, closure)
+
+    def _open_dialog(self, rect: Rect, existing: Closure | None = None) -> None:
+        taken = {c.id for c in self.session.closures}
+        dialog = ClosureDialog(rect, self.session.tz, self.clock.now, taken, existing=existing)
+        self.app.push_screen(dialog, self._dialog_done)
+
+    def action_delete(self) -> None:
+        closure = self.session.selected_closure
+        if closure is not None:
+            self.session.remove(closure.id)
+            self._edited()
+            self.notify(f"'{closure.id}' deleted (u undoes)", title="Closure deleted", markup=False)
+
+    def action_toggle_enabled(self) -> None:
+        if self.session.selected is not None:
+            self.session.toggle_enabled(self.session.selected)
+            self._edited()
+
+    def action_undo(self) -> None:
+        if self.session.undo():
+            self._edited()
+            self.notify("Undone", title="Undo")
