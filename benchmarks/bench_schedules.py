@@ -29,9 +29,9 @@ from tvo_core.schedules.windows import AlwaysWindow  # noqa: E402
 def main() -> None:
     rng = np.random.default_rng(1)
     base = load_map(ROOT / "maps" / "building.yaml").blocked()
-    hundred = [Closure(f"a{i}", c.rect, windows=(AlwaysWindow(),)) for i, c in enumerate(random_closures(100, rng))]
+    hundred = [Closure(f"a{i}", c.shape, windows=(AlwaysWindow(),)) for i, c in enumerate(random_closures(100, rng))]
     merge_ms, merged = best_of(lambda: effective_blocked(base, hundred), 20)
-    paper_ms, reference = best_of(lambda: paper_merge(base, [c.rect for c in hundred]), 3)
+    paper_ms, reference = best_of(lambda: paper_merge(base, [c.shape for c in hundred]), 3)
     assert np.array_equal(merged, reference)
     two_hundred = random_closures(200, rng)
     week_ms, segments = best_of(lambda: timeline(two_hundred, T0, T0 + timedelta(days=7), TZ), 3)

@@ -145,6 +145,31 @@ def cases(folder: Path, *, many: int = 2000) -> list[tuple[str, list[str], set[i
         ALIAS_BOMB + "\nversion: 1\ntimezone: UTC\nclosures:\n  - id: *i\n    rect: *i\n    windows: []\n"
     )
     add("schedule: a billion laughs in rect and id", ["check", str(laughs)], BAD, "")
+    polygon = "  - id: p\n    polygon: {}\n    windows:\n      - always: true\n"
+    add(
+        "schedule: a polygon with 20,000 vertices",
+        ["check", str(_schedule(folder, "many-vertices", polygon.format([[i, i % 3] for i in range(20_000)])))],
+        BAD,
+        "at most 10,000",
+    )
+    add(
+        "schedule: a polygon a googol pixels wide",
+        ["check", str(_schedule(folder, "googol", polygon.format("[[0, 0], [1e100, 0], [0, 1e100]]")))],
+        BAD,
+        "over a billion pixels, more than any map",
+    )
+    add(
+        "schedule: a polygon with an infinite vertex",
+        ["check", str(_schedule(folder, "inf", polygon.format("[[0, 0], [.inf, 0], [0, 4]]")))],
+        BAD,
+        "pixel numbers",
+    )
+    add(
+        "schedule: a polygon vertex that is a mapping",
+        ["check", str(_schedule(folder, "nested", polygon.format("[[0, 0], {a: 1}, [0, 4]]")))],
+        BAD,
+        "polygon must be a list",
+    )
     add(
         "schedule: cron with R",
         ["check", str(_schedule(folder, "random", _closure('cron: "R 12 * * *"\n        duration: 1h')))],

@@ -128,3 +128,32 @@ def paper_merge(base: np.ndarray, rects: list[Rect]) -> np.ndarray:
 def poll_active(closures: list[Closure], t0: datetime, minutes: int, tz) -> list[tuple[str, ...]]:
     """The active ids at every minute from ``t0``, asking each closure one at a time."""
     return [tuple(c.id for c in closures if c.active_at(t0 + timedelta(minutes=k), tz)) for k in range(minutes)]
+
+
+def polygon_cells_brute(vertices, width: int, height: int) -> np.ndarray:
+    """Covered cells, one centre at a time: on an edge (exact cross product), or inside by the
+    crossing count of a ray to the right. No vectorising, no scanline: the rule as written."""
+    out = np.zeros((height, width), bool)
+    n = len(vertices)
+    for j in range(height):
+        for i in range(width):
+            px, py = i + 0.5, j + 0.5
+            inside = False
+            for k in range(n):
+                (ax, ay), (bx, by) = vertices[k], vertices[(k + 1) % n]
+                cross = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+                if cross == 0 and min(ax, bx) <= px <= max(ax, bx) and min(ay, by) <= py <= max(ay, by):
+                    inside = True
+                    break
+                if (ay > py) != (by > py):
+                    # the ray to the right crosses this edge where x > px
+                    if (
+                        (px - ax) * (by - ay) < (py - ay) * (bx - ax)
+                        if by > ay
+                        else (px - ax) * (by - ay) > (py - ay) * (bx - ax)
+                    ):
+                        inside = not inside
+            else:
+                pass
+            out[j, i] = inside
+    return out

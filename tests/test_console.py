@@ -78,7 +78,7 @@ async def test_box_a_closure_attach_a_window_save_and_find_it_in_the_file(tmp_pa
     saved = load_schedule(schedule)
     wet = saved.closure("wet-floor")
     assert wet.label == "Wet floor" and wet.windows[0].days == "mon-fri"
-    assert wet.rect.x1 == 140 and wet.rect.y1 == 600 and wet.rect.width > 1
+    assert wet.shape.x1 == 140 and wet.shape.y1 == 600 and wet.shape.width > 1
     text = schedule.read_text()
     assert "# Students crowd the cafeteria passage" in text, "the operator's comments survive"
     assert 'between: "09:00-10:00"' in text and "days: weekdays" in text
@@ -360,16 +360,16 @@ async def test_redrawing_a_closures_box_keeps_its_windows_and_undoes():
         await pilot.press("c")  # the cafeteria closure
         before = screen.session.closures[0]
         await pilot.press("r")
-        assert screen.map_view.box_anchor == (before.rect.x1, before.rect.y1)
+        assert screen.map_view.box_anchor == (before.shape.x1, before.shape.y1)
         await pilot.press("right", "right", "enter")
         await settle(pilot)
         after = screen.session.closures[0]
         assert after.id == "cafeteria" and after.windows == before.windows and after.label == before.label
-        assert after.rect.x1 == before.rect.x1 and after.rect.x2 > before.rect.x2
+        assert after.shape.x1 == before.shape.x1 and after.shape.x2 > before.shape.x2
         assert screen.session.dirty and screen.session.active_ids == ("cafeteria",)
         await pilot.press("u")
         await settle(pilot)
-        assert screen.session.closures[0].rect == before.rect and not screen.session.dirty
+        assert screen.session.closures[0].shape == before.shape and not screen.session.dirty
 
 
 async def test_the_route_error_names_the_closure_like_the_cli():
@@ -475,7 +475,7 @@ async def test_the_console_warns_of_a_leaking_closure_and_w_seals_it(tmp_path):
         assert screen.path is not None
         await pilot.press("w")
         await settle(pilot)
-        assert screen.session.closure("works").rect.as_list() == [40, 10, 44, 50]
+        assert screen.session.closure("works").shape.as_list() == [40, 10, 44, 50]
         assert screen.path is None and "no route" in screen.route_text()
         assert screen.session.dirty
 
@@ -491,3 +491,53 @@ async def test_ctrl_q_asks_about_unsaved_changes_as_q_does():
         await pilot.press("escape")
         await pilot.pause()
         assert app.is_running
+
+
+async def test_draw_a_polygon_by_keyboard_save_it_and_find_it_in_the_file(tmp_path):
+    from tvo_core.maps.polygon import Polygon
+
+    schedule = site_copy(tmp_path)
+    app = demo_app(12, schedule=schedule)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen, view = app.main_screen, app.main_screen.map_view
+        view.move_to((570, 1158))
+        await pilot.press("o")
+        view.move_to((590, 1158))
+        await pilot.press("enter")
+        await pilot.press("o")  # two vertices: not yet a polygon
+        await pilot.pause()
+        assert view.vertices is not None and not isinstance(app.screen, ClosureDialog)
+        view.move_to((604, 1214))
+        await pilot.press("enter")
+        view.move_to((500, 1300))
+        await pilot.press("enter", "backspace")  # a slip, taken back
+        view.move_to((584, 1214))
+        await pilot.press("enter")
+        assert "DRAW polygon of 4 vertices" in screen.query_one("StatusBar").status.mode
+        await pilot.press("o")
+        await pilot.pause()
+        assert isinstance(app.screen, ClosureDialog)
+        assert "polygon of 4 vertices" in str(app.screen.query(".hint").first().render())
+        app.screen.query_one("#kind").value = "always"
+        app.screen.query_one("#label").value = "Slanted spill"
+        await pilot.pause()
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        spill = screen.session.closure("slanted-spill")
+        assert spill.shape == Polygon(((570.5, 1158.5), (590.5, 1158.5), (604.5, 1214.5), (584.5, 1214.5)))
+        assert screen.session.active_ids == ("cafeteria", "slanted-spill")
+        # Moved by the cursor keys: two squares right, dropped with enter.
+        screen.session.select("slanted-spill")
+        await pilot.press("m", "right", "right", "enter")
+        await settle(pilot)
+        step = 2 * view.scale
+        assert screen.session.closure("slanted-spill").shape == spill.shape.translated(step, 0)
+        # Escape drops a polygon half drawn.
+        await pilot.press("o", "escape")
+        assert view.vertices is None
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+    saved = load_schedule(schedule).closure("slanted-spill")
+    assert saved.shape == spill.shape.translated(step, 0)
+    assert "polygon: [[" in schedule.read_text()

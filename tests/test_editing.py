@@ -50,9 +50,9 @@ def test_edits_are_dirty_and_undo_walks_back_to_clean(tmp_path):
     session.toggle_enabled("spill")
     assert session.closure("spill").enabled is False and "spill" not in session.active_ids
     session.reshape("spill", Rect(0, 0, 5, 5))
-    assert session.closure("spill").rect == Rect(0, 0, 5, 5)
+    assert session.closure("spill").shape == Rect(0, 0, 5, 5)
     generation = session.generation
-    assert session.undo() and session.closure("spill").rect == Rect(10, 10, 20, 20)
+    assert session.undo() and session.closure("spill").shape == Rect(10, 10, 20, 20)
     assert session.generation > generation, "an undo invalidates cached plans too"
     assert session.undo() and session.closure("spill").enabled
     assert session.undo() and session.closure("spill") is None
@@ -142,7 +142,10 @@ def test_the_presenter_says_what_the_widgets_show(tmp_path):
     start = session.day_start(session.clock.now)
     lane = day_lanes(session, start, start + timedelta(hours=24))[0]
     assert lane.name == "cafeteria" and lane.spans == ((1.5 / 24, 3.5 / 24),)  # 11:30-13:30 from 10:00
-    assert mode_text(session, Rect(0, 0, 3, 2), None, False) == "BOX 3 x 2 px"
+    assert (
+        mode_text(session, Rect(0, 0, 3, 2), None, False, 0.5)
+        == "DRAW rect [0, 0, 3, 2] (3 x 2 px, 1.50 x 1.00 m, 1.50 m²)"
+    )
     status = status_line(session, (1, 2), (0.1, 0.2), "", "2478 px", "TurtleBot")
     assert status.active[0] == "cafeteria" and status.robot == "TurtleBot"
     news = change_news(Change(session.clock.now, ("a",), ("b",)), TOKYO)

@@ -113,5 +113,5 @@ def test_merge_matches_the_papers_algorithm_2_loops():
     base = np.zeros((300, 300), bool)
     base[::7, ::5] = True
     closures = random_closures(12, np.random.default_rng(5))
-    small = [c for c in closures if c.rect.x2 <= 300 and c.rect.y2 <= 300] or closures[:1]
-    assert np.array_equal(effective_blocked(base, small), paper_merge(base, [c.rect for c in small]))
+    small = [c for c in closures if c.shape.x2 <= 300 and c.shape.y2 <= 300] or closures[:1]
+    assert np.array_equal(effective_blocked(base, small), paper_merge(base, [c.shape for c in small]))

@@ -53,7 +53,7 @@ def test_experiment1_active_at_5_gone_at_25(result):
 def test_the_cafeteria_closure_spans_its_passage_and_covers_real_walls():
     schedule = load_schedule(SCHEDULES / "lunch.yaml")
     grid = load_map(schedule.map_path)
-    rect = schedule.closure("cafeteria").rect
+    rect = schedule.closure("cafeteria").shape
     assert rect.as_list() == [576, 1161, 596, 1214] and (rect.width, rect.height) == (20, 53)
     under = grid.data[rect.slices()]
     assert (under == 100).any(), "the box overlaps the passage's walls"

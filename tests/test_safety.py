@@ -18,6 +18,7 @@ from tvo_core.data import MAPS, SCHEDULES
 from tvo_core.maps.geometry import Rect
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.mapio import load_map
+from tvo_core.maps.polygon import shape_mask
 from tvo_core.planning.footprint import blocks, grow_rect, inflate, square_distance
 from tvo_core.planning.gaps import gaps_used, seal
 from tvo_core.planning.planner import plan
@@ -50,6 +51,13 @@ def point_to_rect(x: float, y: float, r: Rect) -> float:
     return math.hypot(max(0.0, r.x1 - x, x - r.x2), max(0.0, r.y1 - y, y - r.y2))
 
 
+def point_to_shape(x: float, y: float, shape, width: int, height: int) -> float:
+    """A rect in closed form; any other shape through the cells it covers, square by square."""
+    if isinstance(shape, Rect):
+        return point_to_rect(x, y, shape)
+    return point_to_squares(x, y, np.argwhere(shape_mask(shape, width, height))[:, ::-1])
+
+
 def check_trace(grid: OccupancyGrid, closures: list[Closure], frames: list[Frame], robot: RobotModel) -> None:
     """Every sample's disc clear of walls and active closures by at least 1 mm, and every limit held."""
     res = grid.resolution
@@ -64,7 +72,7 @@ def check_trace(grid: OccupancyGrid, closures: list[Closure], frames: list[Frame
         if not f.escaping:
             for c in closures:
                 if c.active_at(f.at, TZ):
-                    gap = point_to_rect(f.x, f.y, c.rect) * res - robot.radius
+                    gap = point_to_shape(f.x, f.y, c.shape, grid.width, grid.height) * res - robot.radius
                     assert gap >= MM, f"t={f.t_s:.2f}: the disc is {gap * 1000:.1f} mm from closure {c.id!r}"
     dt = frames[1].t_s - frames[0].t_s if len(frames) > 1 else 0.05
     xs = np.array([f.x for f in frames]) * res
@@ -198,6 +206,7 @@ def test_random_missions_keep_the_disc_clear_and_the_limits(preset, seed):
     [
         ("lunch.yaml", "building.yaml", "turtlebot", (11, 29)),  # was 6.6 cm inside a wall at t = 134 s
         ("experiment1.yaml", "lab.yaml", "p3dx", (9, 5)),  # came within 0.2445 m with a 0.267 m radius
+        ("lunch-polygon.yaml", "building.yaml", "turtlebot", (11, 29)),  # a slanted polygon closes on the way
     ],
 )
 def test_the_paper_routes_keep_the_disc_clear_of_every_wall(schedule_name, map_name, preset, depart):

@@ -56,7 +56,7 @@ def problems_of(tmp_path, text, **kw):
 def test_good_file_loads(tmp_path):
     schedule = load_schedule(write(tmp_path, GOOD))
     assert [c.id for c in schedule.closures] == ["cafeteria", "wet-floor"]
-    assert schedule.closure("cafeteria").rect == Rect(576, 1161, 596, 1214)
+    assert schedule.closure("cafeteria").shape == Rect(576, 1161, 596, 1214)
     assert schedule.timezone == "Asia/Tokyo"
 
 

@@ -42,7 +42,7 @@ def assert_never_in_blocked(grid, frames, closures):
     for f in frames:
         cx, cy = int(f.x), int(f.y)
         assert grid.data[cy, cx] != 100, f"at t={f.t_s:.2f} the robot is in a wall at ({cx}, {cy})"
-        inside = [c for c in closures if c.rect.contains(cx, cy) and c.active_at(f.at, TZ)]
+        inside = [c for c in closures if c.shape.contains(cx, cy) and c.active_at(f.at, TZ)]
         assert not inside or any(e.kind == "escape" for g in frames if g.t_s <= f.t_s for e in g.events)
 
 

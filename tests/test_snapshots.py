@@ -64,3 +64,10 @@ def test_zoomed_in_route_shows_the_ground_the_robots_body_sweeps(snap_compare):
         await settle(pilot)
 
     assert snap_compare(demo_app(12), terminal_size=(120, 40), run_before=run_before)
+
+
+def test_a_polygon_closure_at_lunch_and_the_route_around_it(snap_compare):
+    from tvo_core.data import SCHEDULES
+
+    app = demo_app(12, schedule=SCHEDULES / "lunch-polygon.yaml")
+    assert snap_compare(app, terminal_size=(120, 40), run_before=_ready)

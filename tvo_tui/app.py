@@ -84,7 +84,7 @@ def make_app(
             raise TvoError(f"{schedule}: the schedule names no map; open it with 'tvo MAP.yaml --schedule {schedule}'")
         grid = load_map(chosen)
         # Opened once the map's size is known, so rects outside it are errors.
-        doc = ScheduleDocument.open(schedule, map_size=(grid.width, grid.height), now=now)
+        doc = ScheduleDocument.open(schedule, grid=grid, now=now)
     else:
         if map_path is None:
             raise ValueError("make_app needs a schedule or a map")

@@ -14,7 +14,7 @@ from datetime import datetime, timedelta, tzinfo
 
 import numpy as np
 
-from tvo_core.maps.geometry import Rect
+from tvo_core.maps.polygon import Shape
 from tvo_core.planning.gaps import Gap, seal
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.schedule_file import ScheduleDocument
@@ -131,10 +131,10 @@ class EditSession:
         if closure is not None:
             self.put(dataclasses.replace(closure, enabled=not closure.enabled))
 
-    def reshape(self, closure_id: str, rect: Rect) -> None:
+    def reshape(self, closure_id: str, shape: Shape) -> None:
         closure = self.closure(closure_id)
-        if closure is not None:
-            self.put(dataclasses.replace(closure, rect=rect))
+        if closure is not None and closure.shape != shape:
+            self.put(dataclasses.replace(closure, shape=shape))
 
     def seal(self, gaps: Sequence[Gap], walls: np.ndarray, resolution: float) -> Closure | None:
         """Stretch a leaking closure (the selected one, else the first that leaks) to the walls;
@@ -177,7 +177,7 @@ class EditSession:
 
     def select_under(self, cell: Cell) -> bool:
         """Select the topmost closure under ``cell``; True if the selection changed."""
-        under = [c for c in self.closures if c.rect.contains(*cell)]
+        under = [c for c in self.closures if c.shape.bounds.contains(*cell) and c.shape.contains(*cell)]
         if under and under[-1].id != self.selected:
             self.selected = under[-1].id
             return True

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from datetime import datetime, timedelta, tzinfo
 
+from tvo_core.maps.geometry import Rect
+from tvo_core.maps.polygon import Shape
 from tvo_core.planning.planner import Path
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.timeline import Ledger
@@ -38,6 +40,16 @@ def when_text(closure: Closure, now: datetime, tz: tzinfo, ledger: Ledger | None
     if start <= now:
         return f"closed until {clock_text(end, now, tz)}"
     return f"closes {clock_text(start, now, tz)}"
+
+
+def shape_text(shape: Shape, resolution: float) -> str:
+    """A shape as the operator reads it: in pixels, and its size and area in metres."""
+    area = f"{shape.area * resolution * resolution:.2f} m²"
+    if isinstance(shape, Rect):
+        w, h = shape.width * resolution, shape.height * resolution
+        return f"rect {shape} ({shape.width} x {shape.height} px, {w:.2f} x {h:.2f} m, {area})"
+    b = shape.bounds
+    return f"polygon of {len(shape.vertices)} vertices ({b.width * resolution:.2f} x {b.height * resolution:.2f} m, {area})"
 
 
 def windows_text(closure: Closure) -> str:

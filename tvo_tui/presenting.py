@@ -11,13 +11,13 @@ from datetime import datetime, tzinfo
 
 import numpy as np
 
-from tvo_core.maps.geometry import Rect
 from tvo_core.maps.grid import OccupancyGrid
+from tvo_core.maps.polygon import Shape
 from tvo_core.robot.simulate import Frame
 from tvo_core.sensing.laser import hits_in_pixels
 
 from .editing import Change, EditSession
-from .formatting import when_text, windows_text
+from .formatting import shape_text, when_text, windows_text
 from .views import Lane, Overlay, Row, Status
 
 LIST_ROWS = 40  # closures the list shows around the selection
@@ -65,8 +65,8 @@ def map_overlay(
 ) -> Overlay:
     selected = session.selected_closure
     return Overlay(
-        closures=tuple((c.rect, session.state_of(c)) for c in session.closures),
-        selected=selected.rect if selected else None,
+        closures=tuple((c.shape, session.state_of(c)) for c in session.closures),
+        selected=selected.shape if selected else None,
         path=path,
         start=session.start,
         goal=session.goal,
@@ -83,10 +83,19 @@ def scan_from(grid: OccupancyGrid, frame: Frame | None, start: tuple[int, int] |
     return hits_in_pixels(grid, start[0] + 0.5, start[1] + 0.5, 0.0) if start is not None else None
 
 
-def mode_text(session: EditSession, box: Rect | None, frame: Frame | None, driving: bool) -> str:
-    """The status bar's mode: a box being drawn, the robot under way, or nothing."""
-    if box is not None:
-        return f"{f'REDRAW {session.reshaping}' if session.reshaping else 'BOX'} {box.width} x {box.height} px"
+def mode_text(
+    session: EditSession,
+    drawn: Shape | None,
+    frame: Frame | None,
+    driving: bool,
+    resolution: float,
+    moving: bool = False,
+) -> str:
+    """The status bar's mode: a shape being drawn or moved (with its size in metres), the robot
+    under way, or nothing."""
+    if drawn is not None:
+        verb = "MOVE" if moving else f"REDRAW {session.reshaping}" if session.reshaping else "DRAW"
+        return f"{verb} {shape_text(drawn, resolution)}"
     if driving and frame is not None:
         return f"ROBOT {frame.status} {frame.speed:.2f} m/s"
     return ""

@@ -11,7 +11,7 @@ from datetime import datetime
 
 import numpy as np
 
-from tvo_core.maps.geometry import Rect
+from tvo_core.maps.polygon import Shape
 
 
 @dataclass(frozen=True)
@@ -32,10 +32,10 @@ class Lane:
 
 @dataclass(frozen=True, eq=False)
 class Overlay:
-    """What to draw over the map. Closures come as (rect, state) with state active/later/off."""
+    """What to draw over the map. Closures come as (shape, state) with state active/later/off."""
 
-    closures: tuple[tuple[Rect, str], ...] = ()
-    selected: Rect | None = None
+    closures: tuple[tuple[Shape, str], ...] = ()
+    selected: Shape | None = None
     path: np.ndarray | None = None
     start: tuple[int, int] | None = None
     goal: tuple[int, int] | None = None

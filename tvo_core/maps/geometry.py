@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class Rect:
@@ -46,6 +48,18 @@ class Rect:
     def slices(self) -> tuple[slice, slice]:
         """``grid[rect.slices()]`` is the block of cells the rect covers."""
         return slice(self.y1, self.y2), slice(self.x1, self.x2)
+
+    @property
+    def bounds(self) -> "Rect":
+        return self
+
+    def cells(self, width: int, height: int) -> tuple["Rect", np.ndarray]:
+        """The covered cells inside a ``width`` x ``height`` map: the clipped block, all of it."""
+        block = self.clipped(width, height)
+        return block, np.ones((max(0, block.height), max(0, block.width)), bool)
+
+    def translated(self, dx: int, dy: int) -> "Rect":
+        return Rect(self.x1 + dx, self.y1 + dy, self.x2 + dx, self.y2 + dy)
 
     def as_list(self) -> list[int]:
         return [self.x1, self.y1, self.x2, self.y2]

@@ -8,8 +8,9 @@ to half a cell.)
 
 Between cells (i, j) and (k, l) the squares are ``hypot(max(0, |i-k| - 1), max(0, |j-l| - 1))``
 apart: the centre distance to the 3 x 3 block around the occupied cell. So the exact rule is one
-3 x 3 dilation and one Euclidean distance transform. Closures, which are rectangles, grow by the
-same rule in closed form.
+3 x 3 dilation and one Euclidean distance transform. Closures grow by the same rule: rects in
+closed form, polygons by inflating the cells they cover (:mod:`tvo_core.maps.polygon`), in a
+window around them.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import numpy as np
 
 from ..maps.geometry import Rect
 from ..maps.grid import OccupancyGrid
+from ..maps.polygon import Shape
 
 
 def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
@@ -57,21 +59,51 @@ def grow_rect(out: np.ndarray, rect: Rect, radius_cells: float) -> None:
     out[y0:y1, x0:x1] |= near
 
 
-def blocks(rect: Rect, cell: tuple[int, int], radius_cells: float) -> bool:
-    """Is ``cell`` in ``rect`` grown by ``radius_cells`` (the rule of :func:`grow_rect`, for one cell)?"""
+def grow_shape(out: np.ndarray, shape: Shape, radius_cells: float) -> None:
+    """Block in ``out`` every cell within ``radius_cells`` of a cell ``shape`` covers (squares)."""
+    if isinstance(shape, Rect):
+        grow_rect(out, shape, radius_cells)
+        return
+    h, w = out.shape
+    reach = int(math.floor(radius_cells)) + 1 if radius_cells > 0 else 0
+    b = shape.bounds
+    window = Rect(b.x1 - reach, b.y1 - reach, b.x2 + reach, b.y2 + reach).clipped(w, h)
+    if window.is_empty():
+        return
+    covered = np.zeros((window.height, window.width), bool)
+    block, mask = shape.cells(w, h)
+    if not block.is_empty():
+        covered[block.y1 - window.y1 : block.y2 - window.y1, block.x1 - window.x1 : block.x2 - window.x1] = mask
+    out[window.slices()] |= inflate(covered, radius_cells)
+
+
+def blocks(shape: Shape, cell: tuple[int, int], radius_cells: float) -> bool:
+    """Is ``cell`` in ``shape`` grown by ``radius_cells`` (the rule of :func:`grow_shape`, for one cell)?"""
     if radius_cells <= 0:
-        return rect.contains(*cell)
+        return shape.contains(*cell)
+    if not isinstance(shape, Rect):
+        reach = int(math.floor(radius_cells)) + 1
+        x, y = cell
+        near = shape.cells(x + reach + 1, y + reach + 1)  # clipped to the cells up to the window's end
+        block, mask = near
+        if block.is_empty():
+            return False
+        ys, xs = np.nonzero(mask)
+        gap_x = np.maximum(0, np.abs(xs + block.x1 - x) - 1)
+        gap_y = np.maximum(0, np.abs(ys + block.y1 - y) - 1)
+        return bool((np.hypot(gap_x, gap_y) <= radius_cells).any())
+    rect = shape
     x, y = cell
     gap_x = max(0, rect.x1 - (x + 1), x - rect.x2)
     gap_y = max(0, rect.y1 - (y + 1), y - rect.y2)
     return math.hypot(gap_x, gap_y) <= radius_cells
 
 
-def grown_mask(shape: tuple[int, int], rects: Iterable[Rect], radius_cells: float) -> np.ndarray:
-    """The cells the robot may not occupy because of ``rects`` (closures), grown by its radius."""
-    out = np.zeros(shape, bool)
-    for rect in rects:
-        grow_rect(out, rect, radius_cells)
+def grown_mask(size: tuple[int, int], shapes: Iterable[Shape], radius_cells: float) -> np.ndarray:
+    """The cells the robot may not occupy because of ``shapes`` (closures), grown by its radius."""
+    out = np.zeros(size, bool)
+    for shape in shapes:
+        grow_shape(out, shape, radius_cells)
     return out
 
 

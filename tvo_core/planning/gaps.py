@@ -5,6 +5,7 @@ two short of a wall, and the robot fits through. For each side of a closure (nor
 map as drawn) this looks outward, column by column (or row by row), for the wall within
 ``reach``; the free cells between the box and that wall are the gap. A gap matters when the
 route passes through it. Sealing the gap means stretching that side of the box to the wall.
+Rects only: a polygon is drawn vertex by vertex to fit its passage, so its sides are not guesses.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..maps.geometry import Rect
+from ..maps.polygon import Shape
 from ..schedules.closure import Closure
 
 #: How far beyond a closure to look for the wall it was meant to reach (metres).
@@ -92,7 +94,9 @@ def gaps_used(
         return out
     px, py = path[:, 0], path[:, 1]
     for closure in closures:
-        r = closure.rect
+        r = closure.shape
+        if not isinstance(r, Rect):
+            continue  # a polygon is drawn to fit its passage: its sides are not read as a rect's
         if not ((px >= r.x1 - reach) & (px < r.x2 + reach) & (py >= r.y1 - reach) & (py < r.y2 + reach)).any():
             continue  # the route does not come near this closure
         for side in ("north", "south", "west", "east"):
@@ -107,10 +111,12 @@ def gaps_used(
     return out
 
 
-def seal(walls: np.ndarray, closure: Closure, resolution: float, *, reach_m: float = REACH_M) -> Rect:
+def seal(walls: np.ndarray, closure: Closure, resolution: float, *, reach_m: float = REACH_M) -> Shape:
     """``closure``'s rect stretched to the walls on every side that has a gap within reach."""
     reach = max(1, int(round(reach_m / resolution)))
-    rect = closure.rect
+    rect = closure.shape
+    if not isinstance(rect, Rect):
+        return rect
     for side in ("north", "south", "west", "east"):
         found = _side(walls, rect, side, reach)
         if found is not None:

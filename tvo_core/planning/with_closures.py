@@ -25,14 +25,14 @@ class TimedPlan:
 
 
 def _inside(closures: Iterable[Closure], point: Point, grow: float) -> list[Closure]:
-    return [c for c in closures if blocks(c.rect, point, grow)]
+    return [c for c in closures if blocks(c.shape, point, grow)]
 
 
 def closed(base: np.ndarray, closures: Sequence[Closure], grow: float = 0.0) -> np.ndarray:
     """``base`` with ``closures`` closed, each grown by ``grow`` cells (the robot's radius)."""
     if not closures:
         return base
-    return base | grown_mask(base.shape, [c.rect for c in closures], grow)
+    return base | grown_mask(base.shape, [c.shape for c in closures], grow)
 
 
 def to_blame(active_set: Sequence[Closure], opens: Callable[[list[Closure]], bool]) -> list[str]:
@@ -60,7 +60,7 @@ def plan_with(base: np.ndarray, now_active: Sequence[Closure], start: Point, goa
         covering = _inside(now_active, point, grow)
         if covering:
             names = ", ".join(f"'{c.id}' ({c.title})" if c.label else f"'{c.id}'" for c in covering)
-            where = "inside" if any(c.rect.contains(*point) for c in covering) else "too close to"
+            where = "inside" if any(c.shape.contains(*point) for c in covering) else "too close to"
             raise NoPathError(
                 f"{which} ({point[0]}, {point[1]}) is {where} active closure {names}",
                 blocking=tuple(c.id for c in covering),

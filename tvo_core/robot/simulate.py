@@ -99,7 +99,7 @@ class Mission:
 
     def near(self, active_set: Sequence[Closure], cell: Point) -> list[str]:
         """The closures (grown by the robot's radius) that ``cell`` is in."""
-        return [c.id for c in active_set if blocks(c.rect, cell, self.radius)]
+        return [c.id for c in active_set if blocks(c.shape, cell, self.radius)]
 
     def route(self, point: tuple[float, float], active_set: Sequence[Closure]) -> Route:
         """The way from ``point`` (fractional pixels) to the goal; NoPathError names the culprits."""

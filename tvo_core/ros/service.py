@@ -198,7 +198,7 @@ class Service:
             grid = self.loaded.grid if self._same_map(map_path) else load_map(map_path)
         except TvoError as exc:
             return None, str(exc)
-        schedule, _, problems = check_text(path, data, map_size=(grid.width, grid.height))
+        schedule, _, problems = check_text(path, data, grid=grid)
         if schedule is None:
             errors = [str(p) for p in problems if p.severity == "error"]
             return None, "; ".join(errors) or f"{path}: not a valid schedule"

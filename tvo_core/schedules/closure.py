@@ -5,17 +5,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta, tzinfo
 
-from ..maps.geometry import Rect
+from ..maps.polygon import Shape
 from .timeparse import UTC
 from .windows import HorizonError, Interval, Window, merge_intervals
 
 
 @dataclass(frozen=True)
 class Closure:
-    """A rectangle closed during its windows; without windows it never applies."""
+    """A region (a rect or a polygon) closed during its windows; without windows it never applies."""
 
     id: str
-    rect: Rect
+    shape: Shape
     label: str = ""
     windows: tuple[Window, ...] = ()
     enabled: bool = True

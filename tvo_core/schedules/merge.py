@@ -16,13 +16,13 @@ from .closure import Closure
 
 
 def effective_blocked(base: np.ndarray, closures: Iterable[Closure]) -> np.ndarray:
-    """A new grid: ``base`` plus every rect in ``closures`` (clipped to the map)."""
+    """A new grid: ``base`` plus the cells every shape in ``closures`` covers (clipped to the map)."""
     grid = base.copy()
     h, w = grid.shape
     for closure in closures:
-        rect = closure.rect.clipped(w, h)
-        if not rect.is_empty():
-            grid[rect.slices()] = True
+        block, mask = closure.shape.cells(w, h)
+        if not block.is_empty():
+            grid[block.slices()] |= mask
     return grid
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import codecs
 import io
+import math
 import os
 import re
 from dataclasses import dataclass, field
@@ -24,6 +25,8 @@ from ruamel.yaml.scalarstring import DoubleQuotedScalarString
 
 from ..errors import Problem, ReadError, ScheduleError, TimeFormatError, TvoError, WindowError, brief
 from ..maps.geometry import Rect
+from ..maps.grid import OccupancyGrid
+from ..maps.polygon import MAX_VERTICES, Polygon, Shape, problem
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from ..safe_write import Fingerprint, atomic_write, fingerprint_bytes
 from .closure import Closure
@@ -31,7 +34,7 @@ from .timeparse import UTC, format_duration, localize, parse_between, parse_dura
 from .windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow, Window, check_cron, days_to_cron
 
 TOP_KEYS = {"version", "timezone", "map", "closures", "places", "site", "notes"}
-CLOSURE_KEYS = {"id", "label", "rect", "windows", "enabled", "note"}
+CLOSURE_KEYS = {"id", "label", "rect", "polygon", "windows", "enabled", "note"}
 WINDOW_KINDS = ("cron", "between", "start", "always")
 WINDOW_KEYS = {
     "cron": {"cron", "duration"},
@@ -94,9 +97,12 @@ def _line_of(node: Any, key: Any = None) -> int | None:
 class _Checker:
     """Walks the parsed YAML, building the model and collecting every problem with its line."""
 
-    def __init__(self, path: Path, map_size: tuple[int, int] | None, now: datetime | None) -> None:
+    def __init__(
+        self, path: Path, map_size: tuple[int, int] | None, grid: OccupancyGrid | None, now: datetime | None
+    ) -> None:
         self.path = path
         self.map_size = map_size
+        self.grid = grid  # for vertices in metres
         self.now = now
         self.problems: list[Problem] = []
 
@@ -198,7 +204,7 @@ class _Checker:
 
     def closure(self, item: Any, line: int | None, tz: tzinfo) -> Closure | None:
         if not isinstance(item, CommentedMap):
-            self.error(line, "a closure must be a mapping with id, rect and windows")
+            self.error(line, "a closure must be a mapping with id, rect (or polygon) and windows")
             return None
         ok = True
         for key in item:
@@ -227,19 +233,84 @@ class _Checker:
         if not isinstance(enabled, bool):
             self.error(_line_of(item, "enabled"), f"enabled must be true or false, got {brief(enabled)}")
             ok = False
-        rect = self.rect(item, line)
+        shape = self.shape(item, line)
         windows = self.windows(item, tz)
-        if rect is None or windows is None or not ok:
+        if shape is None or windows is None or not ok:
             return None
-        closure = Closure(str(ident), rect, str(label), tuple(windows), enabled, str(note), line)
+        closure = Closure(str(ident), shape, str(label), tuple(windows), enabled, str(note), line)
         if not windows:
             self.warn(line, f"closure {ident!r} has no windows, so it never applies")
         return closure
 
-    def rect(self, item: CommentedMap, line: int | None) -> Rect | None:
-        if "rect" not in item:
-            self.error(line, "closure has no 'rect' ([x1, y1, x2, y2] in map pixels)")
+    def shape(self, item: CommentedMap, line: int | None) -> Shape | None:
+        if "rect" in item and "polygon" in item:
+            self.error(_line_of(item, "polygon"), "a closure has one shape: 'rect' or 'polygon', not both")
             return None
+        if "polygon" in item:
+            return self.polygon(item)
+        if "rect" not in item:
+            self.error(line, "closure has no shape: 'rect: [x1, y1, x2, y2]' or 'polygon: [[x, y], ...]' (map pixels)")
+            return None
+        return self.rect(item)
+
+    def polygon(self, item: CommentedMap) -> Polygon | None:
+        value, where = item["polygon"], _line_of(item, "polygon")
+        usage = 'polygon must be a list of [x, y] vertices (pixels, or metres like "12.5m")'
+        if not isinstance(value, list) or not all(isinstance(v, list) and len(v) == 2 for v in value):
+            self.error(where, f"{usage}, got {brief(value)}")
+            return None
+        if len(value) > MAX_VERTICES:
+            self.error(where, f"a polygon may have at most {MAX_VERTICES:,} vertices, got {len(value):,}")
+            return None
+        vertices = []
+        for index, (vx, vy) in enumerate(value):
+            at = _line_of(value, index) or where
+            vertex = self.vertex(vx, vy, at, index + 1)
+            if vertex is None:
+                return None
+            vertices.append(vertex)
+        polygon = Polygon(tuple(vertices))
+        why = problem(polygon)
+        if why is not None:
+            self.error(where, f"polygon: {why}")
+            return None
+        if self.map_size:
+            width, height = self.map_size
+            block, mask = polygon.cells(width, height)
+            inside = int(mask.sum()) if not block.is_empty() else 0
+            if inside == 0:
+                self.error(where, f"{polygon} is outside the map ({width} x {height} pixels)")
+                return None
+            if inside < polygon.area:
+                self.warn(
+                    where, f"{polygon} lies partly outside the map: {polygon.area - inside} of its cells are cut off"
+                )
+        return polygon
+
+    def vertex(self, vx: Any, vy: Any, line: int | None, number: int) -> tuple[float, float] | None:
+        """One vertex: two pixel numbers, or two metre strings ("12.5m") read in the map's frame."""
+        metres = [isinstance(v, str) and v.strip().lower().endswith("m") for v in (vx, vy)]
+        if all(metres):
+            try:
+                wx, wy = (float(v.strip()[:-1]) for v in (vx, vy))
+            except ValueError:
+                wx = wy = math.nan
+            if not (math.isfinite(wx) and math.isfinite(wy)):
+                self.error(line, f'vertex {number} [{brief(vx)}, {brief(vy)}]: metres must be numbers like "12.5m"')
+                return None
+            if self.grid is None:
+                self.error(line, f"vertex {number} is in metres, which needs the map: add 'map:' or give --map")
+                return None
+            return self.grid.world_to_pixel(wx, wy)
+        numbers = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (vx, vy))
+        if not numbers or not all(math.isfinite(v) for v in (vx, vy)):
+            self.error(
+                line, f'vertex {number} [{brief(vx)}, {brief(vy)}] must be two pixel numbers or two metres ("3m")'
+            )
+            return None
+        return float(vx), float(vy)
+
+    def rect(self, item: CommentedMap) -> Rect | None:
         value = item["rect"]
         where = _line_of(item, "rect")
         if not _is_int_list(value, 4):
@@ -413,13 +484,18 @@ def _parse_uncached(path: Path, data: bytes) -> tuple[Any, list[Problem]]:
 
 
 def check_text(
-    path: Path, data: bytes, *, map_size: tuple[int, int] | None = None, now: datetime | None = None
+    path: Path,
+    data: bytes,
+    *,
+    map_size: tuple[int, int] | None = None,
+    grid: OccupancyGrid | None = None,
+    now: datetime | None = None,
 ) -> tuple[Schedule | None, Any, list[Problem]]:
     """Parse and validate; returns (schedule or None, the YAML tree, problems)."""
     doc, problems = _parse_text(path, data)
     if problems:
         return None, None, problems
-    checker = _Checker(path, map_size, now)
+    checker = _Checker(path, map_size or ((grid.width, grid.height) if grid is not None else None), grid, now)
     try:
         schedule = checker.schedule(doc)
     except RecursionError:
@@ -450,7 +526,11 @@ def _read(path: Path) -> bytes:
 
 
 def check_schedule(
-    path: str | os.PathLike, *, map_size: tuple[int, int] | None = None, now: datetime | None = None
+    path: str | os.PathLike,
+    *,
+    map_size: tuple[int, int] | None = None,
+    grid: OccupancyGrid | None = None,
+    now: datetime | None = None,
 ) -> tuple[Schedule | None, list[Problem]]:
     """Validate a schedule file; every problem comes back, errors and warnings."""
     path = Path(path)
@@ -458,7 +538,7 @@ def check_schedule(
         data = _read(path)
     except ScheduleError as exc:
         return None, exc.problems
-    schedule, _, problems = check_text(path, data, map_size=map_size, now=now)
+    schedule, _, problems = check_text(path, data, map_size=map_size, grid=grid, now=now)
     return schedule, problems
 
 
@@ -477,10 +557,14 @@ def declared_map(path: str | os.PathLike) -> Path | None:
 
 
 def load_schedule(
-    path: str | os.PathLike, *, map_size: tuple[int, int] | None = None, now: datetime | None = None
+    path: str | os.PathLike,
+    *,
+    map_size: tuple[int, int] | None = None,
+    grid: OccupancyGrid | None = None,
+    now: datetime | None = None,
 ) -> Schedule:
     """A valid schedule, or :class:`ScheduleError` listing every error."""
-    schedule, problems = check_schedule(path, map_size=map_size, now=now)
+    schedule, problems = check_schedule(path, map_size=map_size, grid=grid, now=now)
     if schedule is None:
         raise ScheduleError([p for p in problems if p.severity == "error"])
     return schedule
@@ -520,14 +604,31 @@ def window_to_yaml(window: Window, tz: tzinfo) -> CommentedMap:
     return out
 
 
+def shape_key(shape: Shape) -> str:
+    return "rect" if isinstance(shape, Rect) else "polygon"
+
+
+def shape_to_yaml(shape: Shape) -> CommentedSeq:
+    """``[x1, y1, x2, y2]`` on one line, or a polygon's vertices, one ``[x, y]`` each."""
+    if isinstance(shape, Rect):
+        flat = CommentedSeq(shape.as_list())
+        flat.fa.set_flow_style()
+        return flat
+    vertices = CommentedSeq()
+    for pair in shape.as_list():
+        vertex = CommentedSeq(pair)
+        vertex.fa.set_flow_style()
+        vertices.append(vertex)
+    vertices.fa.set_flow_style()
+    return vertices
+
+
 def closure_to_yaml(closure: Closure, tz: tzinfo) -> CommentedMap:
     out = CommentedMap()
     out["id"] = closure.id
     if closure.label:
         out["label"] = closure.label
-    rect = CommentedSeq(closure.rect.as_list())
-    rect.fa.set_flow_style()
-    out["rect"] = rect
+    out[shape_key(closure.shape)] = shape_to_yaml(closure.shape)
     windows = CommentedSeq(window_to_yaml(w, tz) for w in closure.windows)
     out["windows"] = windows
     if not closure.enabled:
@@ -568,11 +669,16 @@ class ScheduleDocument:
 
     @classmethod
     def open(
-        cls, path: str | os.PathLike, *, map_size: tuple[int, int] | None = None, now: datetime | None = None
+        cls,
+        path: str | os.PathLike,
+        *,
+        map_size: tuple[int, int] | None = None,
+        grid: OccupancyGrid | None = None,
+        now: datetime | None = None,
     ) -> "ScheduleDocument":
         path = Path(path)
         data = _read(path)
-        schedule, tree, problems = check_text(path, data, map_size=map_size, now=now)
+        schedule, tree, problems = check_text(path, data, map_size=map_size, grid=grid, now=now)
         if schedule is None:
             raise ScheduleError([p for p in problems if p.severity == "error"])
         doc = cls(schedule, tree, path, fingerprint_bytes(path, data))
@@ -611,6 +717,13 @@ class ScheduleDocument:
                 for key, value in fresh.items():
                     if key == "windows" and before is not None and isinstance(node.get(key), CommentedSeq):
                         _merge_windows(node[key], before.windows, closure.windows, value)
+                    elif (
+                        key in ("rect", "polygon")
+                        and key in node
+                        and before is not None
+                        and before.shape == closure.shape
+                    ):
+                        pass  # the same shape, as written (vertices in metres stay in metres)
                     elif key not in node or not _same(node[key], value):
                         node[key] = value
                 break

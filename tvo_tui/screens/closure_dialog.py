@@ -15,7 +15,7 @@ from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Label, Select, Static
 
 from tvo_core.errors import TvoError
-from tvo_core.maps.geometry import Rect
+from tvo_core.maps.polygon import Shape
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.timeparse import format_duration, parse_between, parse_duration
 from tvo_core.schedules.windows import (
@@ -28,6 +28,8 @@ from tvo_core.schedules.windows import (
     days_to_cron,
     next_occurrences,
 )
+
+from ..formatting import shape_text
 
 KINDS = [
     ("Daily, between two times", "daily"),
@@ -121,9 +123,19 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         Binding("ctrl+s", "submit", "Save closure", id="dialog_submit"),
     ]
 
-    def __init__(self, rect: Rect, tz: tzinfo, now: datetime, taken: set[str], existing: Closure | None = None) -> None:
+    def __init__(
+        self,
+        shape: Shape,
+        tz: tzinfo,
+        now: datetime,
+        taken: set[str],
+        existing: Closure | None = None,
+        *,
+        resolution: float = 0.05,
+    ) -> None:
         super().__init__()
-        self.rect = rect
+        self.shape = shape
+        self.resolution = resolution
         self.tz = tz
         self.now = now
         self.taken = taken
@@ -134,7 +146,8 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
     def compose(self) -> ComposeResult:
         title = f"Edit closure '{self.existing.id}'" if self.existing else "New closure"
         with Vertical(id="dialog"):
-            yield Label(f"{title}  ·  rect {self.rect} ({self.rect.width} x {self.rect.height} px)", id="dialog-title")
+            yield Label(title, id="dialog-title", markup=False)
+            yield Label(shape_text(self.shape, self.resolution), classes="hint", markup=False)
             yield Label("Label")
             yield Input(
                 value=self.existing.label if self.existing else "",
@@ -246,5 +259,5 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
                 window = first  # untouched fields: keep the window exactly as it was (a one-off's start, say)
             closure = replace(self.existing, label=label, windows=(window, *self.existing.windows[1:]))
         else:
-            closure = Closure(unique_id(label, self.taken), self.rect, label, (window,))
+            closure = Closure(unique_id(label, self.taken), self.shape, label, (window,))
         self.dismiss(DialogResult(closure))

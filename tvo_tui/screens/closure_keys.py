@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 from tvo_core.maps.geometry import Rect
 from tvo_core.maps.grid import OccupancyGrid
+from tvo_core.maps.polygon import Shape
 from tvo_core.planning.footprint import BodyGrid
 from tvo_core.schedules.closure import Closure
 
@@ -61,8 +62,8 @@ class ClosureKeys(_Screen):
 
     def on_map_view_cursor_moved(self, message: MapView.CursorMoved) -> None:
         s = self.session
-        if message.box is not None:
-            if s.reshaping is None and s.selected is not None:
+        if message.box is not None or message.drawing:
+            if s.reshaping is None and s.selected is not None and self.map_view.moving is None:
                 s.select(None)
                 self._selection_changed()
         elif s.select_under((message.x, message.y)):
@@ -70,15 +71,29 @@ class ClosureKeys(_Screen):
         self.update_status()
 
     def on_map_view_box_drawn(self, message: MapView.BoxDrawn) -> None:
+        self._drawn(message.rect)
+
+    def on_map_view_polygon_drawn(self, message: MapView.PolygonDrawn) -> None:
+        self._drawn(message.polygon)
+
+    def _drawn(self, shape: Shape) -> None:
+        """A shape is drawn: the redrawn closure's new shape, or a new closure (the dialog asks)."""
         s = self.session
         self.update_status()
         if s.reshaping is not None:
             cid, s.reshaping = s.reshaping, None
-            s.reshape(cid, message.rect)
+            s.reshape(cid, shape)
             self._edited()
-            self.notify(f"'{cid}' now covers {message.rect}", title="Box redrawn", markup=False)
+            self.notify(f"'{cid}' now covers {shape}", title="Redrawn", markup=False)
             return
-        self._open_dialog(message.rect)
+        self._open_dialog(shape)
+
+    def on_map_view_shape_moved(self, message: MapView.ShapeMoved) -> None:
+        closure = self.session.selected_closure
+        if closure is not None:
+            self.session.reshape(closure.id, message.shape)
+            self._edited()
+            self.notify(f"'{closure.id}' now covers {message.shape}", title="Moved", markup=False)
 
     def on_map_view_box_cancelled(self) -> None:
         self.session.reshaping = None
@@ -96,7 +111,7 @@ class ClosureKeys(_Screen):
     def _go_to_selected(self) -> None:
         closure = self.session.selected_closure
         if closure is not None:
-            r = closure.rect
+            r = closure.shape.bounds
             self.map_view.cursor = ((r.x1 + r.x2) // 2, (r.y1 + r.y2) // 2)
         self._selection_changed()
         self.update_status()
@@ -117,8 +132,8 @@ class ClosureKeys(_Screen):
         )
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        if action in ("edit", "delete", "toggle_enabled", "reshape"):
-            return True if self.session.selected is not None and self.map_view.box_anchor is None else None
+        if action in ("edit", "delete", "toggle_enabled", "reshape", "move_closure"):
+            return True if self.session.selected is not None and not self.map_view.drawing else None
         if action == "undo":
             return True if self.session.history else None
         if action == "seal":  # shown only when the route slips past a closure
@@ -130,27 +145,40 @@ class ClosureKeys(_Screen):
             self._go_to_selected()
 
     def action_reshape(self) -> None:
-        """Redraw the selected closure's box from its top-left corner; its label and windows stay."""
+        """Redraw the selected closure (a box from its top-left corner, a polygon vertex by vertex
+        from the cursor); its label and windows stay."""
+        closure = self.session.selected_closure
+        if closure is None:
+            return
+        self.session.reshaping = closure.id
+        if isinstance(closure.shape, Rect):
+            r = closure.shape
+            self.map_view.begin_box((r.x1, r.y1), (r.x2 - 1, r.y2 - 1))
+        else:
+            self.map_view.action_polygon()
+
+    def action_move_closure(self) -> None:
+        """Pick up the selected closure: the cursor keys carry it, enter drops it, escape leaves it."""
         closure = self.session.selected_closure
         if closure is not None:
-            self.session.reshaping = closure.id
-            self.map_view.begin_box((closure.rect.x1, closure.rect.y1), (closure.rect.x2 - 1, closure.rect.y2 - 1))
+            self.map_view.begin_move(closure.shape)
 
     def action_seal(self) -> None:
         """Stretch the leaking closure to the walls (w, shown when the route slips past one)."""
         sealed = self.session.seal(self.planner.gaps, self.body.walls(), self.grid.resolution)
         if sealed is not None:
             self._edited()
-            self.notify(f"'{sealed.id}' now reaches the walls: {sealed.rect}", title="Gap sealed", markup=False)
+            self.notify(f"'{sealed.id}' now reaches the walls: {sealed.shape}", title="Gap sealed", markup=False)
 
     def action_edit(self) -> None:
         closure = self.session.selected_closure
         if closure is not None:
-            self._open_dialog(closure.rect, closure)
+            self._open_dialog(closure.shape, closure)
 
-    def _open_dialog(self, rect: Rect, existing: Closure | None = None) -> None:
+    def _open_dialog(self, shape: Shape, existing: Closure | None = None) -> None:
         taken = {c.id for c in self.session.closures}
-        dialog = ClosureDialog(rect, self.session.tz, self.clock.now, taken, existing=existing)
+        res = self.grid.resolution
+        dialog = ClosureDialog(shape, self.session.tz, self.clock.now, taken, existing=existing, resolution=res)
         self.app.push_screen(dialog, self._dialog_done)
 
     def action_delete(self) -> None:

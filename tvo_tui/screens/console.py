@@ -159,7 +159,9 @@ class ConsoleScreen(ClosureKeys, Screen):
 
     def update_status(self) -> None:
         view, s = self.map_view, self.session
-        mode = mode_text(s, view.box, self.robot_frame, self.driver.driving)
+        drawn = view.box or view.sketch or view.moved
+        res = self.grid.resolution
+        mode = mode_text(s, drawn, self.robot_frame, self.driver.driving, res, moving=view.moving is not None)
         robot = f"{self.robot.name} r {self.robot.radius:.3f} m"
         world = self.grid.cell_centre_world(*view.cursor)
         self.query_one(StatusBar).status = status_line(s, view.cursor, world, mode, self.route_text(), robot)

@@ -7,9 +7,10 @@ occupied pixels, one pixel-line's worth: a one-pixel wall crossing the square al
 while a door with wall on either side leaves fewer than ``s`` and stays open, at every zoom;
 lone speckles do not darken whole squares.
 
-The view owns what is about looking and pointing: the cursor, the zoom and the box being drawn.
-It reports with messages (``CursorMoved``, ``BoxDrawn``, ``BoxCancelled``); what to draw over the
-map (closures, the path, start, goal, the robot) comes down as the ``overlay`` attribute.
+The view owns what is about looking and pointing: the cursor, the zoom, and what is being drawn:
+a box, a polygon (its vertices at cell centres), or a closure's shape being moved. It reports
+with messages (``CursorMoved``, ``BoxDrawn``, ``PolygonDrawn``, ``ShapeMoved``, ``BoxCancelled``);
+what to draw over the map (closures, the path, start, goal, the robot) comes down as ``overlay``.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from textual.strip import Strip
 
 from tvo_core.maps.geometry import Rect
 from tvo_core.maps.grid import OccupancyGrid
+from tvo_core.maps.polygon import Polygon, Shape
 
 from .. import keys
 from .. import palette as P
@@ -80,6 +82,8 @@ class MapView(ScrollView, can_focus=True):
     cursor: reactive[tuple[int, int]] = reactive((0, 0))
     overlay: reactive[Overlay] = reactive(Overlay, always_update=True)
     box_anchor: reactive[tuple[int, int] | None] = reactive(None)
+    vertices: reactive[tuple[tuple[int, int], ...] | None] = reactive(None)  # the polygon being drawn
+    moving: reactive[tuple[Shape, tuple[int, int]] | None] = reactive(None)  # a shape, where it was picked up
 
     @dataclass
     class CursorMoved(Message):
@@ -88,6 +92,7 @@ class MapView(ScrollView, can_focus=True):
         x: int
         y: int
         box: Rect | None
+        drawing: bool = False  # a polygon or a move is under way
 
     @dataclass
     class BoxDrawn(Message):
@@ -96,8 +101,20 @@ class MapView(ScrollView, can_focus=True):
         rect: Rect
 
     @dataclass
+    class PolygonDrawn(Message):
+        """The operator closed a polygon (vertices at the centres of the cells picked)."""
+
+        polygon: Polygon
+
+    @dataclass
+    class ShapeMoved(Message):
+        """The operator dropped a closure's shape somewhere else."""
+
+        shape: Shape
+
+    @dataclass
     class BoxCancelled(Message):
-        """The operator dropped the box being drawn."""
+        """The operator dropped what was being drawn or moved."""
 
     def __init__(self, grid: OccupancyGrid, **kwargs) -> None:
         super().__init__(**kwargs)
@@ -105,6 +122,7 @@ class MapView(ScrollView, can_focus=True):
         self.fitted_scale = 1
         self._zoomed = False  # until the operator zooms, the map keeps fitting the widget
         self._base_cache: dict[int, np.ndarray] = {}
+        self._square_cache: dict[tuple[Shape, int], tuple[int, int, np.ndarray]] = {}
         self._codes: np.ndarray = np.zeros((1, 1), np.uint8)
         self._glyphs: dict[tuple[int, int], tuple[str, Style]] = {}
 
@@ -112,11 +130,36 @@ class MapView(ScrollView, can_focus=True):
     def box(self) -> Rect | None:
         return Rect.from_corners(*self.box_anchor, *self.cursor) if self.box_anchor is not None else None
 
+    @property
+    def drawing(self) -> bool:
+        """Anything under way: a box, a polygon, a move."""
+        return self.box_anchor is not None or self.vertices is not None or self.moving is not None
+
+    @property
+    def moved(self) -> Shape | None:
+        """Where the shape being moved would land."""
+        if self.moving is None:
+            return None
+        shape, (ax, ay) = self.moving
+        return shape.translated(self.cursor[0] - ax, self.cursor[1] - ay)
+
+    @property
+    def sketch(self) -> Polygon | None:
+        """The polygon being drawn, with the cursor as its next vertex (for drawing and sizes)."""
+        if self.vertices is None:
+            return None
+        cells = [*self.vertices, self.cursor] if self.vertices[-1] != self.cursor else list(self.vertices)
+        return Polygon(tuple((x + 0.5, y + 0.5) for x, y in cells))
+
     # -- pointing -------------------------------------------------------------------------------
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        if action in ("confirm_box", "cancel_box"):  # shown in the footer only while a box is drawn
-            return self.box_anchor is not None
+        if action in ("confirm_box", "cancel_box"):  # shown in the footer only while drawing
+            return self.drawing
+        if action == "drop_vertex":
+            return self.vertices is not None
+        if action == "new_box":
+            return not self.drawing
         return True
 
     def move_to(self, cell: tuple[int, int]) -> None:
@@ -124,7 +167,7 @@ class MapView(ScrollView, can_focus=True):
         x = min(max(0, int(cell[0])), self.grid.width - 1)
         y = min(max(0, int(cell[1])), self.grid.height - 1)
         self.cursor = (x, y)
-        self.post_message(self.CursorMoved(x, y, self.box))
+        self.post_message(self.CursorMoved(x, y, self.box, self.vertices is not None or self.moving is not None))
 
     def action_move_cursor(self, dx: int, dy: int) -> None:
         self.move_to((self.cursor[0] + dx * self.scale, self.cursor[1] + dy * self.scale))
@@ -138,7 +181,45 @@ class MapView(ScrollView, can_focus=True):
         self.refresh_bindings()
         self.move_to(cursor or self.cursor)
 
+    def action_polygon(self) -> None:
+        """``o`` starts a polygon at the cursor; pressed again (three vertices or more), closes it."""
+        if self.vertices is None:
+            if not self.drawing:
+                self.vertices = (self.cursor,)
+                self.refresh_bindings()
+                self.move_to(self.cursor)
+            return
+        if len(self.vertices) < 3:
+            self.notify("A polygon needs three vertices: press enter at each corner", markup=False)
+            return
+        polygon = Polygon(tuple((x + 0.5, y + 0.5) for x, y in self.vertices))
+        self.vertices = None
+        self.refresh_bindings()
+        self.post_message(self.PolygonDrawn(polygon))
+
+    def action_drop_vertex(self) -> None:
+        if self.vertices is not None:
+            self.vertices = self.vertices[:-1] or None
+            self.refresh_bindings()
+            self.move_to(self.cursor)
+
+    def begin_move(self, shape: Shape) -> None:
+        """Pick up ``shape`` at the cursor: the cursor keys carry it, ``enter`` drops it."""
+        self.moving = (shape, self.cursor)
+        self.refresh_bindings()
+        self.move_to(self.cursor)
+
     def action_confirm_box(self) -> None:
+        if self.vertices is not None:
+            if self.cursor != self.vertices[-1]:
+                self.vertices = (*self.vertices, self.cursor)
+            return
+        moved = self.moved
+        if moved is not None:
+            self.moving = None
+            self.refresh_bindings()
+            self.post_message(self.ShapeMoved(moved))
+            return
         box = self.box
         if box is None:
             return
@@ -147,9 +228,9 @@ class MapView(ScrollView, can_focus=True):
         self.post_message(self.BoxDrawn(box.clipped(self.grid.width, self.grid.height)))
 
     def action_cancel_box(self) -> None:
-        if self.box_anchor is None:
+        if not self.drawing:
             return
-        self.box_anchor = None
+        self.box_anchor = self.vertices = self.moving = None
         self.refresh_bindings()
         self.post_message(self.BoxCancelled())
         self.post_message(self.CursorMoved(*self.cursor, None))
@@ -198,6 +279,12 @@ class MapView(ScrollView, can_focus=True):
     def watch_box_anchor(self) -> None:
         self._rebuild()
 
+    def watch_vertices(self) -> None:
+        self._rebuild()
+
+    def watch_moving(self) -> None:
+        self._rebuild()
+
     def on_mount(self) -> None:
         self.virtual_size = Size(
             math.ceil(self.grid.width / self.scale), math.ceil(math.ceil(self.grid.height / self.scale) / 2)
@@ -230,16 +317,63 @@ class MapView(ScrollView, can_focus=True):
 
     # -- drawing --------------------------------------------------------------------------------
 
-    def _paint_rect(self, codes: np.ndarray, base: np.ndarray, rect: Rect, fill: int, wall: int) -> None:
+    def _squares(self, shape: Shape) -> tuple[int, int, np.ndarray]:
+        """The squares (at this scale) holding a covered cell: (x0, y0, mask), cached per shape."""
+        key = (shape, self.scale)
+        if key in self._square_cache:
+            return self._square_cache[key]
         s = self.scale
-        x1, y1 = rect.x1 // s, rect.y1 // s
-        x2, y2 = (rect.x2 - 1) // s + 1, (rect.y2 - 1) // s + 1
-        block = codes[y1:y2, x1:x2]
-        under = base[y1:y2, x1:x2]
-        block[:] = fill
-        block[under == P.WALL] = wall
+        block, mask = shape.cells(self.grid.width, self.grid.height)
+        found: tuple[int, int, np.ndarray] = (0, 0, np.zeros((0, 0), bool))
+        if not block.is_empty() and mask.any():
+            x0, y0 = block.x1 // s, block.y1 // s
+            pad = np.zeros((((block.y2 - 1) // s + 1 - y0) * s, ((block.x2 - 1) // s + 1 - x0) * s), bool)
+            pad[block.y1 - y0 * s : block.y2 - y0 * s, block.x1 - x0 * s : block.x2 - x0 * s] = mask
+            hh, ww = pad.shape[0] // s, pad.shape[1] // s
+            found = (x0, y0, np.asarray(pad.reshape(hh, s, ww, s).any(axis=(1, 3))))
+        if len(self._square_cache) > 256:
+            self._square_cache.clear()
+        self._square_cache[key] = found
+        return found
 
-    def _outline(self, codes: np.ndarray, rect: Rect, code: int) -> None:
+    def _paint(self, codes: np.ndarray, base: np.ndarray, shape: Shape, fill: int, wall: int) -> None:
+        if isinstance(shape, Rect):
+            s = self.scale
+            rect = shape.clipped(self.grid.width, self.grid.height)
+            if rect.is_empty():
+                return
+            x1, y1 = rect.x1 // s, rect.y1 // s
+            x2, y2 = (rect.x2 - 1) // s + 1, (rect.y2 - 1) // s + 1
+            block = codes[y1:y2, x1:x2]
+            under = base[y1:y2, x1:x2]
+            block[:] = fill
+            block[under == P.WALL] = wall
+            return
+        x0, y0, mask = self._squares(shape)
+        h, w = mask.shape
+        block, under = codes[y0 : y0 + h, x0 : x0 + w], base[y0 : y0 + h, x0 : x0 + w]
+        block[mask] = fill
+        block[mask & (under == P.WALL)] = wall
+
+    def _edges(self, codes: np.ndarray, points: list[tuple[float, float]], code: int, *, closed: bool) -> None:
+        """Straight lines between ``points`` (pixels), in squares."""
+        s, (h, w) = self.scale, codes.shape
+        pairs = list(zip(points, points[1:] + points[:1] if closed else points[1:]))
+        for (ax, ay), (bx, by) in pairs or [(points[0], points[0])]:
+            qa, qb = (int(ax) // s, int(ay) // s), (int(bx) // s, int(by) // s)
+            n = max(abs(qb[0] - qa[0]), abs(qb[1] - qa[1]), 1)
+            t = np.linspace(0, 1, n + 1)
+            xs = np.clip(np.rint(qa[0] + t * (qb[0] - qa[0])).astype(int), 0, w - 1)
+            ys = np.clip(np.rint(qa[1] + t * (qb[1] - qa[1])).astype(int), 0, h - 1)
+            codes[ys, xs] = code
+
+    def _outline(self, codes: np.ndarray, shape: Shape, code: int) -> None:
+        if isinstance(shape, Polygon):
+            self._edges(codes, list(shape.vertices), code, closed=True)
+            return
+        rect = shape.clipped(self.grid.width, self.grid.height)
+        if rect.is_empty():
+            return
         s = self.scale
         x1, y1 = rect.x1 // s, rect.y1 // s
         x2, y2 = (rect.x2 - 1) // s, (rect.y2 - 1) // s
@@ -266,9 +400,9 @@ class MapView(ScrollView, can_focus=True):
         base = self.base(self.scale)
         codes = base.copy()
         overlay = self.overlay
-        for rect, state in overlay.closures:
+        for shape, state in overlay.closures:
             fill, wall = P.STATE_CODES[state]
-            self._paint_rect(codes, base, rect, fill, wall)
+            self._paint(codes, base, shape, fill, wall)
         if overlay.selected is not None:
             self._outline(codes, overlay.selected, P.SELECTED)
         if overlay.path is not None and len(overlay.path):
@@ -286,9 +420,13 @@ class MapView(ScrollView, can_focus=True):
             )
             squares = squares[keep]
             codes[squares[:, 1], squares[:, 0]] = P.SCAN
-        box = self.box
+        box, sketch, moved = self.box, self.sketch, self.moved
         if box is not None:
             self._outline(codes, box, P.BOX)
+        if sketch is not None:
+            self._edges(codes, list(sketch.vertices), P.BOX, closed=False)
+        if moved is not None:
+            self._outline(codes, moved, P.BOX)
         for point, code in ((overlay.start, P.START), (overlay.goal, P.GOAL)):
             if point is not None:
                 qx, qy = self.square_of(*point)

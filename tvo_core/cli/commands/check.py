@@ -7,8 +7,10 @@ from datetime import datetime
 from pathlib import Path
 
 from ...errors import Problem, TvoError
+from ...maps.geometry import Rect
 from ...maps.grid import OccupancyGrid
 from ...maps.mapio import load_map
+from ...schedules.closure import Closure
 from ...schedules.schedule_file import Schedule, check_schedule, declared_map
 from ..options import add_json
 from ..output import EXIT_BAD_INPUT, EXIT_OK, Outcome
@@ -36,9 +38,17 @@ def schedule_and_map(
             grid = load_map(map_path)
         except TvoError as exc:
             problems.append(Problem(str(Path(schedule_path)), None, f"its map cannot be loaded: {exc}"))
-    size = (grid.width, grid.height) if grid is not None else None
-    schedule, found = check_schedule(schedule_path, map_size=size, now=now)
+    schedule, found = check_schedule(schedule_path, grid=grid, now=now)
     return schedule, grid, problems + found
+
+
+def _area(closure: Closure, grid: OccupancyGrid | None) -> dict[str, object]:
+    """What a closure covers, by the coverage rule (cells whose centres are inside)."""
+    kind = "rect" if isinstance(closure.shape, Rect) else "polygon"
+    out: dict[str, object] = {"id": closure.id, "shape": kind, "cells": closure.shape.area}
+    if grid is not None:
+        out["area_m2"] = round(closure.shape.area * grid.resolution**2, 4)
+    return out
 
 
 def run(args: argparse.Namespace) -> Outcome:
@@ -47,6 +57,7 @@ def run(args: argparse.Namespace) -> Outcome:
     payload = {
         "valid": not errors,
         "closures": len(schedule.closures) if schedule else 0,
+        "areas": [_area(c, grid) for c in schedule.closures] if schedule else [],
         "problems": [{"file": p.path, "line": p.line, "severity": p.severity, "message": p.message} for p in problems],
     }
     notes = tuple(str(p) for p in problems)

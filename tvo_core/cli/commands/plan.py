@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> Outcome:
     if args.schedule:
         from ...schedules.schedule_file import load_schedule
 
-        schedule = load_schedule(args.schedule, map_size=(grid.width, grid.height))
+        schedule = load_schedule(args.schedule, grid=grid)
         places = schedule.place_cells()
     start = parse_point(args.start, grid, places, "--start")
     goal = parse_point(args.goal, grid, places, "--goal")

@@ -34,7 +34,7 @@ def run(args: argparse.Namespace) -> Outcome:
     if not (1.0 <= args.rate <= 1000.0):
         raise UsageError(f"--rate must be between 1 and 1000 Hz, got {args.rate}")
     grid = load_map(args.map)
-    schedule = load_schedule(args.schedule, map_size=(grid.width, grid.height), now=args.now)
+    schedule = load_schedule(args.schedule, grid=grid, now=args.now)
     places = schedule.place_cells()
     start = parse_point(args.start, grid, places, "--start")
     goal = parse_point(args.goal, grid, places, "--goal")
