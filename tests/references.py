@@ -40,8 +40,21 @@ def grid_edges(blocked: np.ndarray, moves):
         yield xs[ok], ys[ok], nx[ok], ny[ok], step
 
 
+_GRAPHS: dict[bytes, object] = {}
+
+
 def csr_graph(blocked: np.ndarray):
-    """The grid graph as a scipy CSR matrix over cell indices (free cells only)."""
+    """The grid graph as a scipy CSR matrix over cell indices (free cells only); built once per
+    grid in a test run (the oracle and impact tests share the building's two)."""
+    import hashlib
+
+    key = hashlib.sha1(np.packbits(blocked).tobytes() + str(blocked.shape).encode()).digest()
+    if key not in _GRAPHS:
+        _GRAPHS[key] = _csr_graph(blocked)
+    return _GRAPHS[key]
+
+
+def _csr_graph(blocked: np.ndarray):
     from scipy.sparse import csr_matrix
 
     h, w = blocked.shape

@@ -55,5 +55,24 @@ def when(text: str | None, tz: tzinfo, now: datetime | None) -> datetime:
     return reference if text is None else parse_when(text, tz, reference)
 
 
+def span(t_from: str | None, t_to: str | None, tz: tzinfo, now: datetime | None) -> tuple[datetime, datetime]:
+    """``--from``/``--to``: from now by default, for 24 hours by default. A bare ``HH:MM`` for
+    ``--to`` is read on ``--from``'s day, and on the next day when that would not be after it
+    (``--from 22:00 --to 02:00`` is four hours)."""
+    from datetime import timedelta
+
+    from ..errors import UsageError
+
+    t0 = when(t_from, tz, now)
+    if t_to is None:
+        return t0, t0 + timedelta(hours=24)
+    t1 = when(t_to, tz, t0)
+    if t1 <= t0 and ":" in t_to and "T" not in t_to and len(t_to.strip()) <= 5:
+        t1 = when(t_to, tz, t0 + timedelta(days=1))
+    if t1 <= t0:
+        raise UsageError(f"--to {t_to} is not after --from {t_from or 'now'}")
+    return t0, t1
+
+
 def add_json(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print JSON")

@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import math
 from datetime import datetime
 from pathlib import Path
 
-from ...errors import Problem, TvoError
+from ...errors import Problem, TvoError, UsageError
 from ...maps.geometry import Rect
 from ...maps.grid import OccupancyGrid
 from ...maps.mapio import load_map
+from ...robot.model import PRESETS
 from ...schedules.closure import Closure
 from ...schedules.schedule_file import Schedule, check_schedule, declared_map
+from ..clocks import WallClock
 from ..options import add_json
 from ..output import EXIT_BAD_INPUT, EXIT_OK, Outcome
 
@@ -20,6 +23,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     check = sub.add_parser("check", help="validate a schedule file (every problem, with its line)")
     check.add_argument("schedule", metavar="FILE")
     check.add_argument("--map", metavar="MAP.yaml", help="check rects against this map (default: the file's map)")
+    check.add_argument(
+        "--impact",
+        action="store_true",
+        help="also warn, at each closure's line, what it does to the routes between the places over the next 24 h",
+    )
+    body = check.add_mutually_exclusive_group()
+    body.add_argument("--robot", choices=sorted(PRESETS), help="with --impact: for this robot's body")
+    body.add_argument("--radius", type=float, metavar="M", help="with --impact: for a disc of M metres")
     add_json(check)
     check.set_defaults(run=run)
 
@@ -51,8 +62,50 @@ def _area(closure: Closure, grid: OccupancyGrid | None) -> dict[str, object]:
     return out
 
 
+def impact_problems(schedule: Schedule, grid: OccupancyGrid, radius_m: float, now: datetime) -> list[Problem]:
+    """What the closures do to the site over the next 24 hours, as warnings at their lines."""
+    from datetime import timedelta
+
+    from ...planning.footprint import BodyGrid
+    from ...planning.impact import SiteImpact
+    from .impact import finding_lines, stretch_json
+
+    body = BodyGrid(grid, radius_m)
+    impact = SiteImpact(
+        body.base(),
+        schedule.places,
+        schedule.closures,
+        grow=body.radius_cells,
+        min_area_cells=round(1 / grid.resolution**2),
+    )
+    lines = {c.id: c.line for c in schedule.closures}
+    seen: set[tuple[int | None, str]] = set()
+    out = []
+    for stretch in impact.over(now, now + timedelta(hours=24), schedule.tz):
+        if not stretch.findings:
+            continue
+        when = f"{stretch.start.astimezone(schedule.tz):%H:%M}-{stretch.end.astimezone(schedule.tz):%H:%M}"
+        segment = stretch_json(stretch, grid.resolution, schedule.tz)
+        for text in finding_lines(segment):
+            for cid in stretch.active:
+                others = [o for o in stretch.active if o != cid]
+                message = f"{when}: {text}" + (f" (with {', '.join(others)} closed too)" if others else "")
+                if (lines[cid], message) not in seen:
+                    seen.add((lines[cid], message))
+                    out.append(Problem(str(schedule.path), lines[cid], f"closure {cid!r}: {message}", "warning"))
+    return out
+
+
 def run(args: argparse.Namespace) -> Outcome:
     schedule, grid, problems = schedule_and_map(args.schedule, args.map, args.now)
+    if args.impact and schedule is not None and not any(p.severity == "error" for p in problems):
+        if grid is None:
+            raise UsageError(f"--impact needs the map: {args.schedule} names none, give --map MAP.yaml")
+        radius_m = PRESETS[args.robot].planning_radius if args.robot else (args.radius or 0.0)
+        if not (math.isfinite(radius_m) and radius_m >= 0):
+            raise UsageError(f"--radius must be a number of metres, zero or more, got {args.radius}")
+        now = args.now or WallClock().now()
+        problems = problems + impact_problems(schedule, grid, radius_m, now)
     errors = [p for p in problems if p.severity == "error"]
     payload = {
         "valid": not errors,

@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import argparse
-from datetime import timedelta
 
-from ...errors import UsageError
 from ...schedules.schedule_file import load_schedule
 from ...schedules.timeline import timeline
 from ...schedules.timeparse import iso
-from ..options import TIME_HELP, add_json, when
+from ..options import TIME_HELP, add_json, span
 from ..output import Outcome
 
 
@@ -24,10 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> Outcome:
     schedule = load_schedule(args.schedule, now=args.now)
-    t0 = when(args.t_from, schedule.tz, args.now)
-    t1 = when(args.t_to, schedule.tz, args.now) if args.t_to else t0 + timedelta(hours=24)
-    if t1 <= t0:
-        raise UsageError(f"--to {args.t_to} is not after --from {args.t_from}")
+    t0, t1 = span(args.t_from, args.t_to, schedule.tz, args.now)
     segments = timeline(schedule.closures, t0, t1, schedule.tz)
     payload = {
         "timezone": schedule.timezone,

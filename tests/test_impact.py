@@ -1,0 +1,224 @@
+"""Site impact: hand-drawn sites where the answer is obvious, the paper's building against
+scipy's Dijkstra, the skips against searching every pair, and the command line."""
+
+from __future__ import annotations
+
+import json
+import math
+from itertools import combinations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tvo_core.data import MAPS, SCHEDULES
+from tvo_core.maps.geometry import Rect
+from tvo_core.maps.mapio import load_map
+from tvo_core.planning._field import distance_field
+from tvo_core.planning.impact import SiteImpact
+from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.schedule_file import load_schedule
+from tvo_core.schedules.windows import AlwaysWindow
+
+from .helpers import blocked_from, brute_dijkstra, find, fuzz_examples, run_tvo
+from .references import csr_graph
+
+NONE = np.zeros((0, 2), np.int64)
+
+WING = """
+##################
+#S......#........#
+#.......#........#
+#.......a...W....#
+#.......#........#
+#.......b...R....#
+#.......##########
+#.......#..E.....#
+#.......c........#
+#.......#........#
+##################
+"""
+
+
+def closure(ident: str, x: int, y: int, w: int = 1, h: int = 1) -> Closure:
+    return Closure(ident, Rect(x, y, x + w, y + h), windows=(AlwaysWindow(),))
+
+
+def wing_site() -> tuple[np.ndarray, dict[str, tuple[int, int]]]:
+    blocked = blocked_from(WING.replace("a", ".").replace("b", ".").replace("c", "."))
+    return blocked, {m: find(WING, m) for m in "SWRE"}
+
+
+def test_one_door_closed_cuts_off_the_room_and_names_the_door():
+    blocked, places = wing_site()
+    door = closure("door-c", *find(WING, "c"))
+    findings = SiteImpact(blocked, places, [door]).findings(["door-c"])
+    assert [(p.a, p.b) for p in findings.unreachable] == [("S", "E"), ("W", "E"), ("R", "E")]
+    assert all(p.blocking == ("door-c",) for p in findings.unreachable)
+    assert [(c.places, c.blocking) for c in findings.cut_off] == [(("E",), ("door-c",))]
+    assert not findings.inside and not findings.longer
+
+
+def test_two_doors_that_only_together_seal_a_wing():
+    blocked, places = wing_site()
+    a, b = closure("door-a", *find(WING, "a")), closure("door-b", *find(WING, "b"))
+    impact = SiteImpact(blocked, places, [a, b])
+    alone = impact.findings(["door-a"])
+    assert not alone.unreachable and not alone.cut_off
+    assert {(p.a, p.b) for p in alone.longer} <= {("S", "W"), ("S", "R")}  # the other door is a detour
+    both = impact.findings(["door-a", "door-b"])
+    assert {(p.a, p.b) for p in both.unreachable} == {("S", "W"), ("S", "R"), ("W", "E"), ("R", "E")}
+    # Together they seal it, and lifting either one alone opens it again: both are to blame.
+    assert all(p.blocking == ("door-a", "door-b") for p in both.unreachable)
+    [cut] = both.cut_off
+    assert cut.places == ("W", "R") and cut.blocking == ("door-a", "door-b")
+
+
+def test_closures_that_must_all_be_lifted_are_blamed_only_together():
+    blocked, places = wing_site()
+    x, y = find(WING, "c")
+    spill, works = closure("spill", x, y), closure("works", x - 1, y - 1, 2, 3)  # both over door c
+    findings = SiteImpact(blocked, places, [spill, works]).findings(["spill", "works"])
+    assert findings.unreachable and all(p.blocking == () for p in findings.unreachable)
+    assert [c.blocking for c in findings.cut_off] == [()]
+
+
+def test_a_place_inside_a_closure_is_said_and_its_routes_are_gone():
+    blocked, places = wing_site()
+    x, y = places["W"]
+    spill = closure("spill", x - 1, y - 1, 3, 3)
+    findings = SiteImpact(blocked, places, [spill]).findings(["spill"])
+    assert findings.inside == (("W", "spill"),)
+    assert {(p.a, p.b) for p in findings.unreachable} == {("S", "W"), ("W", "R"), ("W", "E")}
+    assert all(p.blocking == ("spill",) for p in findings.unreachable)
+
+
+@st.composite
+def little_sites(draw):
+    h, w = draw(st.integers(6, 14)), draw(st.integers(6, 14))
+    cells = draw(st.lists(st.booleans(), min_size=h * w, max_size=h * w))
+    blocked = np.array(cells, bool).reshape(h, w) & (
+        np.random.default_rng(draw(st.integers(0, 99))).random((h, w)) < 0.5
+    )
+    free = [(int(x), int(y)) for y, x in np.argwhere(~blocked)]
+    if len(free) < 4:
+        free = [(0, 0), (w - 1, h - 1), (0, h - 1), (w - 1, 0)]
+        for x, y in free:
+            blocked[y, x] = False
+    names = draw(st.lists(st.sampled_from(free), min_size=3, max_size=5, unique=True))
+    rects = draw(
+        st.lists(
+            st.tuples(st.integers(0, w - 1), st.integers(0, h - 1), st.integers(1, 3), st.integers(1, 3)),
+            min_size=1,
+            max_size=3,
+        )
+    )
+    return blocked, {f"p{i}": p for i, p in enumerate(names)}, [closure(f"c{i}", *r) for i, r in enumerate(rects)]
+
+
+@settings(max_examples=fuzz_examples(40), deadline=None)
+@given(little_sites())
+def test_every_answer_matches_searching_every_pair_from_scratch(site):
+    """The skips are exact: each pair's length with the closures equals a plain Dijkstra's."""
+    blocked, places, closures = site
+    impact = SiteImpact(blocked, places, closures)
+    for n in range(1, len(closures) + 1):  # growing sets: the larger ones reuse the smaller's routes
+        check_against_dijkstra(impact, blocked, places, closures[:n])
+
+
+def check_against_dijkstra(impact, blocked, places, closures):
+    findings = impact.findings([c.id for c in closures])
+    closed = blocked.copy()
+    for c in closures:
+        closed[c.shape.slices()] = True
+    changed = {(p.a, p.b): p.length for p in findings.longer + findings.unreachable}
+    for a, b in combinations(places, 2):
+        before = brute_dijkstra(blocked, places[a], places[b])
+        ends_free = not closed[places[a][1], places[a][0]] and not closed[places[b][1], places[b][0]]
+        after = brute_dijkstra(closed, places[a], places[b]) if ends_free else math.inf
+        if not math.isfinite(before):
+            assert (a, b) not in changed
+            continue
+        got = changed.get((a, b), before)
+        if math.isfinite(after):
+            assert got is not None and math.isclose(got, after, abs_tol=1e-9), (a, b)
+        else:
+            assert got is None, (a, b)
+
+
+@settings(max_examples=fuzz_examples(30), deadline=None)
+@given(st.integers(0, 10_000), st.integers(5, 20), st.integers(5, 20))
+def test_a_distance_field_matches_dijkstra_cell_by_cell(seed, h, w):
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((h, w)) < 0.3
+    blocked[0, 0] = False
+    field = distance_field(blocked.astype(np.uint8), 0, 0, NONE)
+    for y, x in [(int(y), int(x)) for y, x in np.argwhere(~blocked)][:25]:
+        assert math.isclose(field[y, x], brute_dijkstra(blocked, (0, 0), (x, y)), abs_tol=1e-9) or (
+            math.isinf(field[y, x]) and math.isinf(brute_dijkstra(blocked, (0, 0), (x, y)))
+        )
+    # Stopping early at a target gives that target's distance exactly.
+    y, x = [int(v) for v in np.argwhere(~blocked)[-1]]
+    early = distance_field(blocked.astype(np.uint8), 0, 0, np.array([[x, y]], np.int64))
+    assert early[y, x] == field[y, x]
+
+
+def test_the_lunch_closure_on_the_paper_building_against_scipy():
+    from scipy.sparse.csgraph import dijkstra
+
+    schedule = load_schedule(SCHEDULES / "lunch.yaml")
+    base = load_map(MAPS / "building.yaml").blocked()
+    impact = SiteImpact(base, schedule.places, schedule.closures)
+    findings = impact.findings(["cafeteria"])
+    assert not findings.unreachable and not findings.cut_off and not findings.inside
+    by_pair = {(p.a, p.b): p for p in findings.longer}
+    sg = by_pair[("S", "G")]
+    assert 19 < (sg.length / sg.base - 1) * 100 < 21  # the paper: 2038 -> 2450, about +20 %
+    closed = base.copy()
+    closed[schedule.closure("cafeteria").shape.slices()] = True
+    w = base.shape[1]
+    for grid, pick in ((base, lambda p: p.base), (closed, lambda p: p.length)):
+        dist = dijkstra(csr_graph(grid), indices=[schedule.places[n][1] * w + schedule.places[n][0] for n in "SG"])
+        for row, name in enumerate("SG"):
+            for other, (x, y) in schedule.places.items():
+                pair = (name, other) if (name, other) in by_pair else (other, name)
+                if pair in by_pair:
+                    assert math.isclose(pick(by_pair[pair]), dist[row, y * w + x], abs_tol=1e-6)
+
+
+def test_tvo_impact_json_on_the_shipped_lunch_schedule():
+    out = run_tvo(
+        "impact", str(SCHEDULES / "lunch.yaml"), "--from", "2026-12-14T11:00", "--to", "14:00",
+        "--robot", "turtlebot", "--pairs", "S-G,n1-n2", "--json",
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    segments = json.loads(out.stdout)["segments"]
+    assert [s["active"] for s in segments] == [[], ["cafeteria"], []]
+    lunch = segments[1]
+    assert lunch["start"] == "2026-12-14T11:30:00+09:00" and lunch["end"] == "2026-12-14T13:30:00+09:00"
+    sg = next(p for p in lunch["longer"] if (p["from"], p["to"]) == ("S", "G"))
+    assert sg["increase_pct"] == 20.7 and math.isclose(sg["length_m"], sg["length"] * 0.05, abs_tol=1e-3)
+    assert lunch["unreachable"] == [] and lunch["cut_off"] == [] and lunch["inside"] == []
+    bad = run_tvo("impact", str(SCHEDULES / "lunch.yaml"), "--pairs", "S-Nowhere")
+    assert bad.returncode == 2 and "--pairs 'S-Nowhere'" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_tvo_check_impact_warns_at_the_closures_line(tmp_path):
+    from PIL import Image
+
+    blocked, places = wing_site()
+    Image.fromarray(np.where(blocked, 0, 254).astype(np.uint8)).save(tmp_path / "wing.pgm")
+    (tmp_path / "wing.yaml").write_text(
+        "image: wing.pgm\nresolution: 0.5\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    cx, cy = find(WING, "c")
+    places_yaml = "".join(f"  {n}: [{x}, {y}]\n" for n, (x, y) in places.items())
+    (tmp_path / "site.yaml").write_text(
+        f"version: 1\ntimezone: UTC\nmap: wing.yaml\nplaces:\n{places_yaml}closures:\n"
+        f"  - id: door\n    rect: [{cx}, {cy}, {cx + 1}, {cy + 1}]\n    windows:\n      - always: true\n"
+    )
+    out = run_tvo("check", str(tmp_path / "site.yaml"), "--impact", "--json")
+    assert out.returncode == 0, out.stderr
+    warnings = [p for p in json.loads(out.stdout)["problems"] if p["severity"] == "warning"]
+    assert any(p["line"] == 10 and "cuts off E" in p["message"] and "by door" in p["message"] for p in warnings)
+    assert any(p["line"] == 10 and "S to E: no route" in p["message"] for p in warnings)

@@ -1,0 +1,168 @@
+"""``tvo impact``: what a schedule's closures do to every route between the site's places."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+from ...errors import UsageError
+from ...maps.grid import OccupancyGrid
+from ...maps.mapio import load_map
+from ...schedules.schedule_file import Schedule, declared_map, load_schedule
+from ...schedules.timeparse import iso
+from ..options import TIME_HELP, add_json, span
+from ..output import Outcome
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    from ...robot.model import PRESETS
+
+    impact = sub.add_parser("impact", help="what the closures do to every route between the site's places")
+    impact.add_argument("schedule", metavar="FILE")
+    impact.add_argument("--map", metavar="MAP.yaml", help="the map (default: the one the schedule names)")
+    impact.add_argument("--from", dest="t_from", metavar="TIME", help=f"{TIME_HELP} (default: now)")
+    impact.add_argument("--to", dest="t_to", metavar="TIME", help="as --from (default: 24 hours after --from)")
+    body = impact.add_mutually_exclusive_group()
+    body.add_argument("--robot", choices=sorted(PRESETS), help="for this robot's body (radius plus a 1 cm margin)")
+    body.add_argument("--radius", type=float, metavar="M", help="for a disc of M metres (default 0: a point)")
+    impact.add_argument(
+        "--pairs", default="all", metavar="all|A-B,C-D", help="which pairs of places (default: every pair)"
+    )
+    impact.add_argument(
+        "--min-area",
+        type=float,
+        default=1.0,
+        metavar="M2",
+        help="report cut-off space without a place from this area (default 1 m²)",
+    )
+    add_json(impact)
+    impact.set_defaults(run=run)
+
+
+def parse_pairs(text: str, names: set[str]) -> list[tuple[str, str]] | None:
+    """``all`` (None) or ``A-B,C-D`` over known place names (which may hold '-' themselves)."""
+    if text.strip() == "all":
+        return None
+    out = []
+    for item in (t.strip() for t in text.split(",") if t.strip()):
+        splits = [(item[:i], item[i + 1 :]) for i, ch in enumerate(item) if ch == "-"]
+        found = [(a, b) for a, b in splits if a in names and b in names]
+        if len(found) != 1:
+            known = ", ".join(sorted(names)) or "none"
+            raise UsageError(f"--pairs {item!r}: expected A-B with two place names (places: {known})")
+        out.append(found[0])
+    return out
+
+
+def site(args: argparse.Namespace) -> tuple[Schedule, OccupancyGrid, float]:
+    """The schedule, its map and the robot's radius in metres, as the options say."""
+    from ...robot.model import PRESETS
+
+    radius_m = PRESETS[args.robot].planning_radius if args.robot else (args.radius or 0.0)
+    if not (math.isfinite(radius_m) and radius_m >= 0):
+        raise UsageError(f"--radius must be a number of metres, zero or more, got {args.radius}")
+    map_path = args.map or declared_map(args.schedule)
+    if map_path is None:
+        raise UsageError(f"{args.schedule} names no map: give --map MAP.yaml")
+    grid = load_map(map_path)
+    return load_schedule(args.schedule, grid=grid, now=args.now), grid, radius_m
+
+
+def run(args: argparse.Namespace) -> Outcome:
+    from ...planning.footprint import BodyGrid
+    from ...planning.impact import SiteImpact
+
+    schedule, grid, radius_m = site(args)
+    if not schedule.places:
+        raise UsageError(f"{args.schedule} has no places: add 'places:' with the site's stations")
+    if not (math.isfinite(args.min_area) and args.min_area >= 0):
+        raise UsageError(f"--min-area must be square metres, zero or more, got {args.min_area}")
+    t0, t1 = span(args.t_from, args.t_to, schedule.tz, args.now)
+    pairs = parse_pairs(args.pairs, set(schedule.places))
+    body = BodyGrid(grid, radius_m)
+    res = grid.resolution
+    impact = SiteImpact(
+        body.base(),
+        schedule.places,
+        schedule.closures,
+        grow=body.radius_cells,
+        pairs=pairs,
+        min_area_cells=math.ceil(args.min_area / (res * res)),
+    )
+    stretches = impact.over(t0, t1, schedule.tz)
+    segments = [stretch_json(s, res, schedule.tz) for s in stretches]
+    payload: dict[str, Any] = {"timezone": schedule.timezone, "segments": segments}
+    unusable = sorted(set(schedule.places) - set(impact.usable))
+    if unusable:
+        payload["unusable_places"] = unusable
+
+    def text() -> str:
+        lines = [
+            f"{args.schedule}: {len(impact.usable)} places, {len(impact.pairs)} pair{'s' if len(impact.pairs) != 1 else ''}, radius {radius_m:.3f} m"
+        ]
+        for name in unusable:
+            lines.append(f"  place {name} is on a wall or off the map for this body: left out")
+        for s, out in zip(stretches, segments):
+            span = f"{iso(s.start, schedule.tz)} to {iso(s.end, schedule.tz)}"
+            lines.append(f"{span}  closed: {', '.join(s.active) or 'nothing'}")
+            lines.extend(f"  {line}" for line in finding_lines(out))
+            if s.active and not s.findings:
+                lines.append("  no route is longer, nothing is cut off")
+        return "\n".join(lines)
+
+    return Outcome(payload, text)
+
+
+def _blame(blocking: tuple[str, ...], active: tuple[str, ...]) -> dict[str, Any]:
+    return {"blocking": list(blocking or active), "together": not blocking}
+
+
+def stretch_json(stretch: Any, resolution: float, tz: Any) -> dict[str, Any]:
+    f = stretch.findings
+    return {
+        "start": iso(stretch.start, tz),
+        "end": iso(stretch.end, tz),
+        "active": list(stretch.active),
+        "longer": [
+            {
+                "from": p.a,
+                "to": p.b,
+                "length": round(p.length, 3),
+                "length_m": round(p.length * resolution, 3),
+                "base_length": round(p.base, 3),
+                "increase_pct": round((p.length / p.base - 1) * 100, 1) if p.base else None,
+            }
+            for p in f.longer
+        ],
+        "unreachable": [{"from": p.a, "to": p.b, **_blame(p.blocking, stretch.active)} for p in f.unreachable],
+        "cut_off": [
+            {
+                "places": list(c.places),
+                "area_m2": round(c.cells * resolution**2, 2),
+                **_blame(c.blocking, stretch.active),
+            }
+            for c in f.cut_off
+        ],
+        "inside": [{"place": place, "closure": closure} for place, closure in f.inside],
+    }
+
+
+def finding_lines(segment: dict[str, Any]) -> list[str]:
+    """A stretch's findings in words: 'S to G +20.7 %', 'cuts off G', 'G inside cafeteria'."""
+
+    def by(item: dict[str, Any]) -> str:
+        names = ", ".join(item["blocking"])
+        return f"{names} together" if item["together"] and len(item["blocking"]) > 1 else names
+
+    lines = [f"place {i['place']} is inside {i['closure']}" for i in segment["inside"]]
+    lines += [
+        f"cuts off {', '.join(c['places']) or 'a region without places'} ({c['area_m2']:.1f} m²), by {by(c)}"
+        for c in segment["cut_off"]
+    ]
+    lines += [f"{u['from']} to {u['to']}: no route, by {by(u)}" for u in segment["unreachable"]]
+    lines += [
+        f"{p['from']} to {p['to']} {p['increase_pct']:+.1f} % ({p['base_length']:.0f} -> {p['length']:.0f} px, {p['length_m']:.1f} m)"
+        for p in segment["longer"]
+    ]
+    return lines
