@@ -222,3 +222,58 @@ def test_tvo_check_impact_warns_at_the_closures_line(tmp_path):
     warnings = [p for p in json.loads(out.stdout)["problems"] if p["severity"] == "warning"]
     assert any(p["line"] == 10 and "cuts off E" in p["message"] and "by door" in p["message"] for p in warnings)
     assert any(p["line"] == 10 and "S to E: no route" in p["message"] for p in warnings)
+
+
+async def test_the_console_says_a_box_cuts_off_a_room_and_asks_before_saving_it(tmp_path):
+    from PIL import Image
+
+    from tvo_tui.app import make_app
+    from tvo_tui.screens.closure_dialog import ClosureDialog
+    from tvo_tui.screens.prompts import Choose
+
+    from .console_helpers import at, settle
+
+    small, little_places = wing_site()
+    k = 30  # the wing drawn 30 times larger, so a TurtleBot fits through its doors
+    blocked = np.kron(small, np.ones((k, k), bool))
+    places = {n: (x * k + k // 2, y * k + k // 2) for n, (x, y) in little_places.items()}
+    Image.fromarray(np.where(blocked, 0, 254).astype(np.uint8)).save(tmp_path / "wing.pgm")
+    (tmp_path / "wing.yaml").write_text(
+        "image: wing.pgm\nresolution: 0.02\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    places_yaml = "".join(f"  {n}: [{x}, {y}]\n" for n, (x, y) in places.items())
+    schedule = tmp_path / "site.yaml"
+    schedule.write_text(f"version: 1\ntimezone: UTC\nmap: wing.yaml\nplaces:\n{places_yaml}closures: []\n")
+    app = make_app(schedule=schedule, now=at(9), running=False, robot="turtlebot")
+    app.animation_level = "none"
+    async with app.run_test(size=(120, 40)) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        view = screen.map_view
+        cx, cy = find(WING, "c")
+        view.move_to((cx * k, cy * k))
+        await pilot.press("n")
+        view.move_to((cx * k + k - 1, cy * k + k - 1))  # the door, wall to wall
+        await pilot.pause(0.5)
+        await settle(pilot)
+        panel = screen.query_one("#drawing-impact")
+        assert panel.cut_off_places() == ("E",) and "cuts off E" in str(panel.render())
+        await pilot.press("enter")
+        await settle(pilot)
+        dialog = app.screen
+        assert isinstance(dialog, ClosureDialog)
+        dialog.query_one("#kind").value = "always"
+        dialog.query_one("#label").value = "Door works"
+        await settle(pilot)
+        assert "cuts off E" in str(dialog.query_one("#dialog-impact").render())
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        assert isinstance(app.screen, Choose) and "cuts off E" in app.screen.question
+        await pilot.click("#back")
+        await settle(pilot)
+        assert isinstance(app.screen, ClosureDialog) and not screen.session.closures
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        await pilot.click("#save")
+        await settle(pilot)
+        assert [c.id for c in screen.session.closures] == ["door-works"]

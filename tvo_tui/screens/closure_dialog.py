@@ -30,6 +30,8 @@ from tvo_core.schedules.windows import (
 )
 
 from ..formatting import shape_text
+from ..widgets.impact_panel import ImpactPanel, Site
+from .prompts import Choose
 
 KINDS = [
     ("Daily, between two times", "daily"),
@@ -132,8 +134,12 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         existing: Closure | None = None,
         *,
         resolution: float = 0.05,
+        site: Site | None = None,
     ) -> None:
         super().__init__()
+        self.site = site  # to show what the closure would do, and ask before cutting a place off
+        self._confirmed = False
+        self._submit_when_known = False
         self.shape = shape
         self.resolution = resolution
         self.tz = tz
@@ -176,6 +182,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
                     classes="hint",
                 )
             yield Static("", id="preview")
+            yield ImpactPanel(id="dialog-impact")
             with Horizontal(id="dialog-buttons"):
                 yield Button("Save", variant="primary", id="ok")
                 yield Button("Cancel", id="cancel")
@@ -218,7 +225,22 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
                 break
             lines.append(Text(f"  {s:%a %d %b %H:%M} → {e:%a %d %b %H:%M}"))
         preview.update(Text("\n").join(lines))
+        self._ask_impact(window)
         return True
+
+    def _candidate(self, window: Window) -> Closure:
+        ident = self.existing.id if self.existing else "(new)"
+        return Closure(ident, self.shape, windows=(window,))
+
+    def _ask_impact(self, window: Window) -> None:
+        self._confirmed = False
+        self.query_one(ImpactPanel).request((self.shape, window), self.site, self._candidate(window))
+
+    @on(ImpactPanel.Ready)
+    def _impact_known(self) -> None:
+        if self._submit_when_known:
+            self._submit_when_known = False
+            self.call_after_refresh(self.action_submit)
 
     @on(Select.Changed, "#kind")
     def _kind_changed(self, event: Select.Changed) -> None:
@@ -260,4 +282,24 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             closure = replace(self.existing, label=label, windows=(window, *self.existing.windows[1:]))
         else:
             closure = Closure(unique_id(label, self.taken), self.shape, label, (window,))
+        panel = self.query_one(ImpactPanel)
+        if self.site is not None and self.site.places and not self._confirmed:
+            if panel.effects is None:  # still working out what it does: save once known
+                self._submit_when_known = True
+                self.notify("Checking what the closure would cut off…", title="One moment", markup=False)
+                return
+            shut = panel.cut_off_places()
+            if shut:
+                self._ask_before_cutting_off(closure, shut)
+                return
         self.dismiss(DialogResult(closure))
+
+    def _ask_before_cutting_off(self, closure: Closure, places: tuple[str, ...]) -> None:
+        def chosen(answer: str | None) -> None:
+            if answer == "save":
+                self._confirmed = True
+                self.dismiss(DialogResult(closure))
+
+        question = f"This closure cuts off {', '.join(places)}. Save it anyway?"
+        detail = "Robots could not reach or leave those places while it applies (see 'What it would do')."
+        self.app.push_screen(Choose(question, [("save", "Save anyway"), ("back", "Go back")], detail), chosen)

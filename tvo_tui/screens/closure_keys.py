@@ -7,21 +7,28 @@ provides the widgets and the ``update_*`` methods that push the session down to 
 
 from __future__ import annotations
 
+from datetime import datetime, timedelta
 from typing import TYPE_CHECKING
+
+from textual.timer import Timer
 
 from tvo_core.maps.geometry import Rect
 from tvo_core.maps.grid import OccupancyGrid
-from tvo_core.maps.polygon import Shape
+from tvo_core.maps.polygon import Shape, problem
 from tvo_core.planning.footprint import BodyGrid
 from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.windows import AlwaysWindow
 
 from ..clock import SimClock
 from ..editing import EditSession
 from ..formatting import windows_text
 from ..widgets.closure_list import ClosureList
+from ..widgets.impact_panel import ImpactPanel, Site
 from ..widgets.map_view import MapView
 from ..widgets.route_planner import RoutePlanner
 from .closure_dialog import ClosureDialog, DialogResult
+
+IMPACT_DELAY_S = 0.3  # the cursor rests this long before the site's impact is worked out
 
 if TYPE_CHECKING:
     from textual.screen import Screen as _Screen
@@ -35,6 +42,7 @@ class ClosureKeys(_Screen):
     grid: OccupancyGrid
     body: BodyGrid
     session: EditSession
+    _impact_timer: Timer | None = None
 
     @property
     def clock(self) -> SimClock:
@@ -69,6 +77,34 @@ class ClosureKeys(_Screen):
         elif s.select_under((message.x, message.y)):
             self._selection_changed()
         self.update_status()
+        self._impact_soon()
+
+    # -- what the shape being drawn would do (a moment after the cursor stops) -----------------
+
+    def _impact_soon(self) -> None:
+        if self._impact_timer is not None:
+            self._impact_timer.stop()
+        self._impact_timer = self.set_timer(IMPACT_DELAY_S, self._drawing_impact)
+
+    def site(self, start: datetime, end: datetime) -> Site:
+        s = self.session
+        return Site(self.body, s.places, s.closures, s.tz, start, end)
+
+    def _drawing_impact(self) -> None:
+        view, s = self.map_view, self.session
+        shape: Shape | None = view.box or view.moved
+        sketch = view.sketch
+        if sketch is not None and len(sketch.vertices) >= 3 and problem(sketch) is None:
+            shape = sketch
+        panel = self.query_one("#drawing-impact", ImpactPanel)
+        if shape is None:
+            panel.request(None, None, None)
+            return
+        ident = s.reshaping or (s.selected if view.moving is not None else None) or "(drawing)"
+        now = self.clock.now
+        candidate = Closure(ident, shape, windows=(AlwaysWindow(),))
+        key = (shape, ident, s.generation, now.replace(second=0, microsecond=0))
+        panel.request(key, self.site(now, now + timedelta(minutes=1)), candidate)
 
     def on_map_view_box_drawn(self, message: MapView.BoxDrawn) -> None:
         self._drawn(message.rect)
@@ -80,6 +116,7 @@ class ClosureKeys(_Screen):
         """A shape is drawn: the redrawn closure's new shape, or a new closure (the dialog asks)."""
         s = self.session
         self.update_status()
+        self._impact_soon()
         if s.reshaping is not None:
             cid, s.reshaping = s.reshaping, None
             s.reshape(cid, shape)
@@ -98,6 +135,7 @@ class ClosureKeys(_Screen):
     def on_map_view_box_cancelled(self) -> None:
         self.session.reshaping = None
         self.update_status()
+        self._impact_soon()
 
     def on_closure_list_selected(self, message: ClosureList.Selected) -> None:
         self.session.select(message.closure_id)
@@ -178,7 +216,11 @@ class ClosureKeys(_Screen):
     def _open_dialog(self, shape: Shape, existing: Closure | None = None) -> None:
         taken = {c.id for c in self.session.closures}
         res = self.grid.resolution
-        dialog = ClosureDialog(shape, self.session.tz, self.clock.now, taken, existing=existing, resolution=res)
+        start = self.session.day_start(self.clock.now)
+        site = self.site(start, start + timedelta(hours=24))  # the console's day, as the timeline
+        dialog = ClosureDialog(
+            shape, self.session.tz, self.clock.now, taken, existing=existing, resolution=res, site=site
+        )
         self.app.push_screen(dialog, self._dialog_done)
 
     def action_delete(self) -> None:

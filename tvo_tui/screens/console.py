@@ -40,6 +40,7 @@ from ..presenting import (
     status_line,
 )
 from ..widgets.closure_list import ClosureList
+from ..widgets.impact_panel import ImpactPanel
 from ..widgets.map_view import MapView
 from ..widgets.robot_driver import RobotDriver
 from ..widgets.route_planner import RoutePlanner
@@ -92,6 +93,7 @@ class ConsoleScreen(ClosureKeys, Screen):
             yield MapView(self.grid, id="map")
             with Vertical(id="side"):
                 yield ClosureList(id="closures")
+                yield ImpactPanel(id="drawing-impact")
                 yield ServeStatus(id="serve")
         yield Timeline(id="timeline")
         yield StatusBar(id="status")

@@ -1,0 +1,121 @@
+"""What a closure being drawn or edited would do to the site: routes longer, places cut off.
+
+Set nothing; call :meth:`request` with the site and the candidate closure. The work (one distance
+field per place, see :mod:`tvo_core.planning.impact`) runs in a worker; the panel shows the
+answer in words and keeps it in ``effects`` (``None`` while it is being worked out), and posts
+``Ready``. Answers to superseded requests are dropped.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Sequence
+from dataclasses import dataclass
+from datetime import datetime, tzinfo
+
+from rich.text import Text
+from textual import work
+from textual.message import Message
+from textual.reactive import reactive
+from textual.widget import Widget
+
+from tvo_core.planning.footprint import BodyGrid
+from tvo_core.planning.impact import Effect, SiteImpact, effects_of
+from tvo_core.schedules.closure import Closure
+
+SHOWN = 6  # lines of effects; the rest are counted
+
+
+@dataclass(frozen=True)
+class Site:
+    """What the panel needs to know of the site: the robot's body on the map, the places, the
+    closures already there, the schedule's zone and the span of time to look at."""
+
+    body: BodyGrid
+    places: dict[str, tuple[int, int]]
+    closures: tuple[Closure, ...]
+    tz: tzinfo
+    start: datetime
+    end: datetime
+
+
+def summary(effects: Sequence[Effect], tz: tzinfo) -> list[tuple[str, str]]:
+    """(style, line) per distinct effect, worst first, with when it first happens."""
+    rank = {"inside": 0, "cut_off": 1, "unreachable": 2, "longer": 3}
+    seen: dict[str, Effect] = {}
+    for effect in sorted(effects, key=lambda e: (rank[e.kind], e.start)):
+        seen.setdefault(effect.words, effect)
+    out = []
+    for words, e in seen.items():
+        style = "bold red" if e.kind in ("inside", "cut_off", "unreachable") else "yellow"
+        out.append((style, f"{words} {e.start.astimezone(tz):%H:%M}-{e.end.astimezone(tz):%H:%M}"))
+    return out
+
+
+class ImpactPanel(Widget):
+    """Call :meth:`request`; read ``effects`` and :meth:`cut_off_places`."""
+
+    DEFAULT_CSS = "ImpactPanel { height: auto; }"
+
+    effects: reactive[tuple[Effect, ...] | None] = reactive((), layout=True)
+    tz: tzinfo | None = None
+
+    @dataclass
+    class Ready(Message):
+        key: Hashable
+        effects: tuple[Effect, ...]
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__(**kwargs)  # type: ignore[arg-type]
+        self._key: Hashable = None
+
+    def request(self, key: Hashable, site: Site | None, candidate: Closure | None) -> None:
+        """Work out what ``candidate`` adds to ``site`` (nothing to show without places)."""
+        if site is None or candidate is None or not site.places:
+            self._key, self.effects = None, ()
+            return
+        if key != self._key:
+            self._key, self.effects, self.tz = key, None, site.tz
+            self._work(key, site, candidate)
+
+    @work(thread=True, exclusive=True, group="impact")
+    def _work(self, key: Hashable, site: Site, candidate: Closure) -> None:
+        others = tuple(c for c in site.closures if c.id != candidate.id)
+        body = site.body
+        impact = SiteImpact(
+            body.base(),
+            site.places,
+            (*others, candidate),
+            grow=body.radius_cells,
+            min_area_cells=round(1 / body.grid.resolution**2),
+        )
+        effects = tuple(effects_of(impact, candidate.id, site.start, site.end, site.tz))
+        self.post_message(self.Ready(key, effects))
+
+    def on_impact_panel_ready(self, message: Ready) -> None:
+        if message.key != self._key:
+            message.stop()
+            return
+        self.effects = message.effects
+
+    def cut_off_places(self) -> tuple[str, ...]:
+        """The places the candidate would cut off or shut in (empty while unknown)."""
+        found: list[str] = []
+        for e in self.effects or ():
+            if e.kind in ("cut_off", "inside"):
+                found.extend(p for p in e.places if p not in found)
+        return tuple(found)
+
+    def render(self) -> Text:
+        if self._key is None or self.tz is None:
+            return Text("")
+        if self.effects is None:
+            return Text("What it would do: working it out…", style="dim")
+        if not self.effects:
+            return Text("What it would do: no route longer, nothing cut off", style="green")
+        lines = summary(self.effects, self.tz)
+        text = Text("What it would do:", style="bold")
+        for style, line in lines[:SHOWN]:
+            text.append("\n  " + line, style=style)
+        if len(lines) > SHOWN:
+            text.append(f"\n  and {len(lines) - SHOWN} more", style="dim")
+        return text
