@@ -277,3 +277,9 @@ async def test_the_console_says_a_box_cuts_off_a_room_and_asks_before_saving_it(
         await pilot.click("#save")
         await settle(pilot)
         assert [c.id for c in screen.session.closures] == ["door-works"]
+        # The timeline marks the whole day: E is cut off while the door works last.
+        from tvo_tui.widgets.timeline import Timeline
+
+        await settle(pilot)
+        timeline = screen.query_one(Timeline)
+        assert timeline.cut_off and timeline.cut_off[0][2] == "E" and "cut off" in str(timeline.render())

@@ -158,6 +158,7 @@ class ConsoleScreen(ClosureKeys, Screen):
         if self._started:
             ends = (s.start, s.goal) if s.start is not None and s.goal is not None else None
             widget.request_forecast((ends, start, s.generation), self.body, s.closures, ends, start, end, s.tz)
+            widget.request_site((start, s.generation), self.body, s.places, s.closures, start, end, s.tz)
 
     def update_status(self) -> None:
         view, s = self.map_view, self.session

@@ -1,5 +1,6 @@
-"""The timeline strip: each closure's windows over the coming 24 hours, a marker at now, and
-how long the route is in each stretch of the day."""
+"""The timeline strip: each closure's windows over the coming 24 hours, a marker at now, how
+long the route is in each stretch of the day, and (for a site with places) when closures cut
+a place off or shut one in."""
 
 from __future__ import annotations
 
@@ -31,6 +32,9 @@ class Timeline(Widget):
     now_frac: reactive[float] = reactive(0.0)
     start_hour: reactive[int] = reactive(0)
     forecast: reactive[tuple[tuple[float, float | None], ...]] = reactive(tuple)
+    #: Stretches (fractions of the day) during which a place is cut off or inside a closure,
+    #: with the places; None: the site has no places to look after.
+    cut_off: reactive[tuple[tuple[float, float, str], ...] | None] = reactive(None, layout=True)
 
     @dataclass
     class ForecastReady(Message):
@@ -42,6 +46,52 @@ class Timeline(Widget):
         stretches: list[Stretch]
 
     _forecast_key: Hashable = None
+    _site_key: Hashable = None
+
+    @dataclass
+    class SiteReady(Message):
+        key: Hashable
+        spans: tuple[tuple[float, float, str], ...]
+
+    def request_site(
+        self,
+        key: Hashable,
+        body: BodyGrid,
+        places: dict[str, tuple[int, int]],
+        closures: Sequence[Closure],
+        start: datetime,
+        end: datetime,
+        tz: tzinfo,
+    ) -> None:
+        """Find, in a worker, the stretches of ``[start, end)`` when a place is cut off."""
+        if len(places) < 2:
+            self._site_key, self.cut_off = None, None
+        elif key != self._site_key:
+            self._site_key = key
+            self._site(key, body, dict(places), tuple(closures), start, end, tz)
+
+    @work(thread=True, exclusive=True, group="site")
+    def _site(self, key, body, places, closures, start, end, tz) -> None:  # noqa: ANN001 - as request_site
+        from tvo_core.planning.impact import SiteImpact
+
+        impact = SiteImpact(
+            body.base(), places, closures, grow=body.radius_cells, min_area_cells=round(1 / body.grid.resolution**2)
+        )
+        span = (end - start).total_seconds()
+        spans = []
+        for stretch in impact.over(start, end, tz):
+            f = stretch.findings
+            shut = [p for c in f.cut_off for p in c.places] + [p for p, _ in f.inside]
+            if shut:
+                a = (stretch.start - start).total_seconds() / span
+                b = (stretch.end - start).total_seconds() / span
+                spans.append((a, b, ", ".join(dict.fromkeys(shut))))
+        self.post_message(self.SiteReady(key, tuple(spans)))
+
+    def on_timeline_site_ready(self, message: SiteReady) -> None:
+        message.stop()
+        if message.key == self._site_key:
+            self.cut_off = message.spans
 
     def request_forecast(
         self,
@@ -83,7 +133,7 @@ class Timeline(Widget):
             )
 
     def get_content_height(self, container, viewport, width: int) -> int:
-        return 2 + max(1, len(self.lanes))
+        return 2 + max(1, len(self.lanes)) + (self.cut_off is not None)
 
     def _scale(self, width: int) -> Text:
         text = Text(" " * LABEL, style="dim")
@@ -119,9 +169,19 @@ class Timeline(Widget):
                 else:
                     out.append(ch, style=colour if ch == "█" else "dim")
             out.append("\n")
+        if self.cut_off is not None:
+            out.append(f"{'cut off':<{LABEL}}", style="bold")
+            for col in range(width):
+                middle = (col + 0.5) / width
+                hit = any(a <= middle < b for a, b, _ in self.cut_off)
+                out.append("✕" if hit else "·", style=P.HEX[P.ACTIVE] if hit else "dim")
+            out.append("\n")
         out.append(f"{'route':<{LABEL}}", style="bold")
         lengths = [v for _, v in self.forecast if v is not None]
-        if not self.forecast or not lengths:
+        if self.forecast and not lengths:
+            out.append("no route at any time of the day (the status bar says why)", style=P.HEX[P.ACTIVE])
+            return out
+        if not self.forecast:
             out.append("set a start (s) and a goal (g) to see the route over the day", style="dim")
             return out
         lo, hi = min(lengths), max(lengths)
