@@ -541,3 +541,55 @@ async def test_draw_a_polygon_by_keyboard_save_it_and_find_it_in_the_file(tmp_pa
     saved = load_schedule(schedule).closure("slanted-spill")
     assert saved.shape == spill.shape.translated(step, 0)
     assert "polygon: [[" in schedule.read_text()
+
+
+async def test_space_says_what_it_will_do_and_the_operator_words_hold(tmp_path):
+    """Second-round defects: the footer's word for space, an empty label, an overnight window,
+    why an end is blocked, a jump back in time, and where a new schedule is saved."""
+    import shutil
+
+    from tvo_core.data import MAPS
+    from tvo_tui.screens.saving import new_schedule_path
+
+    app = demo_app(13, 24)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        shown = {b.binding.action for b in screen.active_bindings.values() if b.enabled}
+        assert "run_pause" in shown and "pause" not in shown  # paused: space runs
+        await pilot.press("space")
+        await pilot.pause()
+        shown = {b.binding.action for b in screen.active_bindings.values() if b.enabled}
+        assert "pause" in shown and "run_pause" not in shown and screen.clock.running
+        await pilot.press("space")
+        assert not screen.clock.running
+        # Back from 13:24 to 11:27: no toast about a window that closes at 13:30.
+        app.clear_notifications()
+        await pilot.press("t")
+        await pilot.pause()
+        app.screen.query_one("Input").value = "11:27"
+        await pilot.press("enter")
+        await settle(pilot)
+        assert not [n for n in app._notifications if "open again" in n.message]
+        assert screen.session.active_ids == ()
+        # An empty label is refused; 13:30-11:30 is said to cross midnight.
+        screen.map_view.move_to((140, 600))
+        await pilot.press("n", "right", "enter")
+        await pilot.pause()
+        dialog = app.screen
+        dialog.query_one("#between").value = "13:30-11:30"
+        await pilot.pause()
+        assert "Crosses midnight: 13:30 to 11:30 the next day, 22 h" in str(dialog.query_one("#preview").render())
+        await pilot.press("ctrl+s")
+        await pilot.pause()
+        assert isinstance(app.screen, ClosureDialog) and len(screen.session.closures) == 1
+        await pilot.press("escape")
+        # A start on unknown space is called unknown, as the command line calls it.
+        grey = np.argwhere(screen.grid.data < 0)[0]
+        screen.set_end("start", (int(grey[1]), int(grey[0])))
+        await settle(pilot)
+        assert "is on an unknown cell" in screen.route_text()
+    # A new schedule for a map goes beside the map by default, named after it.
+    copy = tmp_path / "lab.yaml"
+    shutil.copy(MAPS / "lab.yaml", copy)
+    assert new_schedule_path(copy) == tmp_path / "lab.schedule.yaml"

@@ -59,7 +59,9 @@ CONSOLE: list[Binding] = [
     Binding("q", "quit", "Quit", id="quit"),
     Binding("s", "set_end('start')", "Start", id="set_start"),
     Binding("g", "set_end('goal')", "Goal", id="set_goal"),
+    # One key, two words: the footer says what space will do now (see check_action).
     Binding("space", "run_pause", "Run", id="run_pause"),
+    Binding("space", "pause", "Pause", id="pause"),
     Binding("left_square_bracket", "clock_step(-15)", "-15 min", show=False, key_display="[", id="clock_back"),
     Binding("right_square_bracket", "clock_step(15)", "+15 min", show=False, key_display="]", id="clock_forward"),
     Binding("t", "jump_time", "Time", id="jump_time"),
@@ -92,7 +94,7 @@ GROUPS = [
     ),
     (
         "Route and time",
-        ["set_start", "set_goal", "clock_back", "clock_forward", "jump_time", "run_pause", "faster", "slower"],
+        ["set_start", "set_goal", "clock_back", "clock_forward", "jump_time", "run_pause", "pause", "faster", "slower"],
     ),
     ("Console", ["help", "command_palette", "quit", "quit_ctrl_q"]),
 ]

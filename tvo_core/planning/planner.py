@@ -189,7 +189,13 @@ def blocked_for(grid: OccupancyGrid, *, radius_m: float = 0.0, allow_unknown: bo
 
 
 def explain_endpoint(
-    grid: OccupancyGrid, blocked: np.ndarray, point: Point, which: str, *, allow_unknown: bool = False
+    grid: OccupancyGrid,
+    blocked: np.ndarray,
+    point: Point,
+    which: str,
+    *,
+    allow_unknown: bool = False,
+    unknown_hint: str = " (use --allow-unknown to permit)",
 ) -> None:
     """Like :func:`check_endpoint`, but says whether the cell is occupied, unknown or too close."""
     h, w = blocked.shape
@@ -202,5 +208,5 @@ def explain_endpoint(
     if value >= 100:
         raise NoPathError(f"{which} {_describe(point)} is on an occupied cell")
     if value < 0 and not allow_unknown:
-        raise NoPathError(f"{which} {_describe(point)} is on an unknown cell (use --allow-unknown to permit)")
+        raise NoPathError(f"{which} {_describe(point)} is on an unknown cell{unknown_hint}")
     raise NoPathError(f"{which} {_describe(point)} is too close to an obstacle for the robot's radius")

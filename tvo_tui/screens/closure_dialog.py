@@ -224,6 +224,16 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
                 lines.append(Text("  from now until removed"))
                 break
             lines.append(Text(f"  {s:%a %d %b %H:%M} → {e:%a %d %b %H:%M}"))
+        if isinstance(window, BetweenWindow) and window.end <= window.start:
+            hours = (
+                24 * 60 - (window.start.hour * 60 + window.start.minute) + window.end.hour * 60 + window.end.minute
+            ) / 60
+            lines.append(
+                Text(
+                    f"Crosses midnight: {window.start:%H:%M} to {window.end:%H:%M} the next day, {hours:g} h",
+                    style="bold yellow",
+                )
+            )
         preview.update(Text("\n").join(lines))
         self._ask_impact(window)
         return True
@@ -275,6 +285,15 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             return
         window = build_window(self.values, self.now)
         label = self.query_one("#label", Input).value.strip()
+        if not label:
+            self.notify(
+                "Give the closure a label: it names it in the list, the file and the toasts.",
+                severity="error",
+                title="Not saved",
+                markup=False,
+            )
+            self.query_one("#label", Input).focus()
+            return
         if self.existing:
             first = self.existing.windows[0] if self.existing.windows else None
             if first is not None and window_fields(first, self.now) == self.values:

@@ -176,6 +176,8 @@ class ClosureKeys(_Screen):
             return True if self.session.history else None
         if action == "seal":  # shown only when the route slips past a closure
             return bool(self.planner.gaps)
+        if action in ("run_pause", "pause"):  # space: Run while paused, Pause while running
+            return self.clock.running == (action == "pause")
         return True
 
     def action_next_closure(self) -> None:

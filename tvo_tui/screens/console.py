@@ -264,6 +264,9 @@ class ConsoleScreen(ClosureKeys, Screen):
         self.clock.slower()
         self.update_status()
 
+    def action_pause(self) -> None:
+        self.action_run_pause()
+
     def action_run_pause(self) -> None:
         s = self.session
         self.clock.running = not self.clock.running

@@ -6,6 +6,7 @@ they live here rather than in the console screen, which only starts them.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from pathlib import Path
 
@@ -31,6 +32,19 @@ def check_path(text: str) -> str | None:
     return None
 
 
+NEW_HINT = "A new schedule for this map; it names the map, so 'tvo FILE' opens both."
+
+
+def new_schedule_path(map_path: Path | None) -> Path:
+    """Where a new schedule goes by default: ``MAP.schedule.yaml`` beside its map when that
+    folder is writable, else in the working directory."""
+    if map_path is None:
+        return Path.cwd() / "schedule.yaml"
+    name = f"{map_path.stem}.schedule.yaml"
+    beside = map_path.parent
+    return beside / name if os.access(beside, os.W_OK) else Path.cwd() / name
+
+
 class SaveFlow:
     """The dialogs around ``ScheduleDocument.save``, run on ``screen``."""
 
@@ -41,15 +55,14 @@ class SaveFlow:
 
     def save(self, then: Then = None) -> None:
         doc = self.session.doc
-        if self.session.demo or doc.path is None:
+        if self.session.demo:
             name = doc.path.name if doc.path else "schedule.yaml"
-            self.ask_path(
-                str(Path.cwd() / name),
-                then,
-                hint="The bundled demo is never overwritten; choose where to keep your copy.",
-            )
-            return
-        self.save_to(doc.path, then=then)
+            hint = "The bundled demo is never overwritten; choose where to keep your copy."
+            self.ask_path(str(Path.cwd() / name), then, hint=hint)
+        elif doc.path is None:
+            self.ask_path(str(new_schedule_path(doc.schedule.map_path)), then, hint=NEW_HINT)
+        else:
+            self.save_to(doc.path, then=then)
 
     def ask_path(self, default: str, then: Then, hint: str = "") -> None:
         def chosen(value: str | None) -> None:

@@ -18,7 +18,7 @@ from textual.widget import Widget
 from tvo_core.errors import NoPathError
 from tvo_core.planning.footprint import BodyGrid
 from tvo_core.planning.gaps import Gap, gaps_used
-from tvo_core.planning.planner import Path, Point, plan
+from tvo_core.planning.planner import Path, Point, explain_endpoint, plan
 from tvo_core.planning.with_closures import plan_with
 from tvo_core.schedules.closure import Closure
 
@@ -78,6 +78,8 @@ class RoutePlanner(Widget):
                 baseline = None
         gaps: list[Gap] = []
         try:
+            for which, end in (("start", start), ("goal", goal)):  # in the CLI's words: occupied, unknown, too close
+                explain_endpoint(self.body.grid, base, end, which, unknown_hint="")
             path, error = plan_with(base, active, start, goal, grow=self.body.radius_cells), None
             gaps = gaps_used(self.body.walls(), active, path.cells, self.body.grid.resolution)
         except NoPathError as exc:  # the same words as 'tvo plan': which end, which closures
