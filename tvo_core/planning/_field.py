@@ -5,6 +5,9 @@ cutting (a diagonal step needs both orthogonal neighbours free). One search answ
 distance to every place at once, which is what a site's impact needs: 20 places cost 20
 searches, not 190. A search may stop once every cell in ``targets`` is settled.
 
+The eight steps are written out one by one, on purpose: folded into a loop over offsets, or
+into an inlined helper, the kernel ran 5 to 7 times slower (measured on the building).
+
 The open list is a bucket queue (Dial's algorithm with buckets as wide as the cheapest step, so
 no cell in a bucket can improve another in it: exact, and O(1) per step instead of a heap's
 log n); ``dist`` comes back as float64 with ``inf`` where the source does not reach.
