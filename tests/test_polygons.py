@@ -254,6 +254,10 @@ def test_an_empty_export_is_a_valid_file(tmp_path):
     assert vector_objects(grid, [])["vector_object_server"]["ros__parameters"]["shapes"] == []
     path = write_vector_objects(grid, [], tmp_path / "none.vo.yaml")
     assert read_vector_objects(path, grid) == []
+    # Exported again at the next change: replaced, as the mask is.
+    box = Closure("box", Rect(1, 1, 4, 4), windows=(AlwaysWindow(),))
+    write_vector_objects(grid, [box], path)
+    assert read_vector_objects(path, grid) == [Polygon(((1, 1), (4, 1), (4, 4), (1, 4)))]
 
 
 def test_hostile_polygons_are_refused_quickly_and_big_ones_rasterise_in_blocks(monkeypatch):

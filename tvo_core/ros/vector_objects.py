@@ -75,7 +75,7 @@ def write_vector_objects(grid: OccupancyGrid, closures: Sequence[Closure], path:
     text = "# tvo: the active closures for nav2_map_server's vector_object_server\n"
     text += yaml.safe_dump(vector_objects(grid, closures), sort_keys=False, default_flow_style=None)
     out = Path(path)
-    atomic_write(out, text.encode("utf-8"))
+    atomic_write(out, text.encode("utf-8"), check=False, backup=False)  # an export: replaced, as the mask is
     return out
 
 

@@ -68,7 +68,7 @@ def impact_problems(schedule: Schedule, grid: OccupancyGrid, radius_m: float, no
 
     from ...planning.footprint import BodyGrid
     from ...planning.impact import SiteImpact
-    from .impact import finding_lines, stretch_json
+    from .impact import findings_by_closure, stretch_json
 
     body = BodyGrid(grid, radius_m)
     impact = SiteImpact(
@@ -86,8 +86,8 @@ def impact_problems(schedule: Schedule, grid: OccupancyGrid, radius_m: float, no
             continue
         when = f"{stretch.start.astimezone(schedule.tz):%H:%M}-{stretch.end.astimezone(schedule.tz):%H:%M}"
         segment = stretch_json(stretch, grid.resolution, schedule.tz)
-        for text in finding_lines(segment):
-            for cid in stretch.active:
+        for text, about in findings_by_closure(segment):
+            for cid in about:
                 others = [o for o in stretch.active if o != cid]
                 message = f"{when}: {text}" + (f" (with {', '.join(others)} closed too)" if others else "")
                 if (lines[cid], message) not in seen:

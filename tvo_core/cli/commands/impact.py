@@ -148,21 +148,37 @@ def stretch_json(stretch: Any, resolution: float, tz: Any) -> dict[str, Any]:
     }
 
 
-def finding_lines(segment: dict[str, Any]) -> list[str]:
-    """A stretch's findings in words: 'S to G +20.7 %', 'cuts off G', 'G inside cafeteria'."""
+def findings_by_closure(segment: dict[str, Any]) -> list[tuple[str, tuple[str, ...]]]:
+    """A stretch's findings in words, each with the closures it is about: those to blame for a
+    cut or a lost route, the one a place is inside, every active one for a longer route."""
 
     def by(item: dict[str, Any]) -> str:
         names = ", ".join(item["blocking"])
         return f"{names} together" if item["together"] and len(item["blocking"]) > 1 else names
 
-    lines = [f"place {i['place']} is inside {i['closure']}" for i in segment["inside"]]
-    lines += [
-        f"cuts off {', '.join(c['places']) or 'a region without places'} ({c['area_m2']:.1f} m²), by {by(c)}"
+    active = tuple(segment["active"])
+    out: list[tuple[str, tuple[str, ...]]] = [
+        (f"place {i['place']} is inside {i['closure']}", (i["closure"],)) for i in segment["inside"]
+    ]
+    out += [
+        (
+            f"cuts off {', '.join(c['places']) or 'a region without places'} ({c['area_m2']:.1f} m²), by {by(c)}",
+            tuple(c["blocking"]),
+        )
         for c in segment["cut_off"]
     ]
-    lines += [f"{u['from']} to {u['to']}: no route, by {by(u)}" for u in segment["unreachable"]]
-    lines += [
-        f"{p['from']} to {p['to']} {p['increase_pct']:+.1f} % ({p['base_length']:.0f} -> {p['length']:.0f} px, {p['length_m']:.1f} m)"
+    out += [(f"{u['from']} to {u['to']}: no route, by {by(u)}", tuple(u["blocking"])) for u in segment["unreachable"]]
+    out += [
+        (
+            f"{p['from']} to {p['to']} {p['increase_pct']:+.1f} % "
+            f"({p['base_length']:.0f} -> {p['length']:.0f} px, {p['length_m']:.1f} m)",
+            active,
+        )
         for p in segment["longer"]
     ]
-    return lines
+    return out
+
+
+def finding_lines(segment: dict[str, Any]) -> list[str]:
+    """A stretch's findings in words: 'S to G +20.7 %', 'cuts off G', 'G inside cafeteria'."""
+    return [text for text, _ in findings_by_closure(segment)]
