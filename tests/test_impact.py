@@ -124,6 +124,8 @@ def test_every_answer_matches_searching_every_pair_from_scratch(site):
     impact = SiteImpact(blocked, places, closures)
     for n in range(1, len(closures) + 1):  # growing sets: the larger ones reuse the smaller's routes
         check_against_dijkstra(impact, blocked, places, closures[:n])
+    for n in range(1, len(closures)):  # then smaller ones: what the larger left alone stays alone
+        check_against_dijkstra(impact, blocked, places, closures[n:])
 
 
 def check_against_dijkstra(impact, blocked, places, closures):

@@ -239,6 +239,22 @@ class SiteImpact:
         cut = self._cut_off(ids, blocked, labels, lifting)
         return Findings(tuple(longer), tuple(unreachable), tuple(cut), inside)
 
+    def _sandwiched(self, ids: tuple[str, ...], again: list[tuple[str, str, float]]) -> list[tuple[str, str, float]]:
+        """The pairs left once those a larger set already left at their base length are taken
+        out: closing less cannot make a route longer than closing more."""
+        mine = set(ids)
+        larger = [k for k in self._routes if set(k) > mine]
+        if not larger:
+            return again
+        unchanged = {
+            pair for k in larger for pair, (n, _) in self._routes[k].items() if n <= self._base_of(pair) + SAME
+        }
+        return [(a, b, base) for a, b, base in again if (a, b) not in unchanged]
+
+    def _base_of(self, pair: tuple[str, str]) -> float:
+        assert self._base is not None
+        return self._base.get(pair, np.inf)
+
     def _reused(
         self, ids: tuple[str, ...], blocked: np.ndarray, again: list[tuple[str, str, float]]
     ) -> tuple[dict[tuple[str, str], tuple[float, np.ndarray]], list[tuple[str, str, float]]]:
@@ -271,7 +287,7 @@ class SiteImpact:
         from ._field import descend
 
         bases = {(a, b): base for a, b, base in again}
-        routes, todo = self._reused(ids, blocked, again)
+        routes, todo = self._reused(ids, blocked, self._sandwiched(ids, again))
         left = {(a, b): base for a, b, base in todo}
         plan: list[tuple[str, list[str]]] = []
         while left:
