@@ -21,12 +21,12 @@ from pathlib import Path
 
 from .. import __version__
 from ..errors import NoPathError, TvoError
-from .commands import check, export, impact, plan, reproduce, serve, simulate, timeline
+from .commands import check, export, forecast, impact, plan, reproduce, serve, simulate, timeline
 from .commands import map as map_command
 from .options import Parser
 from .output import EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Outcome, emit
 
-COMMANDS = (map_command, plan, check, timeline, impact, export, simulate, serve, reproduce)
+COMMANDS = (map_command, plan, check, timeline, forecast, impact, export, simulate, serve, reproduce)
 DEFAULT_COMMAND = "console"
 Register = Callable[[argparse._SubParsersAction], None]
 

@@ -1,6 +1,11 @@
 """The route over a span of time: its length for each stretch during which one set of closures applies.
 
-Each distinct active set is planned once, however often it recurs in the span.
+Each distinct active set is answered once, however often it recurs in the span, and most are
+answered without a search. A set whose closures (grown for the robot, and their neighbours, since
+a diagonal step squeezes past a corner) miss a route already found for a smaller set has that
+route's length: adding obstacles off a shortest route leaves it shortest. The route with no
+closures is the first such reference; a set that does meet it is searched, and its route becomes
+a reference for the sets that contain it. Exact, and tested against planning every set.
 """
 
 from __future__ import annotations
@@ -14,18 +19,108 @@ import numpy as np
 from ..errors import NoPathError
 from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
+from .footprint import grown_mask
 from .planner import Point, plan
-from .with_closures import closed
+from .with_closures import plan_with
 
 
 @dataclass(frozen=True)
 class Stretch:
-    """``[start, end)`` with the closures ``active`` then, and the route's length (None: no route)."""
+    """``[start, end)`` with the closures ``active`` then, and the route's length (None: no
+    route, with the closures to ``blocking``, as ``tvo plan`` would say)."""
 
     start: datetime
     end: datetime
     active: tuple[str, ...]
     length: float | None
+    blocking: tuple[str, ...] = ()
+    searched: bool = True  # False: answered from a route found before, without a search
+
+
+@dataclass(frozen=True)
+class _Answer:
+    length: float | None
+    blocking: tuple[str, ...]
+    route: np.ndarray | None  # flat cell ids of the route found, when there is one
+
+
+class Forecaster:
+    """The route from ``start`` to ``goal`` on ``base`` for any set of ``closures`` (ids),
+    remembered per set; ``grow`` as for :func:`.with_closures.plan_with`."""
+
+    def __init__(
+        self, base: np.ndarray, closures: Sequence[Closure], start: Point, goal: Point, *, grow: float = 0.0
+    ) -> None:
+        self.base, self.start, self.goal, self.grow = base, start, goal, grow
+        self.closures = {c.id: c for c in closures}
+        self._answers: dict[frozenset[str], _Answer] = {}
+        self._near: dict[str, tuple[int, int, np.ndarray]] = {}
+        self._touches: dict[tuple[int, str], bool] = {}
+        self.searches = 0
+
+    def _window(self, cid: str) -> tuple[int, int, np.ndarray]:
+        """The cells newly closed by ``cid`` (grown for the robot) and their neighbours, in the
+        window that holds them: (x0, y0, mask)."""
+        if cid not in self._near:
+            from scipy.ndimage import binary_dilation
+
+            h, w = self.base.shape
+            reach = int(np.floor(self.grow)) + 2
+            b = self.closures[cid].shape.bounds
+            x0, y0 = max(0, b.x1 - reach), max(0, b.y1 - reach)
+            x1, y1 = min(w, b.x2 + reach), min(h, b.y2 + reach)
+            if x0 >= x1 or y0 >= y1:
+                self._near[cid] = (0, 0, np.zeros((0, 0), bool))
+            else:
+                grown = grown_mask(self.base.shape, [self.closures[cid].shape], self.grow)[y0:y1, x0:x1]
+                grown &= ~self.base[y0:y1, x0:x1]
+                self._near[cid] = (x0, y0, binary_dilation(grown, structure=np.ones((3, 3), bool)))
+        return self._near[cid]
+
+    def _meets(self, found: _Answer, cid: str) -> bool:
+        """Does closing ``cid`` touch the route of ``found``?"""
+        assert found.route is not None
+        key = (id(found), cid)
+        if key not in self._touches:
+            x0, y0, mask = self._window(cid)
+            h, w = mask.shape
+            xs, ys = found.route % self.base.shape[1] - x0, found.route // self.base.shape[1] - y0
+            inside = (xs >= 0) & (xs < w) & (ys >= 0) & (ys < h)
+            self._touches[key] = bool(mask[ys[inside], xs[inside]].any())
+        return self._touches[key]
+
+    def answer(self, active: Sequence[str]) -> tuple[_Answer, bool]:
+        """The route's answer for ``active``, and whether it took a search."""
+        ids = frozenset(active)
+        if ids in self._answers:
+            return self._answers[ids], False
+        if ids:
+            self.answer(())  # the route with nothing closed is the first reference
+            known = sorted((k for k in self._answers if k < ids), key=len, reverse=True)
+            for k in known:
+                found = self._answers[k]
+                if found.route is None:
+                    if found.length is None and not k:
+                        self._answers[ids] = found  # no route even with nothing closed
+                        return found, False
+                    continue
+                if not any(self._meets(found, cid) for cid in ids - k):
+                    self._answers[ids] = found
+                    return found, False
+        self.searches += 1
+        on = [self.closures[c] for c in sorted(ids)]
+        try:
+            path = (
+                plan_with(self.base, on, self.start, self.goal, grow=self.grow)
+                if on
+                else plan(self.base, self.start, self.goal)
+            )
+            w = self.base.shape[1]
+            found = _Answer(path.length, (), path.cells[:, 1].astype(np.int64) * w + path.cells[:, 0])
+        except NoPathError as exc:
+            found = _Answer(None, tuple(exc.blocking), None)
+        self._answers[ids] = found
+        return found, True
 
 
 def forecast(
@@ -41,15 +136,11 @@ def forecast(
 ) -> list[Stretch]:
     """The route from ``start`` to ``goal`` over ``[t0, t1)``, one :class:`Stretch` per segment;
     ``base`` and ``grow`` as for :func:`.with_closures.plan_with`."""
-    lengths: dict[tuple[str, ...], float | None] = {}
+    forecaster = Forecaster(base, closures, start, goal, grow=grow)
     out = []
     for segment in timeline(closures, t0, t1, tz):
-        if segment.active not in lengths:
-            now_on = set(segment.active)
-            on = [c for c in closures if c.id in now_on]
-            try:
-                lengths[segment.active] = plan(closed(base, on, grow), start, goal).length
-            except NoPathError:
-                lengths[segment.active] = None
-        out.append(Stretch(segment.start, segment.end, segment.active, lengths[segment.active]))
+        before = forecaster.searches  # the route with nothing closed may be searched on the way
+        found, _ = forecaster.answer(segment.active)
+        searched = forecaster.searches > before
+        out.append(Stretch(segment.start, segment.end, segment.active, found.length, found.blocking, searched))
     return out

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import time
 from typing import Any
 
 from ...errors import UsageError
@@ -59,6 +60,7 @@ def run(args: argparse.Namespace) -> Outcome:
         places = schedule.place_cells()
     start = parse_point(args.start, grid, places, "--start")
     goal = parse_point(args.goal, grid, places, "--goal")
+    began = time.perf_counter()  # plan_ms: all planning work once the map is loaded
     base = blocked_for(grid, radius_m=radius_m, allow_unknown=args.allow_unknown)
     grow = radius_m / grid.resolution
     explain_endpoint(grid, base, start, "start", allow_unknown=args.allow_unknown)
@@ -83,6 +85,7 @@ def run(args: argparse.Namespace) -> Outcome:
         ]
     else:
         path = plan(base, start, goal)
+    plan_ms = (time.perf_counter() - began) * 1000
     payload.update(
         {
             "length": path.length,
@@ -90,6 +93,7 @@ def run(args: argparse.Namespace) -> Outcome:
             "cells": len(path.cells),
             "expanded": path.expanded,
             "elapsed_ms": round(path.elapsed_ms, 3),
+            "plan_ms": round(plan_ms, 3),
             "radius_m": radius_m,
             "path": path.as_list(),
         }

@@ -1,0 +1,89 @@
+"""The route over the day: every stretch's answer equals planning that set afresh, however many
+sets were answered from a route found before; and the command line."""
+
+from __future__ import annotations
+
+import json
+import math
+from datetime import timedelta
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tvo_core.data import SCHEDULES
+from tvo_core.errors import NoPathError
+from tvo_core.maps.geometry import Rect
+from tvo_core.planning.forecast import Forecaster, forecast
+from tvo_core.planning.with_closures import plan_with
+from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.windows import AlwaysWindow
+
+from .helpers import fuzz_examples, run_tvo
+from .references import T0, TZ, random_closures
+
+
+def fresh(base, closures, ids, start, goal, grow=0.0):
+    try:
+        return plan_with(base, [c for c in closures if c.id in ids], start, goal, grow=grow).length
+    except NoPathError:
+        return None
+
+
+@st.composite
+def sites(draw):
+    h, w = draw(st.integers(8, 16)), draw(st.integers(8, 16))
+    rng = np.random.default_rng(draw(st.integers(0, 9999)))
+    base = rng.random((h, w)) < 0.2
+    start, goal = (0, 0), (w - 1, h - 1)
+    base[0, 0] = base[h - 1, w - 1] = False
+    n = draw(st.integers(1, 5))
+    closures = [
+        Closure(f"c{i}", Rect(int(x), int(y), int(x) + int(a), int(y) + int(b)), windows=(AlwaysWindow(),))
+        for i, (x, y, a, b) in enumerate(rng.integers([0, 0, 1, 1], [w, h, 4, 4], size=(n, 4)))
+    ]
+    order = draw(st.lists(st.sets(st.sampled_from([c.id for c in closures])), min_size=1, max_size=8))
+    grow = draw(st.sampled_from([0.0, 0.0, 1.3]))
+    return base, closures, start, goal, order, grow
+
+
+@settings(max_examples=fuzz_examples(60), deadline=None)
+@given(sites())
+def test_every_answer_equals_planning_that_set_afresh(site):
+    base, closures, start, goal, order, grow = site
+    forecaster = Forecaster(base, closures, start, goal, grow=grow)
+    for ids in order:
+        found, _ = forecaster.answer(sorted(ids))
+        want = fresh(base, closures, ids, start, goal, grow)
+        assert (found.length is None) == (want is None)
+        assert found.length is None or math.isclose(found.length, want, abs_tol=1e-9)
+
+
+def test_a_day_of_a_hundred_closures_needs_few_searches():
+    from tvo_core.maps.mapio import load_map
+
+    base = load_map(SCHEDULES.parent / "maps" / "building.yaml").blocked()
+    closures = random_closures(100, np.random.default_rng(3))
+    start, goal = (499, 82), (760, 1255)
+    stretches = forecast(base, closures, start, goal, T0, T0 + timedelta(days=1), TZ)
+    sets = {s.active for s in stretches}
+    searched = sum(s.searched for s in stretches)
+    assert len(sets) > 20 and searched < len(sets) / 2
+    for s in stretches[:: max(1, len(stretches) // 6)]:  # a sample against planning afresh
+        want = fresh(base, closures, set(s.active), start, goal)
+        assert (s.length is None) == (want is None) and (want is None or math.isclose(s.length, want))
+
+
+def test_tvo_forecast_json():
+    out = run_tvo(
+        "forecast", str(SCHEDULES / "lunch.yaml"), "--start", "S", "--goal", "G",
+        "--from", "2026-12-14T11:00", "--to", "14:00", "--robot", "turtlebot", "--json",
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    rows = result["stretches"]
+    assert [r["active"] for r in rows] == [[], ["cafeteria"], []]
+    assert rows[1]["length"] > rows[0]["length"] and rows[0]["length"] == rows[2]["length"]
+    assert all(r["reachable"] and r["blocking"] == [] for r in rows)
+    assert set(rows[0]) == {"start", "end", "active", "length", "length_m", "reachable", "blocking"}
+    assert result["searches"] == 2 and result["plan_ms"] > 0
