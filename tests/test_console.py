@@ -593,3 +593,22 @@ async def test_space_says_what_it_will_do_and_the_operator_words_hold(tmp_path):
     copy = tmp_path / "lab.yaml"
     shutil.copy(MAPS / "lab.yaml", copy)
     assert new_schedule_path(copy) == tmp_path / "lab.schedule.yaml"
+
+
+async def test_at_80x24_the_dialog_in_cron_mode_still_reaches_save_by_tab():
+    app = demo_app(9)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await settle(pilot)
+        await pilot.press("n", "right", "enter")
+        await pilot.pause()
+        dialog = app.screen
+        dialog.query_one("#kind").value = "cron"
+        dialog.query_one("#label").value = "Night cleaning"
+        await settle(pilot)
+        ok = dialog.query_one("#ok")
+        assert ok.region.bottom <= 24 and ok.region.height > 0, "Save is on screen"
+        for _ in range(12):
+            if app.focused is ok:
+                break
+            await pilot.press("tab")
+        assert app.focused is ok, "tab reaches Save"

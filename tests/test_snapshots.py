@@ -71,3 +71,17 @@ def test_a_polygon_closure_at_lunch_and_the_route_around_it(snap_compare):
 
     app = demo_app(12, schedule=SCHEDULES / "lunch-polygon.yaml")
     assert snap_compare(app, terminal_size=(120, 40), run_before=_ready)
+
+
+def test_closure_dialog_in_cron_mode_at_80x24_keeps_save_and_cancel_on_screen(snap_compare):
+    async def run_before(pilot) -> None:
+        await settle(pilot)
+        await pilot.press("n", "right", "enter")
+        await pilot.pause()
+        dialog = pilot.app.screen
+        dialog.query_one("#kind").value = "cron"
+        dialog.query_one("#label").value = "Night cleaning"
+        await settle(pilot)
+        _no_blink(pilot.app)
+
+    assert snap_compare(demo_app(9), terminal_size=(80, 24), run_before=run_before)

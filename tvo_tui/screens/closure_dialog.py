@@ -10,7 +10,7 @@ from rich.text import Text
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, Vertical
+from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Label, Select, Static
 
@@ -153,39 +153,43 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         title = f"Edit closure '{self.existing.id}'" if self.existing else "New closure"
         with Vertical(id="dialog"):
             yield Label(title, id="dialog-title", markup=False)
-            yield Label(shape_text(self.shape, self.resolution), classes="hint", markup=False)
-            yield Label("Label")
-            yield Input(
-                value=self.existing.label if self.existing else "",
-                placeholder="e.g. Cafeteria passage, lunch crowd",
-                id="label",
-            )
-            yield Label("When")
-            yield Select(KINDS, value=self.values["kind"], allow_blank=False, id="kind")
-            yield Label(
-                "Between (HH:MM-HH:MM; an end before the start crosses midnight)",
-                id="between-label",
-                classes="field between",
-            )
-            yield Input(value=self.values["between"], id="between", classes="field between")
-            yield Label("Days (mon-fri, sat,sun, mon,wed,fri or a cron day field like 1-5)", classes="field days")
-            yield Input(value=self.values["days"], id="days", classes="field days")
-            yield Label("Minutes from now", classes="field minutes")
-            yield Input(value=self.values["minutes"], id="minutes", classes="field minutes")
-            yield Label("Cron (minute hour day month weekday, or @daily)", classes="field cron")
-            yield Input(value=self.values["cron"], id="cron", classes="field cron")
-            yield Label("Duration (2h, 90m, 1h30m, 45s, 1d)", classes="field cron")
-            yield Input(value=self.values["duration"], id="duration", classes="field cron")
-            if self.existing and len(self.existing.windows) > 1:
-                yield Label(
-                    f"This closure has {len(self.existing.windows)} windows; this edits the first and keeps the rest.",
-                    classes="hint",
-                )
-            yield Static("", id="preview")
-            yield ImpactPanel(id="dialog-impact")
+            with VerticalScroll(id="dialog-form"):  # scrolls on a small terminal; the buttons stay
+                yield from self._form()
             with Horizontal(id="dialog-buttons"):
                 yield Button("Save", variant="primary", id="ok")
                 yield Button("Cancel", id="cancel")
+
+    def _form(self) -> ComposeResult:
+        yield Label(shape_text(self.shape, self.resolution), classes="hint", markup=False)
+        yield Label("Label")
+        yield Input(
+            value=self.existing.label if self.existing else "",
+            placeholder="e.g. Cafeteria passage, lunch crowd",
+            id="label",
+        )
+        yield Label("When")
+        yield Select(KINDS, value=self.values["kind"], allow_blank=False, id="kind")
+        yield Label(
+            "Between (HH:MM-HH:MM; an end before the start crosses midnight)",
+            id="between-label",
+            classes="field between",
+        )
+        yield Input(value=self.values["between"], id="between", classes="field between")
+        yield Label("Days (mon-fri, sat,sun, mon,wed,fri or a cron day field like 1-5)", classes="field days")
+        yield Input(value=self.values["days"], id="days", classes="field days")
+        yield Label("Minutes from now", classes="field minutes")
+        yield Input(value=self.values["minutes"], id="minutes", classes="field minutes")
+        yield Label("Cron (minute hour day month weekday, or @daily)", classes="field cron")
+        yield Input(value=self.values["cron"], id="cron", classes="field cron")
+        yield Label("Duration (2h, 90m, 1h30m, 45s, 1d)", classes="field cron")
+        yield Input(value=self.values["duration"], id="duration", classes="field cron")
+        if self.existing and len(self.existing.windows) > 1:
+            yield Label(
+                f"This closure has {len(self.existing.windows)} windows; this edits the first and keeps the rest.",
+                classes="hint",
+            )
+        yield Static("", id="preview")
+        yield ImpactPanel(id="dialog-impact")
 
     def on_mount(self) -> None:
         self._show_fields()
@@ -208,6 +212,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             preview.update(Text(f"✕ {self.error}", style="bold red"))  # user text: never markup
             preview.add_class("invalid")
             self.query_one("#ok", Button).disabled = True
+            self.query_one(ImpactPanel).request(None, None, None)  # nothing to say of a window that is not one
             return False
         self.error = None
         preview.remove_class("invalid")
