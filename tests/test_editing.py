@@ -146,6 +146,7 @@ def test_the_presenter_says_what_the_widgets_show(tmp_path):
         mode_text(session, Rect(0, 0, 3, 2), None, False, 0.5)
         == "DRAW rect [0, 0, 3, 2] (3 x 2 px, 1.50 x 1.00 m, 1.50 m²)"
     )
+    assert mode_text(session, None, None, False, 0.5, preparing=True).startswith("ROBOT setting off: preparing")
     status = status_line(session, (1, 2), (0.1, 0.2), "", "2478 px", "TurtleBot")
     assert status.active[0] == "cafeteria" and status.robot == "TurtleBot"
     news = change_news(Change(session.clock.now, ("a",), ("b",)), TOKYO)

@@ -90,12 +90,15 @@ def mode_text(
     driving: bool,
     resolution: float,
     moving: bool = False,
+    preparing: bool = False,
 ) -> str:
     """The status bar's mode: a shape being drawn or moved (with its size in metres), the robot
     under way, or nothing."""
     if drawn is not None:
         verb = "MOVE" if moving else f"REDRAW {session.reshaping}" if session.reshaping else "DRAW"
         return f"{verb} {shape_text(drawn, resolution)}"
+    if preparing:
+        return "ROBOT setting off: preparing the planner (compiled on the first run only)…"
     if driving and frame is not None:
         return f"ROBOT {frame.status} {frame.speed:.2f} m/s"
     return ""

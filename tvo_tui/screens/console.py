@@ -164,7 +164,9 @@ class ConsoleScreen(ClosureKeys, Screen):
         view, s = self.map_view, self.session
         drawn = view.box or view.sketch or view.moved
         res = self.grid.resolution
-        mode = mode_text(s, drawn, self.robot_frame, self.driver.driving, res, moving=view.moving is not None)
+        driver = self.driver
+        moving = view.moving is not None
+        mode = mode_text(s, drawn, self.robot_frame, driver.driving, res, moving=moving, preparing=driver.preparing)
         robot = f"{self.robot.name} r {self.robot.radius:.3f} m"
         world = self.grid.cell_centre_world(*view.cursor)
         self.query_one(StatusBar).status = status_line(s, view.cursor, world, mode, self.route_text(), robot)

@@ -48,6 +48,11 @@ class RobotDriver(Widget):
         self._busy = False
 
     @property
+    def preparing(self) -> bool:
+        """Setting off: planning the first route (on a fresh install the kernels compile first)."""
+        return self._busy and self._mission is None
+
+    @property
     def driving(self) -> bool:
         """A mission is under way (it may be waiting for a closure to lift)."""
         return self._mission is not None
