@@ -612,3 +612,47 @@ async def test_at_80x24_the_dialog_in_cron_mode_still_reaches_save_by_tab():
                 break
             await pilot.press("tab")
         assert app.focused is ok, "tab reaches Save"
+
+
+async def test_fit_shows_the_mapped_island_and_a_zoomed_view_follows_the_robot(tmp_path):
+    from PIL import Image
+
+    from tvo_tui.app import make_app
+    from tvo_tui.views import Overlay
+
+    pixels = np.full((1200, 1200), 205, np.uint8)  # a big unknown canvas
+    pixels[900:1100, 850:1100] = 254  # the mapped island, bottom right
+    pixels[900, 850:1100] = 0
+    Image.fromarray(pixels).save(tmp_path / "canvas.pgm")
+    (tmp_path / "canvas.yaml").write_text(
+        "image: canvas.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    app = make_app(map_path=tmp_path / "canvas.yaml", now=at(9))
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        view = app.main_screen.map_view
+        m = view.mapped
+        assert (m.x1, m.y1) == (846, 896) and view.scale <= 4  # the island fills the view, not the canvas
+        sx, sy = view.scroll_offset
+        assert sx * view.scale <= m.x1 + view.scale and 2 * sy * view.scale <= m.y1 + 2 * view.scale
+        await pilot.press("z")
+        await pilot.pause()
+        view.overlay = Overlay(robot=(1090.0, 1090.0, 0.0))
+        await pilot.pause()
+        qx, qy = view.square_of(1090, 1090)
+        x0, y0 = view.scroll_offset
+        w, h = view.scrollable_content_region.size
+        assert x0 <= qx < x0 + w and y0 <= qy // 2 < y0 + h, "the robot is in view"
+
+
+async def test_the_help_screen_has_a_colour_legend():
+    from tvo_tui import palette as P
+
+    app = demo_app(11)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        await pilot.press("question_mark")
+        await pilot.pause()
+        assert isinstance(app.screen, HelpScreen)
+        text = " ".join(str(s.render()) for s in app.screen.query("Static"))
+        assert "the map's colours" in text and all(meaning in text for _, meaning in P.LEGEND)

@@ -36,6 +36,26 @@ HEX = {
 }
 COLORS = {code: Color.parse(value) for code, value in HEX.items()}
 
+#: What each colour on the map means, for the help screen's legend (in the map's own colours).
+LEGEND = [
+    (FREE, "free space"),
+    (WALL, "wall (occupied)"),
+    (UNKNOWN, "unknown space"),
+    (ACTIVE, "closure, closed now"),
+    (LATER, "closure, closes later"),
+    (OFF, "closure, disabled"),
+    (ACTIVE_WALL, "a closure over a real wall (the wall stays)"),
+    (SELECTED, "the selected closure's outline"),
+    (BOX, "the box or polygon being drawn"),
+    (PATH, "the route"),
+    (SWEPT, "the ground the robot's body sweeps (zoomed in)"),
+    (START, "start"),
+    (GOAL, "goal"),
+    (ROBOT, "the robot (an arrow shows its heading)"),
+    (SCAN, "what the laser sees (v)"),
+    (CURSOR, "the cursor"),
+]
+
 # A closure's state -> (fill code, code where it covers a wall)
 STATE_CODES = {"active": (ACTIVE, ACTIVE_WALL), "later": (LATER, LATER_WALL), "off": (OFF, OFF_WALL)}
 

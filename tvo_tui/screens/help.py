@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from rich.table import Table
+from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import VerticalScroll
 from textual.screen import ModalScreen
 from textual.widgets import Static
 
+from .. import palette as P
 from ..keys import GROUPS
 
 
@@ -46,8 +48,14 @@ class HelpScreen(ModalScreen[None]):
                 seen[binding.description].append(binding.key_display or binding.key)
             for index, description in enumerate(order):
                 table.add_row(group if index == 0 else "", ", ".join(seen[description]), description)
+        legend = Table(title="the map's colours", expand=True, show_edge=False, pad_edge=False, show_header=False)
+        legend.add_column("colour", no_wrap=True, width=4)
+        legend.add_column("meaning")
+        for code, meaning in P.LEGEND:
+            legend.add_row(Text("████", style=P.HEX[code]), meaning)
         with VerticalScroll(id="help", classes="dialog"):
             yield Static(table)
+            yield Static(legend)
             yield Static("[dim]escape or ? closes this help · ctrl+p lists every action[/]")
 
     async def action_dismiss(self, result=None) -> None:  # noqa: D401 - Textual action

@@ -62,11 +62,28 @@ def downsample(grid: OccupancyGrid, scale: int) -> np.ndarray:
     return out
 
 
-def fit_scale(grid: OccupancyGrid, width: int, height: int) -> int:
-    """The smallest scale at which the whole map fits ``width`` x ``height`` terminal cells."""
+def fit_scale(grid: OccupancyGrid, width: int, height: int, area: Rect | None = None) -> int:
+    """The smallest scale at which ``area`` (default: the whole map) fits ``width`` x ``height``
+    terminal cells."""
     if width <= 0 or height <= 0:
         return 1
-    return max(1, math.ceil(grid.width / width), math.ceil(grid.height / (2 * height)))
+    w, h = (area.width, area.height) if area is not None else (grid.width, grid.height)
+    return max(1, math.ceil(w / width), math.ceil(h / (2 * height)))
+
+
+def mapped_area(grid: OccupancyGrid, margin: int = 4) -> Rect:
+    """The box round every known cell (free or occupied), with a small margin: on a map that is
+    mostly unknown canvas, this is what an operator wants to see."""
+    known = grid.data >= 0
+    rows, cols = np.flatnonzero(known.any(axis=1)), np.flatnonzero(known.any(axis=0))
+    if not rows.size:
+        return Rect(0, 0, grid.width, grid.height)
+    return Rect(
+        max(0, int(cols[0]) - margin),
+        max(0, int(rows[0]) - margin),
+        min(grid.width, int(cols[-1]) + 1 + margin),
+        min(grid.height, int(rows[-1]) + 1 + margin),
+    )
 
 
 class MapView(ScrollView, can_focus=True):
@@ -119,6 +136,7 @@ class MapView(ScrollView, can_focus=True):
     def __init__(self, grid: OccupancyGrid, **kwargs) -> None:
         super().__init__(**kwargs)
         self.grid = grid
+        self.mapped = mapped_area(grid)
         self.fitted_scale = 1
         self._zoomed = False  # until the operator zooms, the map keeps fitting the widget
         self._base_cache: dict[int, np.ndarray] = {}
@@ -254,9 +272,29 @@ class MapView(ScrollView, can_focus=True):
         self.move_to(self.cursor)
 
     def action_fit(self) -> None:
+        """Fit the mapped area (known cells) to the widget, and show it."""
         # The whole widget, not the part beside the scrollbars: fitted, the map needs none.
-        self.fitted_scale = fit_scale(self.grid, *self.size)
+        self.fitted_scale = fit_scale(self.grid, *self.size, self.mapped)
         self.scale = self.fitted_scale
+        self.call_after_refresh(self._show_mapped)
+
+    def _show_mapped(self) -> None:
+        if self.scale != self.fitted_scale:
+            return
+        m, s = self.mapped, self.scale
+        self.scroll_to(m.x1 // s, m.y1 // s // 2, animate=False)
+
+    def follow(self, x: float, y: float) -> None:
+        """Keep the point (the robot) in view when zoomed in: scroll only when it nears an edge."""
+        qx, qy = self.square_of(x, y)
+        row = qy // 2
+        w, h = self.scrollable_content_region.size
+        sx, sy = self.scroll_offset
+        if w <= 0 or h <= 0:
+            return
+        margin_x, margin_y = max(1, w // 6), max(1, h // 6)
+        if not (sx + margin_x <= qx < sx + w - margin_x and sy + margin_y <= row < sy + h - margin_y):
+            self.scroll_to(max(0, qx - w // 2), max(0, row - h // 2), animate=False)
 
     def on_resize(self) -> None:
         if self.scale == self.fitted_scale or not self._zoomed:
@@ -275,6 +313,9 @@ class MapView(ScrollView, can_focus=True):
 
     def watch_overlay(self) -> None:
         self._rebuild()
+        robot = self.overlay.robot
+        if robot is not None and self.scale < self.fitted_scale:  # zoomed in: follow the robot
+            self.follow(robot[0], robot[1])
 
     def watch_box_anchor(self) -> None:
         self._rebuild()
