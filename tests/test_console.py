@@ -654,5 +654,10 @@ async def test_the_help_screen_has_a_colour_legend():
         await pilot.press("question_mark")
         await pilot.pause()
         assert isinstance(app.screen, HelpScreen)
-        text = " ".join(str(s.render()) for s in app.screen.query("Static"))
+        from rich.console import Console
+
+        console = Console(width=120, record=True)
+        for static in app.screen.query("Static"):
+            console.print(static.content)
+        text = console.export_text()
         assert "the map's colours" in text and all(meaning in text for _, meaning in P.LEGEND)
