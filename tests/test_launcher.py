@@ -83,3 +83,22 @@ def test_times_as_operators_write_them_and_sensible_defaults():
     assert (last - first).total_seconds() == 24 * 3600
     negative = run_tvo("plan", str(maps / "building.yaml"), "--start", "-1m,2m", "--goal", "760,1255")
     assert "expected one argument" not in negative.stderr and "(80, 1207)" in negative.stderr
+
+
+def test_a_new_schedule_is_in_the_operators_zone(monkeypatch):
+    from datetime import datetime, timezone
+
+    from tvo_core.data import MAPS, SCHEDULES
+    from tvo_tui.app import make_app
+    from tvo_tui.console_cli import local_zone
+
+    monkeypatch.setenv("TZ", "Asia/Tokyo")
+    assert local_zone() == "Asia/Tokyo"
+    monkeypatch.setenv("TZ", "Not/AZone")
+    assert local_zone() != "Not/AZone"  # falls back to /etc/localtime, else UTC
+    app = make_app(
+        map_path=MAPS / "lab.yaml", now=datetime(2026, 12, 14, 9, tzinfo=timezone.utc), timezone_name="Europe/Paris"
+    )
+    assert app.doc.schedule.timezone == "Europe/Paris" and app.doc.tree["timezone"] == "Europe/Paris"
+    out = run_tvo(str(SCHEDULES / "lunch.yaml"), "--timezone", "UTC")
+    assert out.returncode == 2 and "--timezone is for a new schedule" in out.stderr

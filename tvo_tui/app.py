@@ -71,6 +71,7 @@ def make_app(
     demo: bool = False,
     robot: str = "turtlebot",
     new_schedule: str | Path | None = None,
+    timezone_name: str = "UTC",
 ) -> TvoApp:
     """Open a schedule (and its map, or ``map_path``); raises TvoError subclasses on bad files.
 
@@ -91,7 +92,7 @@ def make_app(
         grid = load_map(map_path)
         target = Path(new_schedule).resolve() if new_schedule is not None else None
         relative = os.path.relpath(Path(map_path).resolve(), target.parent) if target else str(Path(map_path).resolve())
-        doc = ScheduleDocument.new("UTC", map_path=relative)
+        doc = ScheduleDocument.new(timezone_name, map_path=relative)
         doc.schedule = type(doc.schedule)(doc.schedule.timezone, doc.schedule.tz, (), target, Path(map_path).resolve())
         doc.path = target
     return TvoApp(grid, doc, SimClock(now, 1, running), demo=demo, robot=robot)

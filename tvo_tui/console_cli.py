@@ -22,8 +22,37 @@ def register(sub: argparse._SubParsersAction) -> None:
     console.add_argument(
         "--at", metavar="TIME", help="start the clock here, paused: ISO or HH:MM today (default: now, running)"
     )
+    console.add_argument(
+        "--timezone",
+        metavar="ZONE",
+        help="for a new schedule: the IANA zone its times are in (default: this machine's, else UTC)",
+    )
     add_robot(console)
     console.set_defaults(run=run)
+
+
+def local_zone() -> str:
+    """This machine's IANA zone name (``TZ``, else where /etc/localtime points), else UTC."""
+    import os
+
+    from tvo_core.errors import TimeFormatError
+    from tvo_core.schedules.timeparse import zone
+
+    candidates = [os.environ.get("TZ", "").lstrip(":")]
+    try:
+        target = os.path.realpath("/etc/localtime")
+        if "zoneinfo/" in target:
+            candidates.append(target.split("zoneinfo/", 1)[1])
+    except OSError:
+        pass
+    for name in candidates:
+        try:
+            if name:
+                zone(name)
+                return name
+        except TimeFormatError:
+            continue
+    return "UTC"
 
 
 def _is_map_yaml(path: Path) -> bool:
@@ -61,6 +90,14 @@ def run(options: argparse.Namespace) -> Outcome:
             schedule = path
     else:
         schedule = options.schedule
+    timezone_name = None
+    if map_path is not None and schedule is None:  # a new schedule: in the operator's zone
+        from tvo_core.schedules.timeparse import zone
+
+        timezone_name = options.timezone or local_zone()
+        zone(timezone_name)  # a bad --timezone is refused here, with the name
+    elif options.timezone:
+        raise TvoError("--timezone is for a new schedule; an existing one keeps its 'timezone:'")
     running = options.at is None
     if options.at:
         from tvo_core.schedules.schedule_file import check_schedule
@@ -77,6 +114,7 @@ def run(options: argparse.Namespace) -> Outcome:
         demo=demo,
         robot=options.robot,
         new_schedule=new_schedule,
+        timezone_name=timezone_name or "UTC",
     )
     app.run()
     return Outcome(code=EXIT_OK)
