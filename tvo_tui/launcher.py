@@ -10,10 +10,10 @@ from datetime import datetime, timezone
 def main(argv: Sequence[str] | None = None) -> int:
     from tvo_core.cli.main import main as cli_main
 
-    from . import console_cli
+    from . import console_cli, web_cli
 
     # The one place the command line reads the clock; the core takes it as an argument.
-    return cli_main(argv, now=datetime.now(timezone.utc), extra=(console_cli.register,))
+    return cli_main(argv, now=datetime.now(timezone.utc), extra=(console_cli.register, web_cli.register))
 
 
 if __name__ == "__main__":  # pragma: no cover
