@@ -661,3 +661,37 @@ async def test_the_help_screen_has_a_colour_legend():
             console.print(static.content)
         text = console.export_text()
         assert "the map's colours" in text and all(meaning in text for _, meaning in P.LEGEND)
+
+
+async def test_p_names_a_place_that_is_labelled_saved_and_found_by_the_palette(tmp_path):
+    from tvo_tui.commands import ConsoleCommands
+
+    schedule = site_copy(tmp_path)
+    app = demo_app(9, schedule=schedule)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        screen.map_view.move_to((300, 402))
+        await pilot.press("p")
+        await pilot.pause()
+        assert isinstance(app.screen, AskText)
+        await pilot.press(*"a,b", "enter")  # not a name: refused, the prompt stays
+        await pilot.pause()
+        assert isinstance(app.screen, AskText)
+        app.screen.query_one("Input").value = "dock"
+        await pilot.press("enter")
+        await settle(pilot)
+        assert screen.session.places["dock"] == (300, 402) and screen.session.dirty
+        view = screen.map_view
+        qx, qy = view.square_of(300, 402)
+        assert view._glyphs.get((qx + 1, qy // 2), ("",))[0] == "d", "the name is drawn beside the place"
+        titles = [text for text, _ in ConsoleCommands(app.screen)._entries()]
+        assert "Go to place dock" in titles and any(
+            "caf" in t.lower() and t.startswith("Go to closure") for t in titles
+        )
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        assert not screen.session.dirty
+    saved = load_schedule(schedule)
+    assert saved.places["dock"] == (300, 402) and saved.places["S"] == (499, 82)
+    assert "dock: [300, 402]" in schedule.read_text() and "# the robot's start" in schedule.read_text()

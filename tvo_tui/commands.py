@@ -29,7 +29,10 @@ class ConsoleCommands(Provider):
             target = screen.map_view if binding in keys.MAP else screen
             key = binding.key_display or binding.key
             entries.append((f"{binding.description} ({key})", partial(target.run_action, binding.action)))
+        for closure in screen.session.closures:
+            entries.append((f"Go to closure {closure.title} ({closure.id})", partial(screen.go_to_closure, closure.id)))
         for name, cell in screen.session.places.items():
+            entries.append((f"Go to place {name}", partial(screen.map_view.move_to, cell)))
             entries.append((f"Start at place {name}", partial(screen.set_end, "start", cell)))
             entries.append((f"Goal at place {name}", partial(screen.set_end, "goal", cell)))
         return entries

@@ -49,6 +49,7 @@ class EditSession:
         self.clock = clock
         self.demo = demo
         self.saved: tuple[Closure, ...] = doc.schedule.closures
+        self.saved_places: dict[str, Cell] = dict(doc.schedule.places)
         self.history: list[tuple[Closure, ...]] = []
         self.selected: str | None = None
         self.reshaping: str | None = None  # the closure whose box is being redrawn
@@ -77,7 +78,12 @@ class EditSession:
 
     @property
     def dirty(self) -> bool:
-        return self.closures != self.saved
+        return self.closures != self.saved or self.places != self.saved_places
+
+    def put_place(self, name: str, cell: Cell) -> None:
+        """Add a named place at ``cell``, or move the one of that name there."""
+        self.doc.set_place(name, cell)
+        self.generation += 1
 
     def closure(self, closure_id: str | None) -> Closure | None:
         return next((c for c in self.closures if c.id == closure_id), None)
@@ -160,6 +166,7 @@ class EditSession:
 
     def mark_saved(self) -> None:
         self.saved = self.closures
+        self.saved_places = dict(self.places)
         self.demo = False
 
     # -- selection and the route's ends ---------------------------------------------------------

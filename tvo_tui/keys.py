@@ -59,6 +59,7 @@ CONSOLE: list[Binding] = [
     Binding("q", "quit", "Quit", id="quit"),
     Binding("s", "set_end('start')", "Start", id="set_start"),
     Binding("g", "set_end('goal')", "Goal", id="set_goal"),
+    Binding("p", "place", "Place", show=False, id="place"),
     # One key, two words: the footer says what space will do now (see check_action).
     Binding("space", "run_pause", "Run", id="run_pause"),
     Binding("space", "pause", "Pause", id="pause"),
@@ -94,7 +95,18 @@ GROUPS = [
     ),
     (
         "Route and time",
-        ["set_start", "set_goal", "clock_back", "clock_forward", "jump_time", "run_pause", "pause", "faster", "slower"],
+        [
+            "set_start",
+            "set_goal",
+            "place",
+            "clock_back",
+            "clock_forward",
+            "jump_time",
+            "run_pause",
+            "pause",
+            "faster",
+            "slower",
+        ],
     ),
     ("Console", ["help", "command_palette", "quit", "quit_ctrl_q"]),
 ]

@@ -56,6 +56,9 @@ LEGEND = [
     (CURSOR, "the cursor"),
 ]
 
+#: A named place's label on the map: dark text on a pale tag, readable over any colour.
+LABEL_STYLE = Style(color="#111111", bgcolor="#fff4b0", bold=True)
+
 # A closure's state -> (fill code, code where it covers a wall)
 STATE_CODES = {"active": (ACTIVE, ACTIVE_WALL), "later": (LATER, LATER_WALL), "off": (OFF, OFF_WALL)}
 

@@ -73,6 +73,7 @@ def map_overlay(
         robot=(frame.x, frame.y, frame.theta) if frame is not None else None,
         scan=scan,
         body_radius=body_radius,
+        places=tuple((name, x, y) for name, (x, y) in session.places.items()),
     )
 
 

@@ -42,6 +42,7 @@ class Overlay:
     robot: tuple[float, float, float] | None = None  # pixels x, y and heading (rad, y up)
     scan: np.ndarray | None = None  # (N, 2) pixels where the laser's beams hit
     body_radius: float = 0.0  # pixels: the robot's radius, to draw the ground its body sweeps
+    places: tuple[tuple[str, int, int], ...] = ()  # named places, labelled on the map
 
 
 @dataclass(frozen=True)

@@ -742,6 +742,21 @@ class ScheduleDocument:
                 break
         self.schedule = self.schedule.with_closures(tuple(c for c in self.schedule.closures if c.id != closure_id))
 
+    def set_place(self, name: str, cell: tuple[int, int]) -> None:
+        """Add the named place, or move it, as ``places: {NAME: [x, y]}`` (other places, their
+        comments and order untouched)."""
+        places = self.tree.get("places")
+        if not isinstance(places, CommentedMap):
+            places = CommentedMap()
+            self.tree["places"] = places
+        value = CommentedSeq([int(cell[0]), int(cell[1])])
+        value.fa.set_flow_style()
+        places[name] = value
+        moved = dict(self.schedule.places)
+        moved[name] = (int(cell[0]), int(cell[1]))
+        s = self.schedule
+        self.schedule = Schedule(s.timezone, s.tz, s.closures, s.path, s.map_path, moved, s.warnings)
+
     def set_closures(self, closures: tuple[Closure, ...]) -> None:
         """Make the file hold exactly ``closures`` (in this order), reusing nodes by id."""
         wanted = {c.id for c in closures}

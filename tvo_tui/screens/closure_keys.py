@@ -180,6 +180,10 @@ class ClosureKeys(_Screen):
             return self.clock.running == (action == "pause")
         return True
 
+    def go_to_closure(self, closure_id: str) -> None:
+        self.session.select(closure_id)
+        self._go_to_selected()
+
     def action_next_closure(self) -> None:
         if self.session.select_next() is not None:
             self._go_to_selected()

@@ -49,10 +49,17 @@ from ..widgets.status_bar import StatusBar
 from ..widgets.timeline import Timeline
 from .closure_keys import ClosureKeys
 from .help import HelpScreen
-from .prompts import AskTime
+from .prompts import AskText, AskTime
 from .saving import SaveFlow
 
 PLACE_SNAP = 3  # squares: s/g near a named place pick the place
+PLACE_HINT = "Letters, digits, - _ . (a name in use moves that place here); s, g and --start take it"
+
+
+def check_place_name(text: str) -> str | None:
+    from tvo_core.schedules.schedule_file import ID_PATTERN
+
+    return None if ID_PATTERN.match(text.strip()) else "a name of letters, digits, '-', '_' or '.'"
 
 
 class ConsoleScreen(ClosureKeys, Screen):
@@ -247,6 +254,22 @@ class ConsoleScreen(ClosureKeys, Screen):
         if place is not None:
             self.notify(f"at place {place}", title="Snapped", markup=False)
         self.set_end(which, cell)
+
+    def action_place(self) -> None:
+        """Name a place at the cursor (a name already used moves that place here)."""
+        cursor = self.map_view.cursor
+        _, near = self.session.snap(cursor, PLACE_SNAP * self.map_view.scale)
+
+        def named(name: str | None) -> None:
+            name = (name or "").strip()
+            if name:
+                moved = name in self.session.places
+                self.session.put_place(name, cursor)
+                self.update_all()
+                self.notify(f"{name} {'moved to' if moved else 'is at'} {cursor}", title="Place", markup=False)
+
+        prompt = AskText(f"Name the place at {cursor}", near or "", check_place_name, hint=PLACE_HINT)
+        self.app.push_screen(prompt, named)
 
     def set_end(self, which: str, cell: tuple[int, int]) -> None:
         """Put the route's ``start`` or ``goal`` on ``cell``."""

@@ -479,6 +479,7 @@ class MapView(ScrollView, can_focus=True):
             codes[qy, qx] = P.ROBOT
             arrow = ARROWS[int(round((heading % (2 * math.pi)) / (math.pi / 4))) % 8]
             glyphs[(qx, qy // 2)] = (arrow, Style(color=P.COLORS[P.WALL], bgcolor=P.COLORS[P.ROBOT], bold=True))
+        self._label_places(codes, glyphs)
         cx, cy = self.square_of(*self.cursor)
         if 0 <= cy < codes.shape[0] and 0 <= cx < codes.shape[1]:
             codes[cy, cx] = P.CURSOR
@@ -487,6 +488,23 @@ class MapView(ScrollView, can_focus=True):
         self._codes = codes
         self._glyphs = glyphs
         self.refresh()
+
+    def _label_places(self, codes: np.ndarray, glyphs: dict[tuple[int, int], tuple[str, Style]]) -> None:
+        """Each named place's name, just right of it, at every zoom; never over the route,
+        the robot or the ends (those cells keep their colours)."""
+        h, w = codes.shape
+        keep = (P.PATH, P.ROBOT, P.START, P.GOAL)
+        for name, x, y in self.overlay.places:
+            qx, qy = self.square_of(x, y)
+            row = qy // 2
+            for i, ch in enumerate(name[:12]):
+                col = qx + 1 + i
+                if col >= w or (col, row) in glyphs:
+                    break
+                top, bottom = codes[2 * row, col], codes[min(2 * row + 1, h - 1), col]
+                if top in keep or bottom in keep:
+                    break
+                glyphs[(col, row)] = (ch, P.LABEL_STYLE)
 
     def render_line(self, y: int) -> Strip:
         sx, sy = self.scroll_offset
