@@ -695,3 +695,47 @@ async def test_p_names_a_place_that_is_labelled_saved_and_found_by_the_palette(t
     saved = load_schedule(schedule)
     assert saved.places["dock"] == (300, 402) and saved.places["S"] == (499, 82)
     assert "dock: [300, 402]" in schedule.read_text() and "# the robot's start" in schedule.read_text()
+
+
+async def test_a_closure_with_several_windows_added_reordered_and_removed_in_the_dialog(tmp_path):
+    schedule = site_copy(tmp_path)
+    before = schedule.read_text()
+    app = demo_app(9, schedule=schedule)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        screen.go_to_closure("cafeteria")
+        await pilot.press("e")
+        await settle(pilot)
+        dialog = app.screen
+        assert "window 1 of 1" in str(dialog.query_one("#window-title").render())
+        await pilot.click("#add-window")
+        await pilot.pause()
+        assert "window 2 of 2" in str(dialog.query_one("#window-title").render())
+        dialog.query_one("#kind").value = "weekdays"
+        dialog.query_one("#between").value = "07:00-08:00"
+        await pilot.pause()
+        await pilot.click("#up-window")  # the morning window first
+        await pilot.pause()
+        assert dialog.index == 0 and dialog.query_one("#between").value == "07:00-08:00"
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        cafeteria = screen.session.closure("cafeteria")
+        assert [w.describe() for w in cafeteria.windows][0].startswith("07:00-08:00")
+        assert len(cafeteria.windows) == 2
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        text = schedule.read_text()
+        assert 'between: "11:30-13:30"' in text and "07:00-08:00" in text
+        saved = load_schedule(schedule).closure("cafeteria")
+        (tmp_path / "schedules" / "before.yaml").write_text(before)
+        lunch = load_schedule(tmp_path / "schedules" / "before.yaml").closure("cafeteria").windows[0]
+        assert len(saved.windows) == 2 and saved.windows[1] == lunch
+        # Removed again: the lunch window is what is left.
+        await pilot.press("e")
+        await settle(pilot)
+        await pilot.click("#remove-window")
+        await pilot.pause()
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        assert screen.session.closure("cafeteria").windows == (lunch,)

@@ -85,3 +85,20 @@ def test_closure_dialog_in_cron_mode_at_80x24_keeps_save_and_cancel_on_screen(sn
         _no_blink(pilot.app)
 
     assert snap_compare(demo_app(9), terminal_size=(80, 24), run_before=run_before)
+
+
+def test_closure_dialog_with_two_windows(snap_compare):
+    async def run_before(pilot) -> None:
+        await settle(pilot)
+        pilot.app.main_screen.go_to_closure("cafeteria")
+        await pilot.press("e")
+        await settle(pilot)
+        await pilot.click("#add-window")
+        await pilot.pause()
+        dialog = pilot.app.screen
+        dialog.query_one("#kind").value = "weekdays"
+        dialog.query_one("#between").value = "07:00-08:00"
+        await settle(pilot)
+        _no_blink(pilot.app)
+
+    assert snap_compare(demo_app(9), terminal_size=(120, 40), run_before=run_before)

@@ -146,7 +146,10 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         self.now = now
         self.taken = taken
         self.existing = existing
-        self.values = window_fields(existing.windows[0] if existing and existing.windows else None, now)
+        # Every window of the closure; the fields show ``self.index``'s. None: a new window, not yet set.
+        self.windows: list[Window | None] = list(existing.windows) if existing and existing.windows else [None]
+        self.index = 0
+        self.values = window_fields(self.windows[0], now)
         self.error: str | None = None
 
     def compose(self) -> ComposeResult:
@@ -167,7 +170,13 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             placeholder="e.g. Cafeteria passage, lunch crowd",
             id="label",
         )
-        yield Label("When")
+        with Horizontal(id="window-bar"):
+            yield Label(self._window_title(), id="window-title")
+            yield Button("◀", id="prev-window", compact=True)
+            yield Button("▶", id="next-window", compact=True)
+            yield Button("▲ earlier", id="up-window", compact=True)
+            yield Button("+ add", id="add-window", compact=True)
+            yield Button("− remove", id="remove-window", compact=True)
         yield Select(KINDS, value=self.values["kind"], allow_blank=False, id="kind")
         yield Label(
             "Between (HH:MM-HH:MM; an end before the start crosses midnight)",
@@ -183,11 +192,6 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         yield Input(value=self.values["cron"], id="cron", classes="field cron")
         yield Label("Duration (2h, 90m, 1h30m, 45s, 1d)", classes="field cron")
         yield Input(value=self.values["duration"], id="duration", classes="field cron")
-        if self.existing and len(self.existing.windows) > 1:
-            yield Label(
-                f"This closure has {len(self.existing.windows)} windows; this edits the first and keeps the rest.",
-                classes="hint",
-            )
         yield Static("", id="preview")
         yield ImpactPanel(id="dialog-impact")
 
@@ -245,11 +249,63 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
 
     def _candidate(self, window: Window) -> Closure:
         ident = self.existing.id if self.existing else "(new)"
-        return Closure(ident, self.shape, windows=(window,))
+        return Closure(ident, self.shape, windows=self._all_windows(window))
 
     def _ask_impact(self, window: Window) -> None:
         self._confirmed = False
-        self.query_one(ImpactPanel).request((self.shape, window), self.site, self._candidate(window))
+        candidate = self._candidate(window)
+        self.query_one(ImpactPanel).request((self.shape, candidate.windows), self.site, candidate)
+
+    # -- several windows: one shown in the fields, the others kept as they are ------------------
+
+    def _window_title(self) -> str:
+        return f"When: window {self.index + 1} of {len(self.windows)}"
+
+    def _current(self) -> Window:
+        """The window the fields say; the original when they are untouched (its spelling kept)."""
+        window = build_window(self.values, self.now)
+        original = self.windows[self.index]
+        if original is not None and window_fields(original, self.now) == self.values:
+            return original  # untouched fields: keep the window exactly as it was (a one-off's start, say)
+        return window
+
+    def _all_windows(self, current: Window) -> tuple[Window, ...]:
+        others = [w for w in self.windows]
+        others[self.index] = current
+        return tuple(w for w in others if w is not None)
+
+    def _show_window(self, index: int) -> None:
+        """Store the fields' window and show window ``index``'s fields."""
+        self.index = index
+        self.values = window_fields(self.windows[index], self.now)
+        for name in ("between", "days", "minutes", "cron", "duration"):
+            self.query_one(f"#{name}", Input).value = self.values[name]
+        self.query_one("#kind", Select).value = self.values["kind"]
+        self.query_one("#window-title", Label).update(self._window_title())
+        self._show_fields()
+        self._validate()
+
+    @on(Button.Pressed, "#prev-window, #next-window, #add-window, #remove-window, #up-window")
+    def _window_button(self, event: Button.Pressed) -> None:
+        n, i, which = len(self.windows), self.index, event.button.id
+        if which == "remove-window" and n > 1:  # a window being removed need not be valid
+            del self.windows[i]
+            self._show_window(min(i, n - 2))
+            return
+        if not self._validate():
+            self.notify(self.error or "invalid window", severity="error", title="Fix this window first", markup=False)
+            return
+        self.windows[self.index] = self._current()
+        if which == "prev-window":
+            self._show_window((i - 1) % n)
+        elif which == "next-window":
+            self._show_window((i + 1) % n)
+        elif which == "add-window":
+            self.windows.append(None)
+            self._show_window(n)
+        elif which == "up-window" and i > 0:
+            self.windows[i - 1], self.windows[i] = self.windows[i], self.windows[i - 1]
+            self._show_window(i - 1)
 
     @on(ImpactPanel.Ready)
     def _impact_known(self) -> None:
@@ -288,7 +344,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         if not self._validate():
             self.notify(self.error or "invalid window", severity="error", title="Not saved", markup=False)
             return
-        window = build_window(self.values, self.now)
+        windows = self._all_windows(self._current())
         label = self.query_one("#label", Input).value.strip()
         if not label:
             self.notify(
@@ -300,12 +356,9 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             self.query_one("#label", Input).focus()
             return
         if self.existing:
-            first = self.existing.windows[0] if self.existing.windows else None
-            if first is not None and window_fields(first, self.now) == self.values:
-                window = first  # untouched fields: keep the window exactly as it was (a one-off's start, say)
-            closure = replace(self.existing, label=label, windows=(window, *self.existing.windows[1:]))
+            closure = replace(self.existing, label=label, windows=windows)
         else:
-            closure = Closure(unique_id(label, self.taken), self.shape, label, (window,))
+            closure = Closure(unique_id(label, self.taken), self.shape, label, windows)
         panel = self.query_one(ImpactPanel)
         if self.site is not None and self.site.places and not self._confirmed:
             if panel.effects is None:  # still working out what it does: save once known
