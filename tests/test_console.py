@@ -739,3 +739,29 @@ async def test_a_closure_with_several_windows_added_reordered_and_removed_in_the
         await pilot.press("ctrl+s")
         await settle(pilot)
         assert screen.session.closure("cafeteria").windows == (lunch,)
+
+
+async def test_a_arrives_then_again_drives_the_same_trip_with_one_key():
+    import time
+
+    app = demo_app(9)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+
+        async def arrival(after=None):
+            deadline = time.monotonic() + 30
+            while True:
+                frame = screen.robot_frame
+                if frame is not None and frame.status == "arrived" and (after is None or frame.at > after):
+                    return frame.at
+                assert time.monotonic() < deadline, "the robot arrives"
+                await pilot.pause(0.05)
+
+        await pilot.press("plus", "plus", "plus", "space")  # 600x, run: the robot sets off
+        first = await arrival()
+        await pilot.pause()
+        assert "again" in {b.binding.action for b in screen.active_bindings.values() if b.enabled}
+        await pilot.press("a")
+        second = await arrival(after=first)  # the same trip, driven again from the start
+        assert second > first and len([n for n in app._notifications if "driven" in n.message]) == 2

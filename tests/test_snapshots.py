@@ -73,32 +73,38 @@ def test_a_polygon_closure_at_lunch_and_the_route_around_it(snap_compare):
     assert snap_compare(app, terminal_size=(120, 40), run_before=_ready)
 
 
-def test_closure_dialog_in_cron_mode_at_80x24_keeps_save_and_cancel_on_screen(snap_compare):
+def dialog_with(open_it, **fields: str):
+    """A ``run_before`` that opens the closure dialog (``open_it(pilot)``) and fills ``fields``
+    (by widget id), then lets the workers answer."""
+
     async def run_before(pilot) -> None:
         await settle(pilot)
-        await pilot.press("n", "right", "enter")
+        await open_it(pilot)
         await pilot.pause()
-        dialog = pilot.app.screen
-        dialog.query_one("#kind").value = "cron"
-        dialog.query_one("#label").value = "Night cleaning"
+        for ident, value in fields.items():
+            pilot.app.screen.query_one(f"#{ident}").value = value
         await settle(pilot)
         _no_blink(pilot.app)
 
+    return run_before
+
+
+async def _new_box(pilot) -> None:
+    await pilot.press("n", "right", "enter")
+
+
+async def _second_window(pilot) -> None:
+    pilot.app.main_screen.go_to_closure("cafeteria")
+    await pilot.press("e")
+    await settle(pilot)
+    await pilot.click("#add-window")
+
+
+def test_closure_dialog_in_cron_mode_at_80x24_keeps_save_and_cancel_on_screen(snap_compare):
+    run_before = dialog_with(_new_box, kind="cron", label="Night cleaning")
     assert snap_compare(demo_app(9), terminal_size=(80, 24), run_before=run_before)
 
 
 def test_closure_dialog_with_two_windows(snap_compare):
-    async def run_before(pilot) -> None:
-        await settle(pilot)
-        pilot.app.main_screen.go_to_closure("cafeteria")
-        await pilot.press("e")
-        await settle(pilot)
-        await pilot.click("#add-window")
-        await pilot.pause()
-        dialog = pilot.app.screen
-        dialog.query_one("#kind").value = "weekdays"
-        dialog.query_one("#between").value = "07:00-08:00"
-        await settle(pilot)
-        _no_blink(pilot.app)
-
+    run_before = dialog_with(_second_window, kind="weekdays", between="07:00-08:00")
     assert snap_compare(demo_app(9), terminal_size=(120, 40), run_before=run_before)

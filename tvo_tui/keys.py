@@ -63,6 +63,7 @@ CONSOLE: list[Binding] = [
     # One key, two words: the footer says what space will do now (see check_action).
     Binding("space", "run_pause", "Run", id="run_pause"),
     Binding("space", "pause", "Pause", id="pause"),
+    Binding("a", "again", "Again", id="again"),
     Binding("left_square_bracket", "clock_step(-15)", "-15 min", show=False, key_display="[", id="clock_back"),
     Binding("right_square_bracket", "clock_step(15)", "+15 min", show=False, key_display="]", id="clock_forward"),
     Binding("t", "jump_time", "Time", id="jump_time"),
@@ -103,6 +104,7 @@ GROUPS = [
             "clock_forward",
             "jump_time",
             "run_pause",
+            "again",
             "pause",
             "faster",
             "slower",

@@ -25,6 +25,7 @@ from ..formatting import windows_text
 from ..widgets.closure_list import ClosureList
 from ..widgets.impact_panel import ImpactPanel, Site
 from ..widgets.map_view import MapView
+from ..widgets.robot_driver import RobotDriver
 from ..widgets.route_planner import RoutePlanner
 from .closure_dialog import ClosureDialog, DialogResult
 
@@ -178,6 +179,9 @@ class ClosureKeys(_Screen):
             return bool(self.planner.gaps)
         if action in ("run_pause", "pause"):  # space: Run while paused, Pause while running
             return self.clock.running == (action == "pause")
+        if action == "again":  # shown once the robot has arrived
+            frame = self.query_one(RobotDriver).frame
+            return frame is not None and frame.status == "arrived"
         return True
 
     def go_to_closure(self, closure_id: str) -> None:

@@ -53,6 +53,7 @@ from .prompts import AskText, AskTime
 from .saving import SaveFlow
 
 PLACE_SNAP = 3  # squares: s/g near a named place pick the place
+NEWS_S = 3.0  # seconds a replan or window toast stays: long enough to read, not to hide the map
 PLACE_HINT = "Letters, digits, - _ . (a name in use moves that place here); s, g and --start take it"
 
 
@@ -220,8 +221,9 @@ class ConsoleScreen(ClosureKeys, Screen):
 
     @on(RobotDriver.Moved)
     def _robot_moved(self, message: RobotDriver.Moved) -> None:
+        self.refresh_bindings()  # 'a' (again) shows once the robot has arrived
         for text, title, severity in robot_news(message.frames):
-            self.notify(text, title=title, severity=severity, markup=False)  # type: ignore[arg-type]
+            self.notify(text, title=title, severity=severity, markup=False, timeout=NEWS_S)  # type: ignore[arg-type]
         self.update_map()
         self.update_status()
 
@@ -241,7 +243,7 @@ class ConsoleScreen(ClosureKeys, Screen):
 
     def _announce(self, change: Change) -> None:
         for text, title, _ in change_news(change, self.session.tz):
-            self.notify(text, title=title, markup=False)
+            self.notify(text, title=title, markup=False, timeout=NEWS_S)
 
     # -- actions --------------------------------------------------------------------------------
 
@@ -288,6 +290,16 @@ class ConsoleScreen(ClosureKeys, Screen):
     def action_slower(self) -> None:
         self.clock.slower()
         self.update_status()
+
+    def action_again(self) -> None:
+        """Drive the same trip again, from the start, at the clock's time (shown once it arrived)."""
+        s = self.session
+        if s.start and s.goal and not self.driver.driving:
+            self.clock.running = True
+            self._last_tick = time.monotonic()
+            self.driver.depart(s.closures, s.tz, self.clock.now, s.start, s.goal)
+            self.refresh_bindings()
+            self.update_status()
 
     def action_pause(self) -> None:
         self.action_run_pause()

@@ -71,7 +71,7 @@ class AskTime(AskText):
                 return str(exc)
             return None
 
-        hint = "HH:MM today, or an ISO time like 2026-12-14T12:00 (schedule's zone)"
+        hint = "HH:MM today or 2026-12-14T12:00, in the schedule's zone"
         super().__init__("Jump to a time", f"{now.astimezone(tz):%H:%M}", check, hint=hint)
 
 

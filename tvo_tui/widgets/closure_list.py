@@ -16,6 +16,12 @@ from ..views import Row
 MARK = {"active": ("●", P.HEX[P.ACTIVE]), "later": ("○", P.HEX[P.LATER]), "off": ("◌", P.HEX[P.OFF])}
 
 
+def fit(text: str, width: int) -> str:
+    """``text`` in ``width`` cells, with an ellipsis where it is cut (so a cut never reads as
+    a different word: "once 20…", not "once 20")."""
+    return text if len(text) <= width else text[: max(0, width - 1)] + "…"
+
+
 class ClosureList(Widget):
     """Rows of closures; the selected one is highlighted. Posts ``Selected`` on a click."""
 
@@ -46,8 +52,8 @@ class ClosureList(Widget):
             name = row.title if len(row.title) <= width - 4 else row.title[: width - 5] + "…"
             text.append(f" {mark} ", style=f"{colour} {line_style}".strip())
             text.append(f"{name:<{width - 3}}"[: width - 3] + "\n", style=f"bold {line_style}".strip())
-            text.append(f"   {row.when}"[:width] + "\n", style="dim")
-            text.append(f"   {row.window}"[:width] + "\n", style="dim italic")
+            text.append(fit(f"   {row.when}", width) + "\n", style="dim")
+            text.append(fit(f"   {row.window}", width) + "\n", style="dim italic")
         if below:
             text.append(f"   ↓ {below:,} more"[:width] + "\n", style="dim")
         return text

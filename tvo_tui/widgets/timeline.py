@@ -162,7 +162,8 @@ class Timeline(Widget):
                 middle = (col + 0.5) / width  # each column shows the state at its middle
                 if any(a <= middle < b for a, b in lane.spans):
                     cells[col] = "█"
-            out.append(f"{lane.name[: LABEL - 1]:<{LABEL}}", style="bold")
+            name = lane.name if len(lane.name) < LABEL else lane.name[: LABEL - 2] + "…"
+            out.append(f"{name:<{LABEL}}", style="bold")
             for col, ch in enumerate(cells):
                 if col == now_col:
                     out.append("│" if ch == "·" else "┃", style=f"bold {P.HEX[P.CURSOR]}")
