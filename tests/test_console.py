@@ -692,9 +692,28 @@ async def test_p_names_a_place_that_is_labelled_saved_and_found_by_the_palette(t
         await pilot.press("ctrl+s")
         await settle(pilot)
         assert not screen.session.dirty
+        listed = str(screen.query_one("PlaceList").render())
+        assert "dock" in listed and "(300, 402)" in listed
+        # The selected closure's size in metres, in the status bar.
+        screen.go_to_closure("cafeteria")
+        await pilot.pause()
+        assert "SELECTED cafeteria: rect [576, 1161, 596, 1214] (20 x 53 px, 1.00 x 2.65 m" in (
+            screen.query_one("StatusBar").status.mode
+        )
     saved = load_schedule(schedule)
     assert saved.places["dock"] == (300, 402) and saved.places["S"] == (499, 82)
     assert "dock: [300, 402]" in schedule.read_text() and "# the robot's start" in schedule.read_text()
+    # An empty name at a place removes it.
+    app = demo_app(9, schedule=schedule)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        app.main_screen.map_view.move_to((300, 402))
+        await pilot.press("p")
+        await pilot.pause()
+        app.screen.query_one("Input").value = ""
+        await pilot.press("enter")
+        await settle(pilot)
+        assert "dock" not in app.main_screen.session.places and app.main_screen.session.dirty
 
 
 async def test_a_closure_with_several_windows_added_reordered_and_removed_in_the_dialog(tmp_path):

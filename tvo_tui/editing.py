@@ -85,6 +85,10 @@ class EditSession:
         self.doc.set_place(name, cell)
         self.generation += 1
 
+    def remove_place(self, name: str) -> None:
+        self.doc.remove_place(name)
+        self.generation += 1
+
     def closure(self, closure_id: str | None) -> Closure | None:
         return next((c for c in self.closures if c.id == closure_id), None)
 

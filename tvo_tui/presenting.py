@@ -102,6 +102,9 @@ def mode_text(
         return "ROBOT setting off: preparing the planner (compiled on the first run only)…"
     if driving and frame is not None:
         return f"ROBOT {frame.status} {frame.speed:.2f} m/s"
+    selected = session.selected_closure
+    if selected is not None:
+        return f"SELECTED {selected.id}: {shape_text(selected.shape, resolution)}"
     return ""
 
 

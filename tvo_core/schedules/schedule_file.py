@@ -757,6 +757,14 @@ class ScheduleDocument:
         s = self.schedule
         self.schedule = Schedule(s.timezone, s.tz, s.closures, s.path, s.map_path, moved, s.warnings)
 
+    def remove_place(self, name: str) -> None:
+        places = self.tree.get("places")
+        if isinstance(places, CommentedMap) and name in places:
+            del places[name]
+        kept = {n: c for n, c in self.schedule.places.items() if n != name}
+        s = self.schedule
+        self.schedule = Schedule(s.timezone, s.tz, s.closures, s.path, s.map_path, kept, s.warnings)
+
     def set_closures(self, closures: tuple[Closure, ...]) -> None:
         """Make the file hold exactly ``closures`` (in this order), reusing nodes by id."""
         wanted = {c.id for c in closures}

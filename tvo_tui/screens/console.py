@@ -42,6 +42,7 @@ from ..presenting import (
 from ..widgets.closure_list import ClosureList
 from ..widgets.impact_panel import ImpactPanel
 from ..widgets.map_view import MapView
+from ..widgets.place_list import PlaceList
 from ..widgets.robot_driver import RobotDriver
 from ..widgets.route_planner import RoutePlanner
 from ..widgets.serve_status import ServeStatus
@@ -54,7 +55,7 @@ from .saving import SaveFlow
 
 PLACE_SNAP = 3  # squares: s/g near a named place pick the place
 NEWS_S = 3.0  # seconds a replan or window toast stays: long enough to read, not to hide the map
-PLACE_HINT = "Letters, digits, - _ . (a name in use moves that place here); s, g and --start take it"
+PLACE_HINT = "Letters, digits, - _ . (a name in use moves that place here; empty removes the place here)"
 
 
 def check_place_name(text: str) -> str | None:
@@ -102,6 +103,7 @@ class ConsoleScreen(ClosureKeys, Screen):
             with Vertical(id="side"):
                 yield ClosureList(id="closures")
                 yield ImpactPanel(id="drawing-impact")
+                yield PlaceList(id="places")
                 yield ServeStatus(id="serve")
         yield Timeline(id="timeline")
         yield StatusBar(id="status")
@@ -151,6 +153,7 @@ class ConsoleScreen(ClosureKeys, Screen):
         widget = self.query_one(ClosureList)
         widget.rows, widget.hidden, widget.title = closure_rows(self.session, self.clock.now)
         widget.selected, widget.dirty = self.session.selected, self.session.dirty
+        self.query_one(PlaceList).places = tuple((n, x, y) for n, (x, y) in self.session.places.items())
 
     def _day_shown(self) -> tuple[datetime, datetime]:
         """The timeline's span: from two hours before now (on the hour), for 24 hours."""
@@ -263,6 +266,11 @@ class ConsoleScreen(ClosureKeys, Screen):
         _, near = self.session.snap(cursor, PLACE_SNAP * self.map_view.scale)
 
         def named(name: str | None) -> None:
+            if name is not None and not name.strip() and near is not None:  # an empty name removes it
+                self.session.remove_place(near)
+                self.update_all()
+                self.notify(f"{near} removed", title="Place", markup=False)
+                return
             name = (name or "").strip()
             if name:
                 moved = name in self.session.places
@@ -270,7 +278,8 @@ class ConsoleScreen(ClosureKeys, Screen):
                 self.update_all()
                 self.notify(f"{name} {'moved to' if moved else 'is at'} {cursor}", title="Place", markup=False)
 
-        prompt = AskText(f"Name the place at {cursor}", near or "", check_place_name, hint=PLACE_HINT)
+        check = check_place_name if near is None else (lambda text: check_place_name(text) if text.strip() else None)
+        prompt = AskText(f"Name the place at {cursor}", near or "", check, hint=PLACE_HINT)
         self.app.push_screen(prompt, named)
 
     def set_end(self, which: str, cell: tuple[int, int]) -> None:
