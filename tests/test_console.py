@@ -592,7 +592,18 @@ async def test_space_says_what_it_will_do_and_the_operator_words_hold(tmp_path):
     # A new schedule for a map goes beside the map by default, named after it.
     copy = tmp_path / "lab.yaml"
     shutil.copy(MAPS / "lab.yaml", copy)
+    shutil.copy(MAPS / "lab.pgm", tmp_path / "lab.pgm")
     assert new_schedule_path(copy) == tmp_path / "lab.schedule.yaml"
+    from tvo_tui.app import make_app
+
+    app = make_app(map_path=copy, now=at(9))
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        await pilot.press("ctrl+s")
+        await pilot.pause()
+        assert isinstance(app.screen, AskText)
+        assert app.screen.query_one("Input").value == str(tmp_path / "lab.schedule.yaml")
+        assert "demo" not in str(app.screen.query(".hint").first().render())
 
 
 async def test_at_80x24_the_dialog_in_cron_mode_still_reaches_save_by_tab():
@@ -784,3 +795,19 @@ async def test_a_arrives_then_again_drives_the_same_trip_with_one_key():
         await pilot.press("a")
         second = await arrival(after=first)  # the same trip, driven again from the start
         assert second > first and len([n for n in app._notifications if "driven" in n.message]) == 2
+
+
+@pytest.mark.parametrize("size", [(80, 24), (120, 40)])
+async def test_no_footer_key_runs_under_the_palette_hint(size):
+    from textual.widgets._footer import FooterKey
+
+    app = demo_app(12)
+    async with app.run_test(size=size) as pilot:
+        await settle(pilot)
+        keys = list(app.screen.query(FooterKey))
+        palette = next(k for k in keys if k.has_class("-command-palette"))
+        shown = [k for k in keys if k.display and k is not palette]
+        assert shown and all(k.region.right <= palette.region.x for k in shown)
+        assert palette.region.right == size[0], "the hint reaches the last column"
+        if size[0] >= 120:
+            assert "Run" in [k.description for k in shown]

@@ -108,3 +108,14 @@ def test_closure_dialog_in_cron_mode_at_80x24_keeps_save_and_cancel_on_screen(sn
 def test_closure_dialog_with_two_windows(snap_compare):
     run_before = dialog_with(_second_window, kind="weekdays", between="07:00-08:00")
     assert snap_compare(demo_app(9), terminal_size=(120, 40), run_before=run_before)
+
+
+def test_help_screen_legend(snap_compare):
+    async def run_before(pilot) -> None:
+        await settle(pilot)
+        await pilot.press("question_mark")
+        await pilot.pause()
+        pilot.app.screen.query_one("#help").scroll_end(animate=False)
+        await pilot.pause()
+
+    assert snap_compare(demo_app(12), terminal_size=(120, 40), run_before=run_before)

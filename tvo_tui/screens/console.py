@@ -17,7 +17,6 @@ from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import Footer
 
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.planning.footprint import BodyGrid
@@ -40,6 +39,7 @@ from ..presenting import (
     status_line,
 )
 from ..widgets.closure_list import ClosureList
+from ..widgets.footer import FittingFooter
 from ..widgets.impact_panel import ImpactPanel
 from ..widgets.map_view import MapView
 from ..widgets.place_list import PlaceList
@@ -107,7 +107,7 @@ class ConsoleScreen(ClosureKeys, Screen):
                 yield ServeStatus(id="serve")
         yield Timeline(id="timeline")
         yield StatusBar(id="status")
-        yield Footer(compact=True)
+        yield FittingFooter(compact=True)
         yield RobotDriver(self.grid, self.robot)
         yield RoutePlanner(self.body)
 

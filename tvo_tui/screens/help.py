@@ -52,7 +52,7 @@ class HelpScreen(ModalScreen[None]):
         legend.add_column("colour", no_wrap=True, width=4)
         legend.add_column("meaning")
         for code, meaning in P.LEGEND:
-            legend.add_row(Text("████", style=P.HEX[code]), meaning)
+            legend.add_row(Text(" ██ ", style=f"{P.HEX[code]} on #6a6a6a"), meaning)  # framed: black shows too
         with VerticalScroll(id="help", classes="dialog"):
             yield Static(table)
             yield Static(legend)
