@@ -23,18 +23,15 @@ from tvo_core.planning.footprint import BodyGrid
 from tvo_core.planning.planner import Path as Route
 from tvo_core.robot.model import PRESETS
 from tvo_core.schedules.schedule_file import ScheduleDocument
-from tvo_core.schedules.timeparse import parse_when
 
 from .. import keys
 from ..clock import SimClock
-from ..editing import Change, EditSession
+from ..editing import EditSession
 from ..presenting import (
-    change_news,
     closure_rows,
     day_lanes,
     map_overlay,
     mode_text,
-    robot_news,
     scan_from,
     status_line,
 )
@@ -48,13 +45,13 @@ from ..widgets.route_planner import RoutePlanner
 from ..widgets.serve_status import ServeStatus
 from ..widgets.status_bar import StatusBar
 from ..widgets.timeline import Timeline
+from .clock_keys import ClockKeys
 from .closure_keys import ClosureKeys
 from .help import HelpScreen
-from .prompts import AskText, AskTime
+from .prompts import AskText
 from .saving import SaveFlow
 
 PLACE_SNAP = 3  # squares: s/g near a named place pick the place
-NEWS_S = 3.0  # seconds a replan or window toast stays: long enough to read, not to hide the map
 PLACE_HINT = "Letters, digits, - _ . (a name in use moves that place here; empty removes the place here)"
 
 
@@ -64,7 +61,7 @@ def check_place_name(text: str) -> str | None:
     return None if ID_PATTERN.match(text.strip()) else "a name of letters, digits, '-', '_' or '.'"
 
 
-class ConsoleScreen(ClosureKeys, Screen):
+class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
     """The main screen."""
 
     BINDINGS: ClassVar[list[BindingType]] = [*keys.CONSOLE]
@@ -212,42 +209,6 @@ class ConsoleScreen(ClosureKeys, Screen):
         self.update_map()
         self.update_status()
 
-    def _tick(self) -> None:
-        now = time.monotonic()
-        elapsed, self._last_tick = now - self._last_tick, now
-        if not self.clock.running:
-            return
-        self.clock.advance(min(elapsed, 0.5))
-        self._time_moved(notify=True)
-        self.driver.drive_to(self.clock.now)
-        self.update_status()
-
-    @on(RobotDriver.Moved)
-    def _robot_moved(self, message: RobotDriver.Moved) -> None:
-        self.refresh_bindings()  # 'a' (again) shows once the robot has arrived
-        for text, title, severity in robot_news(message.frames):
-            self.notify(text, title=title, severity=severity, markup=False, timeout=NEWS_S)  # type: ignore[arg-type]
-        self.update_map()
-        self.update_status()
-
-    @on(RobotDriver.Failed)
-    def _robot_failed(self, message: RobotDriver.Failed) -> None:
-        self.notify(message.reason, title="Robot cannot start", severity="warning", markup=False)
-
-    def _time_moved(self, *, notify: bool) -> None:
-        change = self.session.time_moved()
-        if change:
-            if notify:
-                self._announce(change)
-            self.update_map()
-            self.update_list()
-            self.request_plan()
-        self.update_timeline()
-
-    def _announce(self, change: Change) -> None:
-        for text, title, _ in change_news(change, self.session.tz):
-            self.notify(text, title=title, markup=False, timeout=NEWS_S)
-
     # -- actions --------------------------------------------------------------------------------
 
     def action_toggle_scan(self) -> None:
@@ -286,49 +247,6 @@ class ConsoleScreen(ClosureKeys, Screen):
         """Put the route's ``start`` or ``goal`` on ``cell``."""
         setattr(self.session, which, cell)
         self.update_all()
-
-    def action_clock_step(self, minutes: int) -> None:
-        self.clock.step(minutes)
-        self._time_moved(notify=False)
-        self.update_status()
-
-    def action_faster(self) -> None:
-        self.clock.faster()
-        self.update_status()
-
-    def action_slower(self) -> None:
-        self.clock.slower()
-        self.update_status()
-
-    def action_again(self) -> None:
-        """Drive the same trip again, from the start, at the clock's time (shown once it arrived)."""
-        s = self.session
-        if s.start and s.goal and not self.driver.driving:
-            self.clock.running = True
-            self._last_tick = time.monotonic()
-            self.driver.depart(s.closures, s.tz, self.clock.now, s.start, s.goal)
-            self.refresh_bindings()
-            self.update_status()
-
-    def action_pause(self) -> None:
-        self.action_run_pause()
-
-    def action_run_pause(self) -> None:
-        s = self.session
-        self.clock.running = not self.clock.running
-        self._last_tick = time.monotonic()
-        if self.clock.running and s.start and s.goal:
-            self.driver.depart(s.closures, s.tz, self.clock.now, s.start, s.goal)
-        self.update_status()
-
-    def action_jump_time(self) -> None:
-        self.app.push_screen(AskTime(self.session.tz, self.clock.now), self._jumped)
-
-    def _jumped(self, text: str | None) -> None:
-        if text is not None:
-            self.clock.now = parse_when(text, self.session.tz, self.clock.now)
-            self._time_moved(notify=False)
-            self.update_status()
 
     def action_help(self) -> None:
         app_keys = [b for b in self.app.BINDINGS if isinstance(b, Binding)]

@@ -1,0 +1,125 @@
+"""The console's clock and robot keys: step, jump, speed, run or pause, drive again; and the
+clock's tick and the robot's news, which end in the same redraws.
+
+A mixin of the console screen (named handlers, so Textual finds them here), as
+:mod:`.closure_keys` is for closures; the screen provides the widgets and the ``update_*``
+methods that push the session down to them.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING
+
+from tvo_core.schedules.timeparse import parse_when
+
+from ..editing import Change, EditSession
+from ..presenting import change_news, robot_news
+from ..widgets.robot_driver import RobotDriver
+from .prompts import AskTime
+
+NEWS_S = 3.0  # seconds a replan or window toast stays: long enough to read, not to hide the map
+
+if TYPE_CHECKING:
+    from textual.screen import Screen as _Screen
+else:
+    _Screen = object
+
+
+class ClockKeys(_Screen):
+    """The clock half of the console's routing."""
+
+    session: EditSession
+    _last_tick: float
+
+    def update_list(self) -> None:
+        raise NotImplementedError
+
+    def update_map(self) -> None:
+        raise NotImplementedError
+
+    def update_status(self) -> None:
+        raise NotImplementedError
+
+    def update_timeline(self) -> None:
+        raise NotImplementedError
+
+    def request_plan(self) -> None:
+        raise NotImplementedError
+
+    def _tick(self) -> None:
+        now = time.monotonic()
+        elapsed, self._last_tick = now - self._last_tick, now
+        if not self.session.clock.running:
+            return
+        self.session.clock.advance(min(elapsed, 0.5))
+        self._time_moved(notify=True)
+        self.query_one(RobotDriver).drive_to(self.session.clock.now)
+        self.update_status()
+
+    def on_robot_driver_moved(self, message: RobotDriver.Moved) -> None:
+        self.refresh_bindings()  # 'a' (again) shows once the robot has arrived
+        for text, title, severity in robot_news(message.frames):
+            self.notify(text, title=title, severity=severity, markup=False, timeout=NEWS_S)  # type: ignore[arg-type]
+        self.update_map()
+        self.update_status()
+
+    def on_robot_driver_failed(self, message: RobotDriver.Failed) -> None:
+        self.notify(message.reason, title="Robot cannot start", severity="warning", markup=False)
+
+    def _time_moved(self, *, notify: bool) -> None:
+        change = self.session.time_moved()
+        if change:
+            if notify:
+                self._announce(change)
+            self.update_map()
+            self.update_list()
+            self.request_plan()
+        self.update_timeline()
+
+    def _announce(self, change: Change) -> None:
+        for text, title, _ in change_news(change, self.session.tz):
+            self.notify(text, title=title, markup=False, timeout=NEWS_S)
+
+    def action_clock_step(self, minutes: int) -> None:
+        self.session.clock.step(minutes)
+        self._time_moved(notify=False)
+        self.update_status()
+
+    def action_faster(self) -> None:
+        self.session.clock.faster()
+        self.update_status()
+
+    def action_slower(self) -> None:
+        self.session.clock.slower()
+        self.update_status()
+
+    def action_again(self) -> None:
+        """Drive the same trip again, from the start, at the clock's time (shown once it arrived)."""
+        s = self.session
+        if s.start and s.goal and not self.query_one(RobotDriver).driving:
+            self.session.clock.running = True
+            self._last_tick = time.monotonic()
+            self.query_one(RobotDriver).depart(s.closures, s.tz, self.session.clock.now, s.start, s.goal)
+            self.refresh_bindings()
+            self.update_status()
+
+    def action_pause(self) -> None:
+        self.action_run_pause()
+
+    def action_run_pause(self) -> None:
+        s = self.session
+        self.session.clock.running = not self.session.clock.running
+        self._last_tick = time.monotonic()
+        if self.session.clock.running and s.start and s.goal:
+            self.query_one(RobotDriver).depart(s.closures, s.tz, self.session.clock.now, s.start, s.goal)
+        self.update_status()
+
+    def action_jump_time(self) -> None:
+        self.app.push_screen(AskTime(self.session.tz, self.session.clock.now), self._jumped)
+
+    def _jumped(self, text: str | None) -> None:
+        if text is not None:
+            self.session.clock.now = parse_when(text, self.session.tz, self.session.clock.now)
+            self._time_moved(notify=False)
+            self.update_status()
