@@ -53,7 +53,7 @@ def test_every_answer_equals_planning_that_set_afresh(site):
     base, closures, start, goal, order, grow = site
     forecaster = Forecaster(base, closures, start, goal, grow=grow)
     for ids in order:
-        found, _ = forecaster.answer(sorted(ids))
+        found = forecaster.answer(sorted(ids))
         want = fresh(base, closures, ids, start, goal, grow)
         assert (found.length is None) == (want is None)
         assert found.length is None or math.isclose(found.length, want, abs_tol=1e-9)

@@ -20,7 +20,7 @@ from ..errors import NoPathError
 from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
 from .footprint import grown_mask
-from .planner import Point, plan
+from .planner import Point
 from .with_closures import plan_with
 
 
@@ -89,11 +89,11 @@ class Forecaster:
             self._touches[key] = bool(mask[ys[inside], xs[inside]].any())
         return self._touches[key]
 
-    def answer(self, active: Sequence[str]) -> tuple[_Answer, bool]:
-        """The route's answer for ``active``, and whether it took a search."""
+    def answer(self, active: Sequence[str]) -> _Answer:
+        """The route's answer for ``active`` (``searches`` counts the sets that needed a search)."""
         ids = frozenset(active)
         if ids in self._answers:
-            return self._answers[ids], False
+            return self._answers[ids]
         if ids:
             self.answer(())  # the route with nothing closed is the first reference
             known = sorted((k for k in self._answers if k < ids), key=len, reverse=True)
@@ -102,25 +102,21 @@ class Forecaster:
                 if found.route is None:
                     if found.length is None and not k:
                         self._answers[ids] = found  # no route even with nothing closed
-                        return found, False
+                        return found
                     continue
                 if not any(self._meets(found, cid) for cid in ids - k):
                     self._answers[ids] = found
-                    return found, False
+                    return found
         self.searches += 1
         on = [self.closures[c] for c in sorted(ids)]
         try:
-            path = (
-                plan_with(self.base, on, self.start, self.goal, grow=self.grow)
-                if on
-                else plan(self.base, self.start, self.goal)
-            )
+            path = plan_with(self.base, on, self.start, self.goal, grow=self.grow)
             w = self.base.shape[1]
             found = _Answer(path.length, (), path.cells[:, 1].astype(np.int64) * w + path.cells[:, 0])
         except NoPathError as exc:
             found = _Answer(None, tuple(exc.blocking), None)
         self._answers[ids] = found
-        return found, True
+        return found
 
 
 def forecast(
@@ -140,7 +136,7 @@ def forecast(
     out = []
     for segment in timeline(closures, t0, t1, tz):
         before = forecaster.searches  # the route with nothing closed may be searched on the way
-        found, _ = forecaster.answer(segment.active)
+        found = forecaster.answer(segment.active)
         searched = forecaster.searches > before
         out.append(Stretch(segment.start, segment.end, segment.active, found.length, found.blocking, searched))
     return out

@@ -70,6 +70,9 @@ class Schedule:
     def with_closures(self, closures: tuple[Closure, ...]) -> "Schedule":
         return Schedule(self.timezone, self.tz, tuple(closures), self.path, self.map_path, self.places, self.warnings)
 
+    def with_places(self, places: dict[str, tuple[int, int]]) -> "Schedule":
+        return Schedule(self.timezone, self.tz, self.closures, self.path, self.map_path, dict(places), self.warnings)
+
 
 def _yaml() -> YAML:
     yaml = YAML(typ="rt")
@@ -752,18 +755,13 @@ class ScheduleDocument:
         value = CommentedSeq([int(cell[0]), int(cell[1])])
         value.fa.set_flow_style()
         places[name] = value
-        moved = dict(self.schedule.places)
-        moved[name] = (int(cell[0]), int(cell[1]))
-        s = self.schedule
-        self.schedule = Schedule(s.timezone, s.tz, s.closures, s.path, s.map_path, moved, s.warnings)
+        self.schedule = self.schedule.with_places({**self.schedule.places, name: (int(cell[0]), int(cell[1]))})
 
     def remove_place(self, name: str) -> None:
         places = self.tree.get("places")
         if isinstance(places, CommentedMap) and name in places:
             del places[name]
-        kept = {n: c for n, c in self.schedule.places.items() if n != name}
-        s = self.schedule
-        self.schedule = Schedule(s.timezone, s.tz, s.closures, s.path, s.map_path, kept, s.warnings)
+        self.schedule = self.schedule.with_places({n: c for n, c in self.schedule.places.items() if n != name})
 
     def set_closures(self, closures: tuple[Closure, ...]) -> None:
         """Make the file hold exactly ``closures`` (in this order), reusing nodes by id."""

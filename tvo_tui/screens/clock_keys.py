@@ -9,52 +9,31 @@ methods that push the session down to them.
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING
 
 from tvo_core.schedules.timeparse import parse_when
 
-from ..editing import Change, EditSession
+from ..editing import Change
 from ..presenting import change_news, robot_news
 from ..widgets.robot_driver import RobotDriver
+from .console_parts import ConsoleParts
 from .prompts import AskTime
 
 NEWS_S = 3.0  # seconds a replan or window toast stays: long enough to read, not to hide the map
 
-if TYPE_CHECKING:
-    from textual.screen import Screen as _Screen
-else:
-    _Screen = object
 
-
-class ClockKeys(_Screen):
+class ClockKeys(ConsoleParts):
     """The clock half of the console's routing."""
 
-    session: EditSession
     _last_tick: float
-
-    def update_list(self) -> None:
-        raise NotImplementedError
-
-    def update_map(self) -> None:
-        raise NotImplementedError
-
-    def update_status(self) -> None:
-        raise NotImplementedError
-
-    def update_timeline(self) -> None:
-        raise NotImplementedError
-
-    def request_plan(self) -> None:
-        raise NotImplementedError
 
     def _tick(self) -> None:
         now = time.monotonic()
         elapsed, self._last_tick = now - self._last_tick, now
-        if not self.session.clock.running:
+        if not self.clock.running:
             return
-        self.session.clock.advance(min(elapsed, 0.5))
+        self.clock.advance(min(elapsed, 0.5))
         self._time_moved(notify=True)
-        self.query_one(RobotDriver).drive_to(self.session.clock.now)
+        self.driver.drive_to(self.clock.now)
         self.update_status()
 
     def on_robot_driver_moved(self, message: RobotDriver.Moved) -> None:
@@ -82,25 +61,25 @@ class ClockKeys(_Screen):
             self.notify(text, title=title, markup=False, timeout=NEWS_S)
 
     def action_clock_step(self, minutes: int) -> None:
-        self.session.clock.step(minutes)
+        self.clock.step(minutes)
         self._time_moved(notify=False)
         self.update_status()
 
     def action_faster(self) -> None:
-        self.session.clock.faster()
+        self.clock.faster()
         self.update_status()
 
     def action_slower(self) -> None:
-        self.session.clock.slower()
+        self.clock.slower()
         self.update_status()
 
     def action_again(self) -> None:
         """Drive the same trip again, from the start, at the clock's time (shown once it arrived)."""
         s = self.session
-        if s.start and s.goal and not self.query_one(RobotDriver).driving:
-            self.session.clock.running = True
+        if s.start and s.goal and not self.driver.driving:
+            self.clock.running = True
             self._last_tick = time.monotonic()
-            self.query_one(RobotDriver).depart(s.closures, s.tz, self.session.clock.now, s.start, s.goal)
+            self.driver.depart(s.closures, s.tz, self.clock.now, s.start, s.goal)
             self.refresh_bindings()
             self.update_status()
 
@@ -109,17 +88,17 @@ class ClockKeys(_Screen):
 
     def action_run_pause(self) -> None:
         s = self.session
-        self.session.clock.running = not self.session.clock.running
+        self.clock.running = not self.clock.running
         self._last_tick = time.monotonic()
-        if self.session.clock.running and s.start and s.goal:
-            self.query_one(RobotDriver).depart(s.closures, s.tz, self.session.clock.now, s.start, s.goal)
+        if self.clock.running and s.start and s.goal:
+            self.driver.depart(s.closures, s.tz, self.clock.now, s.start, s.goal)
         self.update_status()
 
     def action_jump_time(self) -> None:
-        self.app.push_screen(AskTime(self.session.tz, self.session.clock.now), self._jumped)
+        self.app.push_screen(AskTime(self.session.tz, self.clock.now), self._jumped)
 
     def _jumped(self, text: str | None) -> None:
         if text is not None:
-            self.session.clock.now = parse_when(text, self.session.tz, self.session.clock.now)
+            self.clock.now = parse_when(text, self.session.tz, self.clock.now)
             self._time_moved(notify=False)
             self.update_status()

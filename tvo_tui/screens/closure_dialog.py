@@ -270,7 +270,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         return window
 
     def _all_windows(self, current: Window) -> tuple[Window, ...]:
-        others = [w for w in self.windows]
+        others = list(self.windows)
         others[self.index] = current
         return tuple(w for w in others if w is not None)
 

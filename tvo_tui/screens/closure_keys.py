@@ -8,66 +8,28 @@ provides the widgets and the ``update_*`` methods that push the session down to 
 from __future__ import annotations
 
 from datetime import datetime, timedelta
-from typing import TYPE_CHECKING
 
 from textual.timer import Timer
 
 from tvo_core.maps.geometry import Rect
-from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.polygon import Shape, problem
-from tvo_core.planning.footprint import BodyGrid
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.windows import AlwaysWindow
 
-from ..clock import SimClock
-from ..editing import EditSession
 from ..formatting import windows_text
 from ..widgets.closure_list import ClosureList
 from ..widgets.impact_panel import ImpactPanel, Site
 from ..widgets.map_view import MapView
-from ..widgets.robot_driver import RobotDriver
-from ..widgets.route_planner import RoutePlanner
 from .closure_dialog import ClosureDialog, DialogResult
+from .console_parts import ConsoleParts
 
 IMPACT_DELAY_S = 0.3  # the cursor rests this long before the site's impact is worked out
 
-if TYPE_CHECKING:
-    from textual.screen import Screen as _Screen
-else:
-    _Screen = object
 
-
-class ClosureKeys(_Screen):
+class ClosureKeys(ConsoleParts):
     """The closure half of the console's routing (named handlers, so Textual finds them here)."""
 
-    grid: OccupancyGrid
-    body: BodyGrid
-    session: EditSession
     _impact_timer: Timer | None = None
-
-    @property
-    def clock(self) -> SimClock:
-        return self.session.clock
-
-    @property
-    def map_view(self) -> MapView:
-        return self.query_one(MapView)
-
-    @property
-    def planner(self) -> RoutePlanner:
-        return self.query_one(RoutePlanner)
-
-    def update_all(self) -> None:
-        raise NotImplementedError
-
-    def update_list(self) -> None:
-        raise NotImplementedError
-
-    def update_map(self) -> None:
-        raise NotImplementedError
-
-    def update_status(self) -> None:
-        raise NotImplementedError
 
     def on_map_view_cursor_moved(self, message: MapView.CursorMoved) -> None:
         s = self.session
@@ -180,7 +142,7 @@ class ClosureKeys(_Screen):
         if action in ("run_pause", "pause"):  # space: Run while paused, Pause while running
             return self.clock.running == (action == "pause")
         if action == "again":  # shown once the robot has arrived
-            frame = self.query_one(RobotDriver).frame
+            frame = self.driver.frame
             return frame is not None and frame.status == "arrived"
         return True
 

@@ -87,10 +87,6 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
         self._last_tick = time.monotonic()
 
     @property
-    def driver(self) -> RobotDriver:
-        return self.query_one(RobotDriver)
-
-    @property
     def robot_frame(self):  # noqa: ANN201 - the frame the robot is at, for the map and the tests
         return self.driver.frame
 
