@@ -170,3 +170,28 @@ def polygon_cells_brute(vertices, width: int, height: int) -> np.ndarray:
                 pass
             out[j, i] = inside
     return out
+
+
+def jump_table_eager(padded: np.ndarray) -> np.ndarray:
+    """JPS+'s table built cell by cell, in the planner's memo encoding: for each of east, west,
+    south, north, d > 0 when the next cell where a path may turn (a side opens up that was
+    walled beside the cell before) is d cells ahead, or -(k + 1) when the wall comes after k free
+    cells. The lazily filled memo must agree with it wherever it has an entry."""
+    h, w = padded.shape
+    free = padded == 0
+    table = np.zeros((4, h, w), np.int64)
+    for direction, (dx, dy) in enumerate(((1, 0), (-1, 0), (0, 1), (0, -1))):
+        for y in range(1, h - 1):
+            for x in range(1, w - 1):
+                if not free[y, x]:
+                    continue
+                k, cx, cy = 0, x, y
+                while free[cy + dy, cx + dx]:
+                    cx, cy, k = cx + dx, cy + dy, k + 1
+                    sides = ((0, -1), (0, 1)) if dx else ((-1, 0), (1, 0))
+                    if any(free[cy + sy, cx + sx] and not free[cy + sy - dy, cx + sx - dx] for sx, sy in sides):
+                        table[direction, y, x] = k
+                        break
+                else:
+                    table[direction, y, x] = -(k + 1)
+    return table

@@ -13,6 +13,7 @@ from tvo_core.errors import NoPathError
 from tvo_core.planning.planner import inflate, path_length, plan
 
 from .helpers import blocked_from, brute_dijkstra, find, fuzz_examples
+from .references import jump_table_eager
 
 SQ2 = math.sqrt(2)
 
@@ -214,3 +215,51 @@ def test_a_corridor_longer_than_int16_is_planned_exactly():
         assert jps.plan(start, goal).length == astar.plan(start, goal).length == abs(goal[0] - start[0])
     tall = np.zeros((40000, 3), bool)
     assert Planner(tall).plan((1, 10), (1, 39990)).length == 39980
+
+
+@settings(max_examples=fuzz_examples(60), deadline=None)
+@given(case=grids(), more=st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 10**6)), max_size=4))
+def test_one_planner_many_searches_stays_exact_and_its_memo_matches_the_eager_table(case, more):
+    """The jump memo that searches fill lazily holds exactly JPS+'s eagerly built table wherever
+    it has an entry, and searches that reuse a Planner's memo and scratch (after paths found,
+    refused and unreachable) find the brute-force length every time and leave the scratch clean."""
+    from tvo_core.planning.planner import Planner
+
+    blocked, start, goal = case
+    h, w = blocked.shape
+    planner = Planner(blocked)
+    free = np.flatnonzero(~blocked.ravel())
+    pairs = [(start, goal)] + [
+        (
+            (int(free[a % len(free)] % w), int(free[a % len(free)] // w)),
+            (int(free[b % len(free)] % w), int(free[b % len(free)] // w)),
+        )
+        for a, b in more
+    ]
+    for s, g in pairs + pairs[:1]:
+        best = brute_dijkstra(blocked, s, g)
+        if math.isinf(best):
+            with pytest.raises(NoPathError):
+                planner.plan(s, g)
+        else:
+            assert planner.plan(s, g).length == pytest.approx(best, abs=1e-9)
+        assert planner._scratch is not None and not planner._scratch.state.any()
+    eager = jump_table_eager(planner.grid)
+    known = planner.memo != 0
+    assert np.array_equal(planner.memo[known], eager[known])
+
+
+def test_a_planner_that_outgrows_its_open_list_keeps_its_memo_and_stays_exact(monkeypatch):
+    from tvo_core.planning import planner
+
+    monkeypatch.setattr(planner, "_HEAP_START", 2)
+    rng = np.random.default_rng(4)
+    blocked = rng.random((60, 60)) < 0.25
+    blocked[0, 0] = blocked[59, 59] = blocked[0, 59] = False
+    one = planner.Planner(blocked)
+    for goal in ((59, 59), (59, 0), (59, 59)):
+        best = brute_dijkstra(blocked, (0, 0), goal)
+        if math.isinf(best):
+            continue
+        assert one.plan((0, 0), goal).length == pytest.approx(best, abs=1e-9)
+    assert len(one._scratch.stack) > 2 and not one._scratch.state.any()

@@ -1,9 +1,16 @@
-"""Where numba keeps the compiled kernels, decided before numba is imported.
+"""numba, set up once for tvo's kernels: where it caches them, and a leaner first load.
+
+Kernel modules take ``njit`` from here, not from numba, so both happen before numba is used.
 
 numba caches beside the source (``__pycache__``) or in the user's cache folder, and gives up with
 ``RuntimeError: cannot cache function ...: no locator available`` when neither can be written: a
 read-only install with a read-only HOME. Then tvo points numba at a folder of its own in the
 temporary directory (``NUMBA_CACHE_DIR``) and says so once; kernels compile on first use there.
+
+The first kernel call loads numba's array support, which asks ``scipy.linalg`` whether a BLAS
+is there: about 200 ms of imports in every fresh process, for linear algebra that no tvo kernel
+does. tvo loads that support with ``scipy.linalg`` hidden, so numba records "no BLAS" and moves
+on; ``scipy.linalg`` imports normally afterwards for anyone who wants it.
 """
 
 from __future__ import annotations
@@ -12,6 +19,7 @@ import os
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 _done = False
 
@@ -47,3 +55,25 @@ def ensure(package_dir: Path | None = None) -> str | None:
         setattr(numba.config, "CACHE_DIR", str(folder))  # noqa: B010 - numba has no stubs for its config
     print(f"tvo: the install and HOME are read-only; compiled kernels are cached in {folder}", file=sys.stderr)
     return str(folder)
+
+
+def _load_array_support_without_blas() -> None:
+    if "numba.np.arraymath" in sys.modules:
+        return
+    hide = "scipy.linalg" not in sys.modules
+    if hide:
+        sys.modules["scipy.linalg"] = None  # type: ignore[assignment]  # import raises ImportError
+    try:
+        import numba.np.arraymath  # noqa: F401  # its BLAS probe finds none and says so
+    finally:
+        if hide and sys.modules.get("scipy.linalg", 0) is None:
+            del sys.modules["scipy.linalg"]
+
+
+def njit(*args: Any, **kwargs: Any) -> Any:
+    """numba's ``njit``, with the cache folder chosen and the array support loaded first."""
+    ensure()
+    _load_array_support_without_blas()
+    from numba import njit as numba_njit
+
+    return numba_njit(*args, **kwargs)

@@ -12,7 +12,8 @@ and the caller retries with a larger heap; reallocating inside the loop halves i
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ..jit_cache import njit
 
 SQRT2 = 1.4142135623730951
 FOUND, NOT_FOUND, HEAP_FULL = 1, 0, -1

@@ -16,7 +16,8 @@ log n); ``dist`` comes back as float64 with ``inf`` where the source does not re
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ..jit_cache import njit
 
 SQRT2 = 1.4142135623730951
 

@@ -6,21 +6,28 @@ puts only the cells where a path may have to turn on the open list. This is the 
 grids without corner cutting (a diagonal step needs both orthogonal neighbours free), the model
 of the Grid-Based Path Planning Competition and of our planner.
 
-Scanning runs cell by cell makes JPS slow in large open rooms, so, as in JPS+, ``jump_tables``
-first records for every cell and each of the four straight directions how far the next jump
-point is (positive) or how many free cells lie before the wall (zero or negative). A straight
-jump is then one lookup, and a diagonal jump one step per cell. The tables depend only on the
-blocked grid: build them once per grid and reuse them for every search on it.
+Scanning runs cell by cell makes JPS slow in large open rooms, so, as in JPS+, the jump
+distances are remembered: for every cell and each of the four straight directions, how far the
+next jump point is, or how many free cells lie before the wall. Unlike JPS+ nothing is built
+ahead: ``memo`` starts all zero (unknown, and free to allocate: the OS zeroes pages lazily) and
+a straight jump that finds an unknown entry walks the run once and fills in every cell it
+passed. A one-shot search pays only for the runs it uses; a Planner that keeps its memo gets
+table speed from its second search on. The memo depends only on the blocked grid.
 
-The tests hold this kernel to a brute-force Dijkstra and to the plain A* kernel. Compiled by
-numba with ``cache=True``; ``.py_func`` runs the same code in CPython.
+The per-search scratch (g, state, the open list) is reused between searches: a search records
+the cells it opened and clears exactly those on its way out, so the next search starts clean
+without touching the rest of the map.
+
+The tests hold this kernel to a brute-force Dijkstra, to the plain A* kernel, and the memo to
+an eagerly built table. Compiled by numba with ``cache=True``; ``.py_func`` runs the same code
+in CPython.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from ..jit_cache import njit
 from ._astar import FOUND, HEAP_FULL, NOT_FOUND, SQRT2, _octile, _pop, _push
 
 EAST, WEST, SOUTH, NORTH = 0, 1, 2, 3  # +x, -x, +y (down the image), -y
@@ -35,52 +42,56 @@ def pad(blocked: np.ndarray) -> np.ndarray:
     return grid
 
 
-def forced_masks(grid: np.ndarray) -> np.ndarray:
-    """(4, H, W) bool: arriving at a free cell moving east / west / south / north, must a path
-    be able to turn there (a neighbour beside it opens up that was walled beside the cell before)?"""
-    free = grid == 0
-    masks = np.zeros((4,) + grid.shape, bool)
-    c = (slice(1, -1), slice(1, -1))
-    up, down = free[:-2, 1:-1], free[2:, 1:-1]
-    left, right = free[1:-1, :-2], free[1:-1, 2:]
-    masks[EAST][c] = (up & ~free[:-2, :-2]) | (down & ~free[2:, :-2])
-    masks[WEST][c] = (up & ~free[:-2, 2:]) | (down & ~free[2:, 2:])
-    masks[SOUTH][c] = (left & ~free[:-2, :-2]) | (right & ~free[:-2, 2:])
-    masks[NORTH][c] = (left & ~free[2:, :-2]) | (right & ~free[2:, 2:])
-    masks &= free
-    return masks
+#: Memo entries are int16: 0 unknown; d > 0 the next jump point is d cells ahead; -(k + 1) the
+#: wall comes after k free cells. A run too long for int16 is left unknown near its start and
+#: walked again when needed: slower on a corridor over 32,000 cells, never wrong.
+MEMO_LIMIT = 32767
+
+
+def new_memo(grid: np.ndarray) -> np.ndarray:
+    """An empty jump memo for a padded grid: (4, H, W) int16 zeros, allocated lazily."""
+    return np.zeros((4,) + grid.shape, np.int16)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _scan(grid, forced, table):
-    h, w = grid.shape
-    for y in range(1, h - 1):
-        for x in range(w - 3, 0, -1):  # east: look at x + 1
-            if not grid[y, x + 1]:
-                ahead = table[EAST, y, x + 1]
-                table[EAST, y, x] = 1 if forced[EAST, y, x + 1] else (ahead + 1 if ahead > 0 else ahead - 1)
-        for x in range(2, w - 1):  # west: look at x - 1
-            if not grid[y, x - 1]:
-                ahead = table[WEST, y, x - 1]
-                table[WEST, y, x] = 1 if forced[WEST, y, x - 1] else (ahead + 1 if ahead > 0 else ahead - 1)
-    for y in range(h - 3, 0, -1):  # south: look at y + 1
-        for x in range(1, w - 1):
-            if not grid[y + 1, x]:
-                ahead = table[SOUTH, y + 1, x]
-                table[SOUTH, y, x] = 1 if forced[SOUTH, y + 1, x] else (ahead + 1 if ahead > 0 else ahead - 1)
-    for y in range(2, h - 1):  # north: look at y - 1
-        for x in range(1, w - 1):
-            if not grid[y - 1, x]:
-                ahead = table[NORTH, y - 1, x]
-                table[NORTH, y, x] = 1 if forced[NORTH, y - 1, x] else (ahead + 1 if ahead > 0 else ahead - 1)
-
-
-def jump_tables(grid: np.ndarray, *, compiled: bool = True) -> np.ndarray:
-    """(4, H, W) int32 over a padded grid: for each direction, the distance to the next jump
-    point if positive, else minus the number of free cells before a wall."""
-    table = np.zeros((4,) + grid.shape, np.int32)  # int16 wrapped past 32,767 cells: a false "no path"
-    (_scan if compiled else _scan.py_func)(grid, forced_masks(grid), table)
-    return table
+def _walk(grid, memo, x, y, dx, dy, direction):
+    """Walk the run from (x, y) until a jump point, a wall or a known cell; remember every cell
+    passed; return the entry for (x, y) as an int (it may be too long to keep)."""
+    cx, cy = x, y
+    n = 0
+    while True:
+        nx = cx + dx
+        ny = cy + dy
+        if grid[ny, nx]:
+            value = -1  # (cx, cy) has no free cell ahead
+            break
+        n += 1
+        cx, cy = nx, ny
+        if dx != 0:
+            forced = (grid[cy - 1, cx] == 0 and grid[cy - 1, cx - dx] != 0) or (
+                grid[cy + 1, cx] == 0 and grid[cy + 1, cx - dx] != 0
+            )
+        else:
+            forced = (grid[cy, cx - 1] == 0 and grid[cy - dy, cx - 1] != 0) or (
+                grid[cy, cx + 1] == 0 and grid[cy - dy, cx + 1] != 0
+            )
+        if forced:
+            value = 0  # (cx, cy) is the jump point: the cell before it is 1 away
+            break
+        known = memo[direction, cy, cx]
+        if known != 0:
+            value = int(known)
+            break
+    if value == -1:
+        memo[direction, cy, cx] = -1
+    # Step back to (x, y): each step is one cell further from the jump point or the wall.
+    for _ in range(n):
+        cx -= dx
+        cy -= dy
+        value = value + 1 if value >= 0 else value - 1
+        if -MEMO_LIMIT <= value <= MEMO_LIMIT:
+            memo[direction, cy, cx] = value
+    return value
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
@@ -100,9 +111,14 @@ def _direction(dx, dy):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _jump_straight(table, x, y, dx, dy, gx, gy):
+def _jump_straight(grid, memo, x, y, dx, dy, gx, gy):
     """The jump point (or the goal) straight ahead of (x, y): (x, y, steps), or (-1, -1, 0)."""
-    d = table[_direction(dx, dy), y, x]
+    direction = _direction(dx, dy)
+    d = int(memo[direction, y, x])
+    if d == 0:
+        d = _walk(grid, memo, x, y, dx, dy, direction)
+    if d < 0:
+        d += 1  # minus the free cells before the wall
     reach = d if d > 0 else -d  # cells we may move before the jump point or the wall
     # The goal on this run, before the jump point or the wall, ends the jump there.
     if dx != 0 and gy == y:
@@ -119,7 +135,7 @@ def _jump_straight(table, x, y, dx, dy, gx, gy):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _jump_diagonal(blocked, table, x, y, dx, dy, gx, gy):
+def _jump_diagonal(blocked, memo, x, y, dx, dy, gx, gy):
     """Step diagonally; stop where a straight run from the cell finds a jump point or the goal."""
     steps = 0
     while True:
@@ -132,36 +148,42 @@ def _jump_diagonal(blocked, table, x, y, dx, dy, gx, gy):
             return -1, -1, 0
         if x == gx and y == gy:
             return x, y, steps
-        jx, _, _ = _jump_straight(table, x, y, dx, 0, gx, gy)
+        jx, _, _ = _jump_straight(blocked, memo, x, y, dx, 0, gx, gy)
         if jx >= 0:
             return x, y, steps
-        jx, _, _ = _jump_straight(table, x, y, 0, dy, gx, gy)
+        jx, _, _ = _jump_straight(blocked, memo, x, y, 0, dy, gx, gy)
         if jx >= 0:
             return x, y, steps
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def jps(blocked, table, sx, sy, gx, gy, parent, hf, hg, hn):
+def _clear(state, opened, count):
+    for i in range(count):
+        state[opened[i]] = 0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def jps(blocked, memo, sx, sy, gx, gy, parent, g_cost, state, opened, hf, hg, hn, stack):
     """Like :func:`tvo_core.planning._astar.astar`, on a padded grid; ``parent`` links jump points.
 
-    ``state`` (0 unseen, 1 open, 2 closed) is zeroed lazily by the OS, so a search costs what
-    it touches, not the size of the map; ``g_cost`` is only read where ``state`` is set."""
-    h, w = blocked.shape
-    n_cells = h * w
+    Scratch, one entry per cell: ``g_cost`` (float64, read only where ``state`` is set),
+    ``state`` (uint8: 0 unseen, 1 open, 2 closed; all zero on entry and on return) and
+    ``opened`` (int64, the cells this search opened, so it can clear them); ``hf``, ``hg``,
+    ``hn`` and ``stack`` are the open list, of one length. Returns (status, expanded)."""
+    w = blocked.shape[1]
     cap = hf.shape[0]
-    g_cost = np.empty(n_cells)
-    state = np.zeros(n_cells, np.uint8)
     dirs_x = np.empty(8, np.int64)
     dirs_y = np.empty(8, np.int64)
     start = sy * w + sx
     goal = gy * w + gx
     g_cost[start] = 0.0
     state[start] = 1
+    opened[0] = start
+    n_opened = 1
     parent[start] = -1
     size = _push(hf, hg, hn, 0, _octile(sx, sy, gx, gy), 0.0, start)
     # Successors whose f equals that of the node being expanded are minimal too: with a
     # consistent heuristic they may be expanded next in any order, so they skip the heap.
-    stack = np.empty(cap, np.int64)
     top = 0
     expanded = 0
     while size > 0 or top > 0:
@@ -175,6 +197,7 @@ def jps(blocked, table, sx, sy, gx, gy, parent, hf, hg, hn):
         state[node] = 2
         expanded += 1
         if node == goal:
+            _clear(state, opened, n_opened)
             return FOUND, expanded
         x = node % w
         y = node // w
@@ -218,10 +241,10 @@ def jps(blocked, table, sx, sy, gx, gy, parent, hf, hg, hn):
             ddx = dirs_x[k]
             ddy = dirs_y[k]
             if ddx != 0 and ddy != 0:
-                jx, jy, steps = _jump_diagonal(blocked, table, x, y, ddx, ddy, gx, gy)
+                jx, jy, steps = _jump_diagonal(blocked, memo, x, y, ddx, ddy, gx, gy)
                 step = SQRT2
             else:
-                jx, jy, steps = _jump_straight(table, x, y, ddx, ddy, gx, gy)
+                jx, jy, steps = _jump_straight(blocked, memo, x, y, ddx, ddy, gx, gy)
                 step = 1.0
             if jx < 0:
                 continue
@@ -232,8 +255,12 @@ def jps(blocked, table, sx, sy, gx, gy, parent, hf, hg, hn):
             ng = base + steps * step
             if seen == 0 or ng < g_cost[nb]:
                 if size == cap or top == cap:
+                    _clear(state, opened, n_opened)
                     return HEAP_FULL, expanded
                 g_cost[nb] = ng
+                if seen == 0:
+                    opened[n_opened] = nb
+                    n_opened += 1
                 state[nb] = 1
                 parent[nb] = node
                 f_new = ng + _octile(jx, jy, gx, gy)
@@ -242,6 +269,7 @@ def jps(blocked, table, sx, sy, gx, gy, parent, hf, hg, hn):
                     top += 1
                 else:
                     size = _push(hf, hg, hn, size, f_new, ng, nb)
+    _clear(state, opened, n_opened)
     return NOT_FOUND, expanded
 
 

@@ -9,6 +9,7 @@ obstacles that touch at a corner.
 from __future__ import annotations
 
 import math
+import threading
 import time
 from dataclasses import dataclass
 
@@ -87,78 +88,121 @@ def _empty_heap(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.empty(capacity), np.empty(capacity), np.empty(capacity, dtype=np.int64)
 
 
+@dataclass(frozen=True, eq=False)
+class _Scratch:
+    """One search's working memory, kept by a Planner and left clean by every search."""
+
+    parent: np.ndarray
+    g_cost: np.ndarray
+    state: np.ndarray
+    opened: np.ndarray
+    heap: tuple[np.ndarray, np.ndarray, np.ndarray]
+    stack: np.ndarray
+
+    @classmethod
+    def for_cells(cls, n_cells: int, capacity: int) -> _Scratch:
+        # np.empty and np.zeros are lazy: only the pages a search touches cost memory.
+        return cls(
+            parent=np.empty(n_cells, np.int32),
+            g_cost=np.empty(n_cells),
+            state=np.zeros(n_cells, np.uint8),
+            opened=np.empty(n_cells, np.int32),
+            heap=_empty_heap(capacity),
+            stack=np.empty(capacity, np.int64),
+        )
+
+
 _warm: set[str] = set()
+_warm_lock = threading.Lock()
 
 
 def warm_up(algorithm: str = "jps") -> None:
-    """Load the compiled kernels (from numba's cache) now, so timings are the search's own."""
-    if algorithm in _warm:
-        return
-    astar_kernel, jps_kernel = _kernels()
-    one = np.zeros((1, 2), dtype=np.uint8)
-    parent = np.empty(2, dtype=np.int64)
-    if algorithm == "jps":
-        padded = jps_kernel.pad(one)
-        big = np.empty(padded.size, dtype=np.int64)
-        jps_kernel.jps(padded, jps_kernel.jump_tables(padded), 1, 1, 2, 1, big, *_empty_heap(4))
-        jps_kernel.trace(big, 6, 4)
-    else:
-        astar_kernel.astar(one, 0, 0, 1, 0, parent, *_empty_heap(4))
-        astar_kernel.trace(parent, 1, 2)
-    _warm.add(algorithm)
+    """Load the compiled kernels (from numba's cache) now, so timings are the search's own.
+    Threads that ask at once (the console's workers) load them once, behind a lock."""
+    with _warm_lock:
+        if algorithm in _warm:
+            return
+        astar_kernel, jps_kernel = _kernels()
+        if algorithm == "jps":
+            Planner(np.zeros((1, 2), bool), compiled=True, _warm=True).plan((0, 0), (1, 0))
+        else:
+            one = np.zeros((1, 2), dtype=np.uint8)
+            parent = np.empty(2, dtype=np.int64)
+            astar_kernel.astar(one, 0, 0, 1, 0, parent, *_empty_heap(4))
+            astar_kernel.trace(parent, 1, 2)
+        _warm.add(algorithm)
 
 
 class Planner:
     """Shortest paths on one blocked grid (bool, H x W). Build it once, plan many times.
 
-    ``algorithm`` is ``"jps"`` (jump point search, the default; its jump tables are built here,
-    about 1 ms per 100,000 cells) or ``"astar"``. Both return an optimal path, possibly different
-    ones of equal length. ``compiled=False`` runs the very same kernels in CPython: for tests and
-    debugging, with identical results, only slower.
+    ``algorithm`` is ``"jps"`` (jump point search, the default) or ``"astar"``. Both return an
+    optimal path, possibly different ones of equal length. A JPS planner costs nothing to build:
+    it remembers the jump distances its searches walk (see :mod:`._jps`) and reuses its scratch
+    memory, so later searches on the same grid are faster than the first. ``compiled=False``
+    runs the very same kernels in CPython: for tests and debugging, with identical results.
     """
 
-    def __init__(self, blocked: np.ndarray, *, algorithm: str = "jps", compiled: bool = True) -> None:
+    def __init__(
+        self, blocked: np.ndarray, *, algorithm: str = "jps", compiled: bool = True, _warm: bool = False
+    ) -> None:
         if algorithm not in ALGORITHMS:
             raise ValueError(f"algorithm must be one of {ALGORITHMS}, got {algorithm!r}")
         self.blocked = blocked
         self.algorithm = algorithm
         self.compiled = compiled
-        if compiled:
+        if compiled and not _warm:
             warm_up(algorithm)
         astar_kernel, jps_kernel = _kernels()
         self._modules = {"astar": astar_kernel, "jps": jps_kernel}
         t0 = time.perf_counter()
-        self.table = None
         if algorithm == "jps":
             self.grid = jps_kernel.pad(blocked)  # coordinates inside shift by (1, 1)
-            self.table = jps_kernel.jump_tables(self.grid, compiled=compiled)
+            self.memo = jps_kernel.new_memo(self.grid)
         else:
             self.grid = np.ascontiguousarray(blocked, dtype=np.uint8)
         self.prepare_ms = (time.perf_counter() - t0) * 1000.0
+        self._scratch: _Scratch | None = None
 
     def _kernel(self, name: str):
         function = getattr(self._modules[self.algorithm], name)
         return function if self.compiled else function.py_func
 
+    def _search(self, ends: tuple[int, int, int, int]) -> tuple[int, int, np.ndarray]:
+        h, w = self.grid.shape
+        if self.algorithm == "astar":
+            parent = np.empty(h * w, dtype=np.int64)
+            capacity = min(2 * h * w + 16, _HEAP_START)
+            while True:
+                status, expanded = self._kernel("astar")(self.grid, *ends, parent, *_empty_heap(capacity))
+                if status != HEAP_FULL:
+                    return status, expanded, parent
+                capacity *= 4
+        search = self._kernel("jps")
+        while True:
+            scratch = self._scratch
+            if scratch is None:
+                scratch = self._scratch = _Scratch.for_cells(h * w, min(2 * h * w + 16, _HEAP_START))
+            s = scratch
+            status, expanded = search(
+                self.grid, self.memo, *ends, s.parent, s.g_cost, s.state, s.opened, *s.heap, s.stack
+            )
+            if status != HEAP_FULL:
+                return status, expanded, s.parent
+            # The search left its scratch clean; a larger open list, the rest kept.
+            capacity = len(s.stack) * 4
+            self._scratch = _Scratch(
+                s.parent, s.g_cost, s.state, s.opened, _empty_heap(capacity), np.empty(capacity, np.int64)
+            )
+
     def plan(self, start: Point, goal: Point) -> Path:
         check_endpoint(self.blocked, start, "start")
         check_endpoint(self.blocked, goal, "goal")
-        h, w = self.grid.shape
-        parent = np.empty(h * w, dtype=np.int64)
-        search = self._kernel("jps" if self.algorithm == "jps" else "astar")
+        w = self.grid.shape[1]
         shift = 1 if self.algorithm == "jps" else 0
         ends = (int(start[0]) + shift, int(start[1]) + shift, int(goal[0]) + shift, int(goal[1]) + shift)
-        capacity = min(2 * h * w + 16, _HEAP_START)
         t0 = time.perf_counter()
-        while True:
-            heap = _empty_heap(capacity)
-            if self.algorithm == "jps":
-                status, expanded = search(self.grid, self.table, *ends, parent, *heap)
-            else:
-                status, expanded = search(self.grid, *ends, parent, *heap)
-            if status != HEAP_FULL:
-                break
-            capacity *= 4
+        status, expanded, parent = self._search(ends)
         elapsed = (time.perf_counter() - t0) * 1000.0
         if status == NOT_FOUND:
             raise NoPathError(

@@ -14,8 +14,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from ..jit_cache import njit
 from ..maps.grid import OccupancyGrid
 
 
