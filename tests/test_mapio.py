@@ -11,7 +11,7 @@ import pytest
 from PIL import Image
 
 from tvo_core.errors import MapError
-from tvo_core.maps.grid import FREE, OCCUPIED, UNKNOWN
+from tvo_core.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from tvo_core.maps.mapio import load_map, save_map
 
 from .helpers import MAPS_REAL, needs_real_maps
@@ -265,3 +265,12 @@ def test_decompression_bomb_png_refused(tmp_path):
         load_map(path)
     assert "bomb.png" in str(info.value)
     assert re.search(r"refused before decoding", str(info.value))
+
+
+@pytest.mark.parametrize("lethal", [1, 50, 99, 100, 127, 128, 129, 0, -5])
+@pytest.mark.parametrize("allow_unknown", [False, True])
+def test_blocked_is_the_two_rules_for_every_cell_value(lethal, allow_unknown):
+    every = np.arange(-128, 128, dtype=np.int8).reshape(16, 16)
+    expected = (every >= lethal) | (~np.bool_(allow_unknown) & (every < 0))
+    got = OccupancyGrid(every, 0.05).blocked(allow_unknown=allow_unknown, lethal=lethal)
+    assert got.dtype == bool and np.array_equal(got, expected)

@@ -63,6 +63,9 @@ class OccupancyGrid:
         Values 1..99 (scale and raw maps) are traversable, as in Nav2's static layer with its
         default ``lethal_cost_threshold`` of 100; pass a lower ``lethal`` to be stricter.
         """
+        if not allow_unknown and 0 < lethal <= 128:
+            # Read as uint8, unknown (-1..-128) is 128..255: one comparison covers both, in one pass.
+            return self.data.view(np.uint8) >= lethal
         blocked = self.data >= lethal
         if not allow_unknown:
             blocked |= self.data < 0

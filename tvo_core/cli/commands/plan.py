@@ -78,7 +78,8 @@ def run(args: argparse.Namespace) -> Outcome:
         payload["at"] = at.isoformat()
         payload["active"] = list(result.active)
         on = [c for c in schedule.closures if c.id in result.active]
-        gaps = gaps_used(grid.blocked(), on, path.cells, grid.resolution)
+        walls = base if radius_m == 0 and not args.allow_unknown else grid.blocked()
+        gaps = gaps_used(walls, on, path.cells, grid.resolution)
         payload["gaps"] = [
             {"closure": g.closure, "side": g.side, "width_m": round(g.width_m, 3), "sealed": g.sealed.as_list()}
             for g in gaps

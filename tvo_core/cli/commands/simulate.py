@@ -9,7 +9,6 @@ from ...errors import UsageError
 from ...maps.mapio import load_map
 from ...planning.points import parse_point
 from ...robot.model import PRESETS
-from ...robot.simulate import Frame, simulate
 from ...schedules.schedule_file import load_schedule
 from ...schedules.timeparse import iso
 from ..options import TIME_HELP, add_json, add_robot, when
@@ -31,6 +30,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> Outcome:
+    from ...robot.simulate import Frame, simulate  # numba: loaded when a simulation is asked for
+
     if not (1.0 <= args.rate <= 1000.0):
         raise UsageError(f"--rate must be between 1 and 1000 Hz, got {args.rate}")
     grid = load_map(args.map)
