@@ -1,29 +1,65 @@
-"""Schedule engine speed: merging 100 active closures; a week's timeline for 200 closures.
+"""Schedule engine speed: merging 100 active closures; a week's timeline for 200 closures;
+``tvo timeline --json`` over a year for 100 closures.
 
     python benchmarks/bench_schedules.py
 
 Peers in the same run: the paper's way (write the closures into a copy of the map with Python
 loops, as Algorithm 2 does) for the merge, and one ``active_at`` call per minute of the week
-(what a naive poller would do) for the timeline.
+(what a naive poller would do) for the timeline; for the year, the same command with croniter
+walked start by start and the JSON laid out by ``json.dumps(indent=2)`` and a folding pass
+(tvo's own way until 2026-12).
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import sys
+import tempfile
 from datetime import timedelta
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from ruamel.yaml import YAML  # noqa: E402
+
 from benchmarks._common import ROOT, best_of, table  # noqa: E402
-from tests.references import T0, TZ, paper_merge, random_closures  # noqa: E402
+from tests.references import T0, TZ, folded_json, paper_merge, random_closures  # noqa: E402
+from tvo_core.cli.main import main as tvo  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.schedules.closure import Closure  # noqa: E402
 from tvo_core.schedules.merge import effective_blocked  # noqa: E402
+from tvo_core.schedules.schedule_file import closure_to_yaml  # noqa: E402
 from tvo_core.schedules.timeline import active, timeline  # noqa: E402
-from tvo_core.schedules.windows import AlwaysWindow  # noqa: E402
+from tvo_core.schedules.windows import AlwaysWindow, _croniter_starts  # noqa: E402
+
+
+def year_of_timeline(closures: list[Closure], naive: bool) -> tuple[float, int]:
+    """``tvo timeline FILE --json`` over a year, in this process: milliseconds and bytes."""
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "year.yaml"
+        with path.open("w") as handle:
+            YAML().dump(
+                {"version": 1, "timezone": "UTC", "closures": [closure_to_yaml(c, TZ) for c in closures]}, handle
+            )
+        argv = ["timeline", str(path), "--from", "2026-12-14T00:00", "--to", "2027-12-14T00:00", "--json"]
+        with contextlib.ExitStack() as stack:
+            if naive:
+                stack.enter_context(mock.patch("tvo_core.schedules.windows._cron_starts", _croniter_starts))
+                stack.enter_context(mock.patch("tvo_core.cli.output.to_json", folded_json))
+            out = io.StringIO()
+
+            def once() -> None:
+                out.seek(0)
+                out.truncate()
+                with contextlib.redirect_stdout(out):
+                    tvo(argv)
+
+            ms, _ = best_of(once, 1)
+        return ms, len(out.getvalue())
 
 
 def main() -> None:
@@ -37,6 +73,10 @@ def main() -> None:
     week_ms, segments = best_of(lambda: timeline(two_hundred, T0, T0 + timedelta(days=7), TZ), 3)
     minutes = [T0 + timedelta(minutes=m) for m in range(0, 7 * 24 * 60, 60)]  # hourly, then scaled
     poll_ms, _ = best_of(lambda: [active(two_hundred, t, TZ) for t in minutes], 1)
+    year = random_closures(100, np.random.default_rng(1))
+    year_ms, year_bytes = year_of_timeline(year, naive=False)
+    naive_ms, naive_bytes = year_of_timeline(year, naive=True)
+    assert year_bytes == naive_bytes
     rows = [
         [
             "effective grid, 100 active closures, 1279x1327",
@@ -49,6 +89,12 @@ def main() -> None:
             f"{week_ms:.0f} ms ({len(segments)} segments)",
             f"{poll_ms * 60:.0f} ms (active_at every minute, extrapolated from hourly)",
             "< 200 ms",
+        ],
+        [
+            f"tvo timeline --json, 100 closures, one year ({year_bytes / 1e6:.0f} MB)",
+            f"{year_ms:.0f} ms",
+            f"{naive_ms:.0f} ms (croniter walked start by start; json indent + fold), {naive_ms / year_ms:.1f}x",
+            ">= 5x",
         ],
     ]
     print(table(rows, ["what", "tvo", "peer in the same run", "target"]))

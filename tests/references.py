@@ -195,3 +195,13 @@ def jump_table_eager(padded: np.ndarray) -> np.ndarray:
                 else:
                     table[direction, y, x] = -(k + 1)
     return table
+
+
+def folded_json(payload) -> str:
+    """The CLI's JSON layout the slow, obvious way: ``json.dumps(indent=2)``, then every list of
+    plain values folded onto one line."""
+    import json
+    import re
+
+    text = json.dumps(payload, indent=2)
+    return re.sub(r"\[\s+([^\[\]{}]*?)\s+\]", lambda m: "[" + re.sub(r",\s+", ", ", m.group(1)) + "]", text)

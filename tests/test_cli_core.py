@@ -5,9 +5,11 @@ from __future__ import annotations
 import json
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from PIL import Image
 
-from .helpers import MAPS_REAL, needs_real_maps, run_tvo
+from .helpers import MAPS_REAL, fuzz_examples, needs_real_maps, run_tvo
 
 
 def small_map(tmp_path):
@@ -85,3 +87,27 @@ def test_map_info_on_a_real_map():
     out = run_tvo("map", "info", str(MAPS_REAL / "tum_kitchen/tum_kitchen.yaml"))
     assert out.returncode == 0
     assert "148 x 238" in out.stdout and "28,610" in out.stdout
+
+
+_plain = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**12), 10**12),
+    st.floats(allow_nan=False, allow_infinity=False),
+    st.text(alphabet=st.characters(blacklist_characters="[]{}", blacklist_categories=("Cs",)), max_size=8),
+)
+_payloads = st.recursive(
+    _plain,
+    lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=5), inner, max_size=4)),
+    max_leaves=30,
+)
+
+
+@settings(max_examples=fuzz_examples(300), deadline=None)
+@given(payload=_payloads)
+def test_json_is_laid_out_exactly_as_the_indent_and_fold_reference(payload):
+    from tvo_core.cli.output import to_json
+
+    from .references import folded_json
+
+    assert to_json(payload) == folded_json(payload)

@@ -5,11 +5,15 @@ from __future__ import annotations
 from datetime import datetime, timedelta
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tvo_core.maps.geometry import Rect
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.timeparse import UTC, parse_clock, parse_duration, parse_instant, zone
 from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow
+
+from .helpers import fuzz_examples
 
 NY = zone("America/New_York")
 BERLIN = zone("Europe/Berlin")
@@ -168,3 +172,44 @@ def test_lord_howe_half_hour_shifts_the_answer_at_an_instant_agrees_with_the_tim
                 at = t0 + timedelta(minutes=minute)
                 segment = next(s for s in segments if s.start <= at < s.end)
                 assert ("a" in segment.active) == closure.active_at(at, tz), (day, window.describe(), at)
+
+
+CRON_ZONES = ["UTC", "Asia/Tokyo", "Europe/Berlin", "America/New_York", "Australia/Lord_Howe", "America/Santiago"]
+
+
+@settings(max_examples=fuzz_examples(60), deadline=None)
+@given(
+    minutes=st.lists(st.integers(0, 59), min_size=1, max_size=3, unique=True),
+    hours=st.one_of(st.just("*"), st.lists(st.integers(0, 23), min_size=1, max_size=4, unique=True)),
+    days=st.one_of(st.just("*"), st.lists(st.integers(0, 6), min_size=1, max_size=5, unique=True)),
+    extra=st.sampled_from(["", "1", "1-15"]),
+    zone_name=st.sampled_from(CRON_ZONES),
+    start_day=st.integers(0, 364),
+    span_days=st.integers(1, 120),
+    offset_s=st.integers(0, 1439).map(lambda m: 60 * m),  # whole minutes: starts fall on the seams
+)
+def test_cron_starts_copied_by_period_are_the_ones_croniter_walks(
+    minutes, hours, days, extra, zone_name, start_day, span_days, offset_s
+):
+    """Weekly and daily expressions are asked of croniter for one period and copied while the
+    zone keeps its offset; over spans across DST changes (30-minute ones too) and with calendar
+    fields (which are never copied) the starts are exactly croniter's own walk."""
+    from tvo_core.schedules.windows import _cron_starts, _croniter_starts
+
+    text = lambda v: "*" if v == "*" else ",".join(map(str, v))  # noqa: E731
+    expr = f"{text(minutes)} {text(hours)} {extra or '*'} * {text(days)}"
+    tz = zone(zone_name)
+    after = datetime(2026, 1, 1, tzinfo=UTC) + timedelta(days=start_day, seconds=offset_s)
+    before = after + timedelta(days=span_days)
+    assert list(_cron_starts(expr, after, before, tz)) == list(_croniter_starts(expr, after, before, tz))
+
+
+@pytest.mark.parametrize("zone_name", ["Europe/Berlin", "America/New_York", "Australia/Lord_Howe"])
+def test_hourly_starts_across_both_dst_changes_of_a_year_match_croniter(zone_name):
+    """Starts on the hour, from an hour: every seam between copied and walked stretches is a start."""
+    from tvo_core.schedules.windows import _cron_starts, _croniter_starts
+
+    tz = zone(zone_name)
+    after, before = datetime(2026, 1, 1, tzinfo=UTC), datetime(2027, 1, 1, tzinfo=UTC)
+    for expr in ("0 * * * *", "0 */6 * * 1-5", "30 2 * * *"):
+        assert list(_cron_starts(expr, after, before, tz)) == list(_croniter_starts(expr, after, before, tz))

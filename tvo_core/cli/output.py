@@ -3,21 +3,56 @@
 from __future__ import annotations
 
 import json
-import re
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from json.encoder import encode_basestring_ascii
 from typing import Any
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 
-_FLAT_LIST = re.compile(r"\[\s+([^\[\]{}]*?)\s+\]")
+_PLAIN = (str, int, float, bool, type(None))
+
+
+def _plain_json(value: Any) -> str:
+    if type(value) is str:
+        return encode_basestring_ascii(value)  # json's own C escaper, as json.dumps uses
+    return json.dumps(value)
+
+
+def _encode(value: Any, depth: int, out: list[str]) -> None:
+    if isinstance(value, dict):
+        if not value:
+            out.append("{}")
+            return
+        inner = "\n" + "  " * (depth + 1)
+        out.append("{")
+        for i, (key, item) in enumerate(value.items()):
+            out.append(("," if i else "") + inner + encode_basestring_ascii(str(key)) + ": ")
+            _encode(item, depth + 1, out)
+        out.append("\n" + "  " * depth + "}")
+    elif isinstance(value, (list, tuple)):
+        if all(isinstance(item, _PLAIN) for item in value):
+            out.append("[" + ", ".join(map(_plain_json, value)) + "]")
+            return
+        inner = "\n" + "  " * (depth + 1)
+        out.append("[")
+        for i, item in enumerate(value):
+            out.append(("," if i else "") + inner)
+            _encode(item, depth + 1, out)
+        out.append("\n" + "  " * depth + "]")
+    else:
+        out.append(_plain_json(value))
 
 
 def to_json(payload: Any) -> str:
-    """Indented JSON, with lists of plain values (points, ids) kept on one line."""
-    text = json.dumps(payload, indent=2)
-    return _FLAT_LIST.sub(lambda m: "[" + re.sub(r",\s+", ", ", m.group(1)) + "]", text)
+    """Indented JSON, with lists of plain values (points, ids) kept on one line.
+
+    Written in one walk rather than ``json.dumps(indent=2)`` and a pass that folds the short
+    lists back: a year's timeline is 35 MB of JSON, and the fold alone took seconds."""
+    out: list[str] = []
+    _encode(payload, 0, out)
+    return "".join(out)
 
 
 @dataclass(frozen=True)

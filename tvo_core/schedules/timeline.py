@@ -60,16 +60,25 @@ def timeline(closures: Sequence[Closure], t0: datetime, t1: datetime, tz: tzinfo
             events.setdefault(start, []).append((index, +1))
             events.setdefault(end, []).append((index, -1))
     counts = [0] * len(closures)
-    boundaries = sorted(set(events) | {t0, t1})
-    segments: list[Segment] = []
-    for left, right in zip(boundaries[:-1], boundaries[1:]):
+    id_of = [c.id for c in closures].__getitem__
+    on: set[int] = set()  # the closures active now: only those that change are looked at
+    starts: list[datetime] = []
+    sets: list[tuple[str, ...]] = []
+    for left in sorted(set(events) | {t0}):
+        if left >= t1:
+            break
         for index, delta in events.get(left, ()):
             counts[index] += delta
-        ids = tuple(c.id for i, c in enumerate(closures) if counts[i] > 0)
-        if segments and segments[-1].active == ids:
-            segments[-1] = Segment(segments[-1].start, right, ids)
-        else:
-            segments.append(Segment(left, right, ids))
+            if counts[index] > 0:
+                on.add(index)
+            else:
+                on.discard(index)
+        ids = tuple(map(id_of, sorted(on)))
+        if not sets or sets[-1] != ids:
+            starts.append(left)
+            sets.append(ids)
+    ends = starts[1:] + [t1]
+    segments = [Segment(a, b, ids) for a, b, ids in zip(starts, ends, sets)]
     return segments
 
 

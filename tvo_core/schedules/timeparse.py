@@ -139,7 +139,7 @@ def iso(dt: datetime, tz: tzinfo | None = None) -> str:
     """ISO text with the UTC offset, in ``tz`` if given, to the second."""
     if tz is not None:
         dt = dt.astimezone(tz)
-    return dt.replace(microsecond=0).isoformat()
+    return dt.isoformat(timespec="seconds")
 
 
 def parse_when(text: str, tz: tzinfo, now: datetime) -> datetime:

@@ -109,23 +109,76 @@ def check_cron(expr: object, duration: timedelta | None = None) -> str:
     return expr
 
 
+def _croniter_starts(expr: str, after: datetime, before: datetime, tz: tzinfo) -> Iterator[datetime]:
+    """Cron starts s with after < s < before, as croniter yields them in ``tz``, in UTC (no limit)."""
+    iterator = croniter(expr, after.astimezone(tz))
+    before = before.astimezone(UTC)
+    while True:
+        start = iterator.get_next(datetime).astimezone(UTC)
+        if start >= before:
+            return
+        yield start
+
+
+@functools.lru_cache(maxsize=1024)
+def _period(expr: str) -> timedelta | None:
+    """How often the starts of ``expr`` repeat in wall-clock time, when its days are only the
+    days of the week: a day (any day) or a week. None when it names days of the month, months,
+    or the n-th / last weekday, whose starts follow the calendar."""
+    fields, nth_weekday = croniter.expand(expr)
+    if len(fields) != 5 or nth_weekday or fields[2] != ["*"] or fields[3] != ["*"]:
+        return None
+    return timedelta(days=1) if fields[4] == ["*"] else timedelta(days=7)
+
+
+def _steady_until(after: datetime, before: datetime, tz: tzinfo) -> datetime:
+    """The last whole day from ``after`` (before ``before``) over which ``tz`` keeps one UTC
+    offset, sampled daily: zones change their offset for months at a time, never back within a day."""
+    day = timedelta(days=1)
+    offset = after.astimezone(tz).utcoffset()
+    end = after
+    while end + day < before and (end + day).astimezone(tz).utcoffset() == offset:
+        end += day
+    return end
+
+
 def _cron_starts(expr: str, after: datetime, before: datetime, tz: tzinfo) -> Iterator[datetime]:
     """Cron starts s with after < s < before, as croniter yields them in ``tz``, in UTC.
 
     Everything here is compared in UTC: Python compares two datetimes of the same zone by their
     wall-clock reading and ignores ``fold``, which is wrong in the repeated hour of a fall-back day.
+    While the zone keeps one offset, a weekly or daily expression repeats exactly in UTC too, so
+    croniter is asked for one period and the rest are copies (a year of "every 3 hours on
+    weekdays" costs 40 croniter steps, not 2,000); across an offset change croniter walks.
     """
-    iterator = croniter(expr, after.astimezone(tz))
-    before = before.astimezone(UTC)
-    for _ in range(MAX_STARTS):
-        start = iterator.get_next(datetime).astimezone(UTC)
-        if start >= before:
-            return
-        yield start
-    raise HorizonError(
-        f"cron {expr!r} starts more than {MAX_STARTS:,} times between {after:%Y-%m-%d %H:%M} and "
-        f"{before:%Y-%m-%d %H:%M}; ask about a shorter span"
-    )
+    after, before = after.astimezone(UTC), before.astimezone(UTC)
+    period = _period(expr)
+    count = 0
+    cursor = after
+    while cursor < before:
+        steady = _steady_until(cursor, before, tz) if period else cursor
+        if period and steady - cursor >= 2 * period:
+            first = list(_croniter_starts(expr, cursor, cursor + period + timedelta(microseconds=1), tz))
+            stretch: list[datetime] = []
+            for k in range((steady - cursor) // period + 1):
+                shift = k * period
+                stretch += [s + shift for s in first if s + shift <= steady]
+            starts: Iterator[datetime] | list[datetime] = sorted(s for s in stretch if s < before)
+            cursor = steady
+        else:
+            # An offset change (or a calendar expression): croniter walks the next day, or all.
+            until = min(steady + timedelta(days=1), before) if period else before
+            # (cursor, until]: a start at ``until`` itself is this stretch's, not lost between two.
+            starts = _croniter_starts(expr, cursor, min(until + timedelta(microseconds=1), before), tz)
+            cursor = until
+        for start in starts:
+            count += 1
+            if count > MAX_STARTS:
+                raise HorizonError(
+                    f"cron {expr!r} starts more than {MAX_STARTS:,} times between {after:%Y-%m-%d %H:%M} and "
+                    f"{before:%Y-%m-%d %H:%M}; ask about a shorter span"
+                )
+            yield start
 
 
 @dataclass(frozen=True)

@@ -24,18 +24,19 @@ def run(args: argparse.Namespace) -> Outcome:
     schedule = load_schedule(args.schedule, now=args.now)
     t0, t1 = span(args.t_from, args.t_to, schedule.tz, args.now)
     segments = timeline(schedule.closures, t0, t1, schedule.tz)
+    # Each boundary ends one interval and starts the next: written once, used twice.
+    stamps = [iso(s.start, schedule.tz) for s in segments] + [iso(segments[-1].end, schedule.tz)] if segments else []
     payload = {
         "timezone": schedule.timezone,
         "intervals": [
-            {"start": iso(s.start, schedule.tz), "end": iso(s.end, schedule.tz), "active": list(s.active)}
-            for s in segments
+            {"start": stamps[i], "end": stamps[i + 1], "active": list(s.active)} for i, s in enumerate(segments)
         ],
     }
 
     def text() -> str:
         lines = [f"{args.schedule} ({schedule.timezone})"]
-        for s in segments:
-            lines.append(f"  {iso(s.start, schedule.tz)}  {iso(s.end, schedule.tz)}  {', '.join(s.active) or '-'}")
+        for i, s in enumerate(segments):
+            lines.append(f"  {stamps[i]}  {stamps[i + 1]}  {', '.join(s.active) or '-'}")
         return "\n".join(lines)
 
     return Outcome(payload, text)
