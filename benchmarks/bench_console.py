@@ -14,6 +14,7 @@ import asyncio
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -47,14 +48,41 @@ asyncio.run(main())
 """
 
 
-async def interactive() -> dict:
+def busy_site(folder: Path) -> Path:
+    """The demo with 100 more closures of every window kind, none near S or G, as a file."""
+    import numpy as np
+    from ruamel.yaml import YAML
+
+    from tests.references import random_closures
+    from tvo_core.data import demo_schedule
+    from tvo_core.schedules.schedule_file import closure_to_yaml, load_schedule
+
+    schedule = load_schedule(demo_schedule())
+    ends = [schedule.places["S"], schedule.places["G"]]
+    extra = [c for c in random_closures(300, np.random.default_rng(7)) if not any(_near(c, p) for p in ends)]
+    doc = YAML().load(demo_schedule().read_text())
+    doc["map"] = str(schedule.map_path)
+    doc["closures"] += [closure_to_yaml(c, schedule.tz) for c in extra[:100]]
+    path = folder / "busy.yaml"
+    with path.open("w") as handle:
+        YAML().dump(doc, handle)
+    return path
+
+
+def _near(closure, point, margin: int = 8) -> bool:
+    b = closure.shape.bounds
+    return b.x1 - margin <= point[0] < b.x2 + margin and b.y1 - margin <= point[1] < b.y2 + margin
+
+
+async def interactive(schedule=None) -> dict:
     from datetime import datetime
 
     from tvo_core.data import demo_schedule
     from tvo_core.schedules.timeparse import zone
     from tvo_tui.app import make_app
 
-    app = make_app(schedule=demo_schedule(), now=datetime(2026, 12, 14, 11, 55, tzinfo=zone("Asia/Tokyo")), demo=True)
+    schedule = schedule or demo_schedule()
+    app = make_app(schedule=schedule, now=datetime(2026, 12, 14, 11, 55, tzinfo=zone("Asia/Tokyo")), demo=True)
     out = {}
     async with app.run_test(size=(120, 40)) as pilot:
         await pilot.pause()
@@ -103,6 +131,8 @@ def main() -> None:
         frame_ms, planned_ms = run.stdout.strip().splitlines()[-1].split()
         firsts.append((float(frame_ms), float(planned_ms)))
     result = asyncio.run(interactive())
+    with tempfile.TemporaryDirectory() as folder:
+        busy = asyncio.run(interactive(busy_site(Path(folder))))
     frame, planned = min(firsts)
     rows = [
         ["first frame of the demo, fresh process", f"{frame:.0f} ms", "< 1000 ms"],
@@ -119,6 +149,15 @@ def main() -> None:
             ">= 20 per second",
         ]
     )
+    rows.append(
+        [
+            "robot animation at 600x, 101 closures",
+            f"{busy['ticks per second']:.1f} ticks/s, {busy['tick ms (median)']:.1f} ms each",
+            ">= 20 per second",
+        ]
+    )
+    for key in ("cursor move (l)", "clock step (])"):
+        rows.append([f"  101 closures, repaint after {key}", f"{busy[key] - base:.1f} ms", "< 50 ms"])
     print(table(rows, ["what", "measured", "target"]))
     print(f"\n(the robot drove {result['robot distance m']:.0f} m during the animation run)")
 

@@ -11,6 +11,7 @@ from tvo_tui.screens.closure_dialog import ClosureDialog
 from tvo_tui.screens.help import HelpScreen
 from tvo_tui.screens.prompts import AskText, Choose
 from tvo_tui.widgets.map_view import MapView
+from tvo_tui.widgets.timeline import Timeline
 
 from .console_helpers import at, demo_app, settle, site_copy
 
@@ -811,3 +812,22 @@ async def test_no_footer_key_runs_under_the_palette_hint(size):
         assert palette.region.right == size[0], "the hint reaches the last column"
         if size[0] >= 120:
             assert "Run" in [k.description for k in shown]
+
+
+async def test_a_site_with_many_closures_keeps_the_route_and_cut_off_lanes_on_the_timeline(tmp_path):
+    """Twenty closures do not fit the timeline: the active ones show, one lane stands for the
+    rest, and the route and cut-off lanes stay in view."""
+    schedule = site_copy(tmp_path)
+    extra = "".join(
+        f'  - id: spare-{i}\n    rect: [{20 + 12 * i}, 20, {28 + 12 * i}, 28]\n    windows:\n      - between: "0{i % 9}:00-0{i % 9}:30"\n'
+        for i in range(19)
+    )
+    schedule.write_text(schedule.read_text().rstrip() + "\n" + extra)
+    app = demo_app(12, schedule=schedule)
+    async with app.run_test(size=(120, 40)) as pilot:
+        await settle(pilot)
+        lines = str(app.main_screen.query_one(Timeline).render()).splitlines()
+        names = [line[:12].strip() for line in lines[1:]]
+        assert names[0] == "cafeteria", "the active closure first"
+        assert names[-3:] == ["+ 17 more", "cut off", "route"]
+        assert len(lines) <= app.main_screen.query_one(Timeline).size.height

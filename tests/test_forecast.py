@@ -87,3 +87,28 @@ def test_tvo_forecast_json():
     assert all(r["reachable"] and r["blocking"] == [] for r in rows)
     assert set(rows[0]) == {"start", "end", "active", "length", "length_m", "reachable", "blocking"}
     assert result["searches"] == 2 and result["plan_ms"] > 0
+
+
+def test_a_forecaster_kept_while_the_window_moves_searches_only_the_new_sets_and_can_stop():
+    """The console keeps one Forecaster while its day moves on the hour: the second window
+    answers the sets it shares with the first from memory, and equals a fresh forecast."""
+    base = np.zeros((40, 60), bool)
+    closures = random_closures(12, np.random.default_rng(3))
+    closures = [
+        Closure(
+            c.id,
+            Rect(c.shape.x1 // 25, c.shape.y1 // 35, c.shape.x1 // 25 + 3, c.shape.y1 // 35 + 3),
+            windows=c.windows,
+        )
+        for c in closures
+    ]
+    kept = Forecaster(base, closures, (0, 0), (59, 39))
+    first = kept.over(T0, T0 + timedelta(hours=24), TZ)
+    searched = kept.searches
+    moved = kept.over(T0 + timedelta(hours=1), T0 + timedelta(hours=25), TZ)
+    fresh_one = forecast(base, closures, (0, 0), (59, 39), T0 + timedelta(hours=1), T0 + timedelta(hours=25), TZ)
+    same = lambda s: (s.start, s.end, s.active, s.length, s.blocking)  # noqa: E731 - 'searched' differs, as it should
+    assert moved is not None and list(map(same, moved)) == list(map(same, fresh_one))
+    new_sets = {s.active for s in moved} - {s.active for s in first}
+    assert kept.searches - searched <= len(new_sets)
+    assert kept.over(T0, T0 + timedelta(hours=24), TZ, stop=lambda: True) is None

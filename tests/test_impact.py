@@ -122,8 +122,13 @@ def test_every_answer_matches_searching_every_pair_from_scratch(site):
     """The skips are exact: each pair's length with the closures equals a plain Dijkstra's."""
     blocked, places, closures = site
     impact = SiteImpact(blocked, places, closures)
+    quick = SiteImpact(blocked, places, closures)  # asked only what a timeline asks
     for n in range(1, len(closures) + 1):  # growing sets: the larger ones reuse the smaller's routes
         check_against_dijkstra(impact, blocked, places, closures[:n])
+        ids = [c.id for c in closures[:n]]
+        found = impact.findings(ids)
+        named = {p for c in found.cut_off for p in c.places} | {p for p, _ in found.inside}
+        assert set(quick.shut_in(ids)) == named
     for n in range(1, len(closures)):  # then smaller ones: what the larger left alone stays alone
         check_against_dijkstra(impact, blocked, places, closures[n:])
 
@@ -146,6 +151,21 @@ def check_against_dijkstra(impact, blocked, places, closures):
             assert got is not None and math.isclose(got, after, abs_tol=1e-9), (a, b)
         else:
             assert got is None, (a, b)
+            # To blame: each closure whose lifting alone (the others staying) lets a route through.
+            blame = next(p.blocking for p in findings.unreachable if (p.a, p.b) == (a, b))
+            assert blame == tuple(c.id for c in closures if _route_without(blocked, closures, c, places[a], places[b]))
+
+
+def _route_without(blocked, closures, lifted, start, goal) -> bool:
+    closed = blocked.copy()
+    for c in closures:
+        if c is not lifted:
+            closed[c.shape.slices()] = True
+    return (
+        not closed[start[1], start[0]]
+        and not closed[goal[1], goal[0]]
+        and math.isfinite(brute_dijkstra(closed, start, goal))
+    )
 
 
 @settings(max_examples=fuzz_examples(30), deadline=None)

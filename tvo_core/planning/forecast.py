@@ -10,7 +10,7 @@ a reference for the sets that contain it. Exact, and tested against planning eve
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from datetime import datetime, tzinfo
 
@@ -118,6 +118,22 @@ class Forecaster:
         self._answers[ids] = found
         return found
 
+    def over(
+        self, t0: datetime, t1: datetime, tz: tzinfo, *, stop: Callable[[], bool] = lambda: False
+    ) -> list[Stretch] | None:
+        """One :class:`Stretch` per segment of ``[t0, t1)``; sets met before are not searched
+        again, so a window moved by an hour costs only its new sets. None when ``stop()`` says
+        the answer is no longer wanted (checked between sets)."""
+        out = []
+        for segment in timeline(list(self.closures.values()), t0, t1, tz):
+            if stop():
+                return None
+            before = self.searches  # the route with nothing closed may be searched on the way
+            found = self.answer(segment.active)
+            searched = self.searches > before
+            out.append(Stretch(segment.start, segment.end, segment.active, found.length, found.blocking, searched))
+        return out
+
 
 def forecast(
     base: np.ndarray,
@@ -132,11 +148,6 @@ def forecast(
 ) -> list[Stretch]:
     """The route from ``start`` to ``goal`` over ``[t0, t1)``, one :class:`Stretch` per segment;
     ``base`` and ``grow`` as for :func:`.with_closures.plan_with`."""
-    forecaster = Forecaster(base, closures, start, goal, grow=grow)
-    out = []
-    for segment in timeline(closures, t0, t1, tz):
-        before = forecaster.searches  # the route with nothing closed may be searched on the way
-        found = forecaster.answer(segment.active)
-        searched = forecaster.searches > before
-        out.append(Stretch(segment.start, segment.end, segment.active, found.length, found.blocking, searched))
-    return out
+    stretches = Forecaster(base, closures, start, goal, grow=grow).over(t0, t1, tz)
+    assert stretches is not None
+    return stretches

@@ -19,7 +19,7 @@ exactly what 4-connected ones do), so an unreachable pair costs no search at all
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from datetime import datetime, tzinfo
@@ -34,6 +34,7 @@ from .planner import Point
 
 SAME = 1e-7  # lengths closer than this (cells) are the same route
 WORKERS = 2  # distance fields run in threads (the kernel releases the GIL)
+REUSE_FROM = 4  # smaller sets whose routes a set may reuse (see _reused)
 
 
 @dataclass(frozen=True)
@@ -119,8 +120,9 @@ class SiteImpact:
         names = list(self.usable)  # the schedule's order: S to G, as the operator wrote them
         wanted = pairs if pairs is not None else list(combinations(names, 2))
         self.pairs = [(a, b) for a, b in wanted if a in self.usable and b in self.usable and a != b]
-        self._grown: dict[str, np.ndarray] = {}
+        self._grown: dict[str, tuple[slice, slice, np.ndarray]] = {}
         self._by_set: dict[tuple[str, ...], Findings] = {}
+        self._shut: dict[tuple[str, ...], tuple[str, ...]] = {}
         self._base_labels, _ = _labels(~base)
         self._base: dict[tuple[str, str], float] | None = None
         self._near: dict[str, np.ndarray] = {}  # place -> its base field on the cells near closures
@@ -131,10 +133,23 @@ class SiteImpact:
 
     # -- the base: one field per place ------------------------------------------------------------
 
-    def _grown_cells(self, closure_id: str) -> np.ndarray:
+    def _grown_cells(self, closure_id: str) -> tuple[slice, slice, np.ndarray]:
+        """The closure's grown cells as (rows, columns, mask): the box that holds them, so that
+        a hundred closures on a large map cost their own area, not the map's each."""
         if closure_id not in self._grown:
-            self._grown[closure_id] = grown_mask(self.base.shape, [self.closures[closure_id].shape], self.grow)
+            full = grown_mask(self.base.shape, [self.closures[closure_id].shape], self.grow)
+            ys, xs = np.nonzero(full)
+            if ys.size:
+                rows, cols = slice(int(ys.min()), int(ys.max()) + 1), slice(int(xs.min()), int(xs.max()) + 1)
+            else:
+                rows, cols = slice(0, 0), slice(0, 0)
+            self._grown[closure_id] = (rows, cols, full[rows, cols].copy())
         return self._grown[closure_id]
+
+    def _add(self, out: np.ndarray, closure_id: str) -> np.ndarray:
+        rows, cols, mask = self._grown_cells(closure_id)
+        out[rows, cols] |= mask
+        return out
 
     def _prepare(self) -> None:
         """Base lengths for every pair, and each place's base distance to every cell near any
@@ -143,7 +158,7 @@ class SiteImpact:
             return
         near = np.zeros(self.base.shape, bool)
         for cid in self.closures:
-            near |= self._grown_cells(cid)
+            self._add(near, cid)
         near = self._around(near)
         self._near_cells = np.flatnonzero(near)
         partners: dict[str, set[str]] = {}
@@ -160,6 +175,41 @@ class SiteImpact:
                 self._base[(name, other)] = float(field[oy, ox])
 
     # -- one active set ---------------------------------------------------------------------------
+
+    def shut_in(self, active: Sequence[str]) -> tuple[str, ...]:
+        """The places that ``active`` cuts off or closes over, in the schedule's order: the
+        question a timeline asks of every stretch, without the routes or the blame."""
+        key = tuple(sorted(active))
+        if key in self._by_set:
+            found = self._by_set[key]
+            names = [p for c in found.cut_off for p in c.places] + [p for p, _ in found.inside]
+        else:
+            if key not in self._shut:
+                self._shut[key] = self._shut_in(key)
+            names = list(self._shut[key])
+        order = {n: i for i, n in enumerate(self.places)}
+        return tuple(sorted(set(names), key=order.__getitem__))
+
+    def _shut_in(self, ids: tuple[str, ...]) -> tuple[str, ...]:
+        if not ids:
+            return ()
+        labels, _ = _labels(~self._closed(ids))
+        sizes = np.bincount(labels.ravel())
+        base_labels = self._base_labels
+        out = [n for n, (x, y) in self.places.items() for cid in ids if self.closures[cid].shape.contains(x, y)]
+        # A place is cut off when its part of its base region is not that region's largest part.
+        largest: dict[int, int] = {}
+        for name, (x, y) in self.usable.items():
+            part, region = int(labels[y, x]), int(base_labels[y, x])
+            if part == 0 or region == 0:
+                continue
+            if region not in largest:
+                in_region = labels.ravel()[base_labels.ravel() == region]
+                counts = np.bincount(in_region[in_region > 0], minlength=sizes.size)
+                largest[region] = int(np.argmax(counts))
+            if part != largest[region]:
+                out.append(name)
+        return tuple(out)
 
     def findings(self, active: Sequence[str]) -> Findings:
         """What the closures ``active`` (ids) do, worked out once per set."""
@@ -181,11 +231,77 @@ class SiteImpact:
             out[y0:y1, x0:x1] = binary_dilation(cells[y0:y1, x0:x1], structure=np.ones((3, 3), bool))
         return out
 
+    def _newly_around(self, ids: Sequence[str], already: np.ndarray) -> np.ndarray:
+        """The cells that ``ids`` close beyond ``already`` (a blocked grid), and their eight
+        neighbours: worked out beside each closure, as growing a union grows each part of it."""
+        from scipy.ndimage import binary_dilation
+
+        h, w = already.shape
+        out = np.zeros(already.shape, bool)
+        for cid in ids:
+            rows, cols, mask = self._grown_cells(cid)
+            if not mask.size:
+                continue
+            r0, r1 = max(rows.start - 1, 0), min(rows.stop + 1, h)
+            c0, c1 = max(cols.start - 1, 0), min(cols.stop + 1, w)
+            local = np.zeros((r1 - r0, c1 - c0), bool)
+            inner = (slice(rows.start - r0, rows.stop - r0), slice(cols.start - c0, cols.stop - c0))
+            local[inner] = mask & ~already[rows, cols]
+            out[r0:r1, c0:c1] |= binary_dilation(local, structure=np.ones((3, 3), bool))
+        return out
+
     def _closed(self, ids: Sequence[str]) -> np.ndarray:
         out = self.base.copy()
         for cid in ids:
-            out |= self._grown_cells(cid)
+            self._add(out, cid)
         return out
+
+    def _lifting(self, cid: str, labels: np.ndarray, cover: np.ndarray) -> Callable[[int, int], bool]:
+        """Would lifting ``cid`` alone (the others staying) connect two free cells (flat indices)?
+
+        Worked out beside the closure only: the cells it alone closes are freed, each piece of
+        them joins the regions (of ``labels``, 4-connected, as the planner's moves without
+        corner cutting are) that it touches, and nothing else changes."""
+        from scipy.ndimage import label
+
+        rows, cols, mask = self._grown_cells(cid)
+        h, w = self.base.shape
+        r0, r1 = max(rows.start - 1, 0), min(rows.stop + 1, h)
+        c0, c1 = max(cols.start - 1, 0), min(cols.stop + 1, w)
+        freed = np.zeros((r1 - r0, c1 - c0), bool)
+        inner = (slice(rows.start - r0, rows.stop - r0), slice(cols.start - c0, cols.stop - c0))
+        freed[inner] = mask & ~self.base[rows, cols] & (cover[rows, cols] == 1)
+        pieces, _ = label(freed)
+        regions = labels[r0:r1, c0:c1]
+        offset = int(labels.max(initial=0)) + 1  # node ids: regions as they are, pieces after them
+        links = []
+        for a, b in (
+            (pieces[1:, :], regions[:-1, :]),
+            (pieces[:-1, :], regions[1:, :]),
+            (pieces[:, 1:], regions[:, :-1]),
+            (pieces[:, :-1], regions[:, 1:]),
+        ):
+            touch = (a > 0) & (b > 0)
+            links.append(np.stack([a[touch].astype(np.int64) + offset, b[touch].astype(np.int64)], axis=1))
+        parent: dict[int, int] = {}
+
+        def find(node: int) -> int:
+            while parent.get(node, node) != node:
+                node = parent[node]
+            return node
+
+        for piece, region in np.unique(np.concatenate(links), axis=0).tolist():
+            parent[find(piece)] = find(region)
+
+        def group(cell: int) -> int:
+            y, x = divmod(cell, w)
+            if labels[y, x]:
+                return find(int(labels[y, x]))
+            if r0 <= y < r1 and c0 <= x < c1 and pieces[y - r0, x - c0]:
+                return find(int(pieces[y - r0, x - c0]) + offset)
+            return 0
+
+        return lambda i, j: group(i) != 0 and group(i) == group(j)
 
     def _work_out(self, ids: tuple[str, ...]) -> Findings:
         if not ids:
@@ -205,16 +321,26 @@ class SiteImpact:
             x, y = self.usable[name]
             return int(lab[y, x])
 
-        lifted: dict[str, np.ndarray] = {}
+        cover = np.zeros(self.base.shape, np.int16)  # how many active closures close each cell
+        for cid in ids:
+            rows, cols, mask = self._grown_cells(cid)
+            cover[rows, cols] += mask
+        lifted: dict[str, Callable[[int, int], bool]] = {}
 
-        def lifting(cid: str) -> np.ndarray:
+        def lifting(cid: str) -> Callable[[int, int], bool]:
             if cid not in lifted:
-                lifted[cid] = _labels(~self._closed([o for o in ids if o != cid]))[0]
+                lifted[cid] = self._lifting(cid, labels, cover)
             return lifted[cid]
+
+        w = self.base.shape[1]
+
+        def cell_of(name: str) -> int:
+            x, y = self.usable[name]
+            return y * w + x
 
         # Newly closed cells and their neighbours: a route that passes next to one may have
         # squeezed diagonally past its corner, which the closure now forbids.
-        newly = self._around(blocked & ~self.base).ravel()[self._near_cells]
+        newly = self._newly_around(ids, self.base).ravel()[self._near_cells]
         unreachable, again = [], []
         for a, b in self.pairs:
             base_len = self._base.get((a, b), np.inf)
@@ -222,13 +348,7 @@ class SiteImpact:
                 continue  # not connected even without closures: nothing the closures did
             la, lb = label_of(labels, a), label_of(labels, b)
             if la == 0 or lb == 0 or la != lb:
-                blame = tuple(
-                    cid
-                    for cid in ids
-                    if (lab := lifting(cid)) is not None
-                    and label_of(lab, a) != 0
-                    and label_of(lab, a) == label_of(lab, b)
-                )
+                blame = tuple(cid for cid in ids if lifting(cid)(cell_of(a), cell_of(b)))
                 unreachable.append(PairChange(a, b, base_len, None, blame))
                 continue
             # The exact skip: does any shortest route come near a newly closed cell?
@@ -261,7 +381,8 @@ class SiteImpact:
         """Answers from smaller sets already worked out whose route the extra closures miss
         (exact: obstacles added off a shortest route leave it shortest), and the pairs left."""
         mine = set(ids)
-        known = sorted((k for k in self._routes if k and set(k) < mine), key=len, reverse=True)
+        # The largest few: the nearest to this set, and a bound on the work when sets are many.
+        known = sorted((k for k in self._routes if k and set(k) < mine), key=len, reverse=True)[:REUSE_FROM]
         found: dict[tuple[str, str], tuple[float, np.ndarray]] = {}
         left = []
         extra: dict[tuple[str, ...], np.ndarray] = {}
@@ -271,7 +392,7 @@ class SiteImpact:
                 if answer is None or not answer[1].size:
                     continue
                 if k not in extra:
-                    extra[k] = self._around(blocked & ~self._closed(k)).ravel()
+                    extra[k] = self._newly_around([c for c in ids if c not in k], self._closed(k)).ravel()
                 if not extra[k][answer[1]].any():
                     found[(a, b)] = answer
                     break
@@ -313,21 +434,22 @@ class SiteImpact:
 
     def _cut_off(self, ids, blocked, labels, lifting) -> list[CutOff]:
         """Parts of a base region that the closures split off from its largest part."""
-        free_now = (labels > 0).ravel()
-        now = labels.ravel()[free_now].astype(np.int64)
-        was = self._base_labels.ravel()[free_now].astype(np.int64)
-        span = int(now.max(initial=0)) + 1
-        pairs, first = np.unique(was * span + now, return_index=True)
-        cell_of = np.flatnonzero(free_now)[first]  # a cell of each (base region, part)
+        flat = labels.ravel()
+        count = int(flat.max(initial=0))
+        # A cell of each part (any one: with repeated indices numpy keeps one of them), and the
+        # base region it lies in: closing only takes cells away, so a part lies in one region.
+        cell_of_part = np.zeros(count + 1, np.int64)
+        cell_of_part[flat] = np.arange(flat.size)
+        region_of_part = self._base_labels.ravel()[cell_of_part]
+        regions = region_of_part[1:]
         parts_of: dict[int, list[tuple[int, int]]] = {}
-        for pair, cell in zip(pairs.tolist(), cell_of.tolist()):
-            parts_of.setdefault(pair // span, []).append((pair % span, cell))
+        for region in np.flatnonzero(np.bincount(regions) >= 2).tolist():  # the regions split apart
+            members = np.flatnonzero(regions == region) + 1
+            parts_of[region] = [(int(p), int(cell_of_part[p])) for p in members]
         sizes = np.bincount(labels.ravel())
         place_label = {n: int(labels[y, x]) for n, (x, y) in self.usable.items()}
         out = []
         for parts in parts_of.values():
-            if len(parts) < 2:
-                continue
             parts.sort(key=lambda p: -int(sizes[p[0]]))
             _, main_cell = parts[0]
             for part, cell in parts[1:]:
@@ -335,7 +457,7 @@ class SiteImpact:
                 cells = int(sizes[part])
                 if not names and cells < max(1, self.min_area_cells):
                     continue
-                blame = tuple(cid for cid in ids if lifting(cid).ravel()[cell] == lifting(cid).ravel()[main_cell] != 0)
+                blame = tuple(cid for cid in ids if lifting(cid)(cell, main_cell))
                 out.append(CutOff(names, cells, blame))
         return out
 

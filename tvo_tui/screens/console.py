@@ -161,8 +161,10 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
         widget.now_frac = (self.clock.now - start).total_seconds() / (end - start).total_seconds()
         if self._started:
             ends = (s.start, s.goal) if s.start is not None and s.goal is not None else None
-            widget.request_forecast((ends, start, s.generation), self.body, s.closures, ends, start, end, s.tz)
-            widget.request_site((start, s.generation), self.body, s.places, s.closures, start, end, s.tz)
+            widget.request_forecast((ends, s.generation), self.body, s.closures, ends, start, end, s.tz)
+            widget.request_site(
+                (s.generation, tuple(s.places.items())), self.body, s.places, s.closures, start, end, s.tz
+            )
 
     def update_status(self) -> None:
         view, s = self.map_view, self.session

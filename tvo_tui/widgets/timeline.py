@@ -4,19 +4,25 @@ a place off or shut one in."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 from datetime import datetime, tzinfo
+from typing import TYPE_CHECKING
 
 from rich.text import Text
 from textual import work
 from textual.message import Message
 from textual.reactive import reactive
 from textual.widget import Widget
+from textual.worker import get_current_worker
 
 from tvo_core.planning.footprint import BodyGrid
-from tvo_core.planning.forecast import Stretch, forecast
+from tvo_core.planning.forecast import Forecaster, Stretch
 from tvo_core.schedules.closure import Closure
+
+if TYPE_CHECKING:
+    from tvo_core.planning.impact import SiteImpact
 
 from .. import palette as P
 from ..views import Lane
@@ -47,6 +53,10 @@ class Timeline(Widget):
 
     _forecast_key: Hashable = None
     _site_key: Hashable = None
+    _forecaster: tuple[Hashable, Forecaster] | None = None
+    _columns_for: tuple[object, int] | None = None
+    _columns: dict[tuple[str, tuple[tuple[float, float], ...]], list[bool]] = {}
+    _impact: tuple[Hashable, SiteImpact] | None = None
 
     @dataclass
     class SiteReady(Message):
@@ -66,26 +76,35 @@ class Timeline(Widget):
         """Find, in a worker, the stretches of ``[start, end)`` when a place is cut off."""
         if len(places) < 2:
             self._site_key, self.cut_off = None, None
-        elif key != self._site_key:
-            self._site_key = key
-            self._site(key, body, dict(places), tuple(closures), start, end, tz)
+        elif (key, start) != self._site_key:
+            self._site_key = (key, start)
+            self._site((key, start), body, dict(places), tuple(closures), start, end, tz)
 
     @work(thread=True, exclusive=True, group="site")
     def _site(self, key, body, places, closures, start, end, tz) -> None:  # noqa: ANN001 - as request_site
         from tvo_core.planning.impact import SiteImpact
+        from tvo_core.schedules.timeline import timeline
 
-        impact = SiteImpact(
-            body.base(), places, closures, grow=body.radius_cells, min_area_cells=round(1 / body.grid.resolution**2)
-        )
+        # Kept while the schedule, places and body stay: the day shown moves on the hour, and
+        # the sets it meets again are answered from what this impact remembers.
+        same = (key[0], id(body))
+        if self._impact is None or self._impact[0] != same:
+            impact = SiteImpact(
+                body.base(), places, closures, grow=body.radius_cells, min_area_cells=round(1 / body.grid.resolution**2)
+            )
+            self._impact = (same, impact)
+        impact = self._impact[1]
         span = (end - start).total_seconds()
         spans = []
-        for stretch in impact.over(start, end, tz):
-            f = stretch.findings
-            shut = [p for c in f.cut_off for p in c.places] + [p for p, _ in f.inside]
+        worker = get_current_worker()
+        for stretch in timeline(closures, start, end, tz):
+            if worker.is_cancelled:
+                return  # a newer request (an edit, another day) replaces this one
+            shut = impact.shut_in(stretch.active)
             if shut:
                 a = (stretch.start - start).total_seconds() / span
                 b = (stretch.end - start).total_seconds() / span
-                spans.append((a, b, ", ".join(dict.fromkeys(shut))))
+                spans.append((a, b, ", ".join(shut)))
         self.post_message(self.SiteReady(key, tuple(spans)))
 
     def on_timeline_site_ready(self, message: SiteReady) -> None:
@@ -106,14 +125,14 @@ class Timeline(Widget):
         """Plan the route for each stretch of ``[start, end)`` in a worker; ``key`` skips repeats."""
         if ends is None:
             self._forecast_key, self.forecast = None, ()
-        elif key != self._forecast_key:
-            self._forecast_key = key
-            self._forecast(key, body, tuple(closures), ends, start, end, tz)
+        elif (key, start) != self._forecast_key:
+            self._forecast_key = (key, start)
+            self._forecast((key, start), body, tuple(closures), ends, start, end, tz)
 
     @work(thread=True, exclusive=True, group="forecast")
     def _forecast(
         self,
-        key: Hashable,
+        key: tuple[Hashable, datetime],
         body: BodyGrid,
         closures: tuple[Closure, ...],
         ends: tuple[tuple[int, int], tuple[int, int]],
@@ -121,8 +140,13 @@ class Timeline(Widget):
         end: datetime,
         tz: tzinfo,
     ) -> None:
-        stretches = forecast(body.base(), closures, *ends, start, end, tz, grow=body.radius_cells)
-        self.post_message(self.ForecastReady(key, start, end, stretches))
+        same = (key[0], id(body))  # as for the site: kept while the route's ends and schedule stay
+        if self._forecaster is None or self._forecaster[0] != same:
+            self._forecaster = (same, Forecaster(body.base(), closures, *ends, grow=body.radius_cells))
+        worker = get_current_worker()
+        stretches = self._forecaster[1].over(start, end, tz, stop=lambda: worker.is_cancelled)
+        if stretches is not None:
+            self.post_message(self.ForecastReady(key, start, end, stretches))
 
     def on_timeline_forecast_ready(self, message: ForecastReady) -> None:
         message.stop()
@@ -131,6 +155,15 @@ class Timeline(Widget):
             self.forecast = tuple(
                 ((st.start - message.start).total_seconds() / span, st.length) for st in message.stretches
             )
+
+    def _lane_columns(self, lane: Lane, width: int) -> list[bool]:
+        """A lane's columns, kept while the lanes and the width stay: a tick moves only the now line."""
+        if self._columns_for != (self.lanes, width):
+            self._columns_for, self._columns = (self.lanes, width), {}
+        key = (lane.name, lane.spans)
+        if key not in self._columns:
+            self._columns[key] = _columns(lane.spans, width)
+        return self._columns[key]
 
     def get_content_height(self, container, viewport, width: int) -> int:
         return 2 + max(1, len(self.lanes)) + (self.cut_off is not None)
@@ -155,27 +188,20 @@ class Timeline(Widget):
         if not self.lanes:
             out.append(f"{'':<{LABEL}}" + "no closures", style="dim")
             out.append("\n")
-        for lane in self.lanes:
+        # The route and cut-off lanes always show; closures get the rows left (see _fitted).
+        room = self.size.height - 2 - (self.cut_off is not None) if self.size.height else len(self.lanes)
+        for lane in _fitted(self.lanes, max(1, room)):
             colour = {"active": P.HEX[P.ACTIVE], "later": P.HEX[P.LATER], "off": P.HEX[P.OFF]}[lane.state]
-            cells = ["·"] * width
-            for col in range(width):
-                middle = (col + 0.5) / width  # each column shows the state at its middle
-                if any(a <= middle < b for a, b in lane.spans):
-                    cells[col] = "█"
             name = lane.name if len(lane.name) < LABEL else lane.name[: LABEL - 2] + "…"
             out.append(f"{name:<{LABEL}}", style="bold")
-            for col, ch in enumerate(cells):
-                if col == now_col:
-                    out.append("│" if ch == "·" else "┃", style=f"bold {P.HEX[P.CURSOR]}")
-                else:
-                    out.append(ch, style=colour if ch == "█" else "dim")
+            on = self._lane_columns(lane, width)
+            marker = ("┃" if on[now_col] else "│", f"bold {P.HEX[P.CURSOR]}")
+            _append_runs(out, [("█", colour) if hit else ("·", "dim") for hit in on], now_col, marker)
             out.append("\n")
         if self.cut_off is not None:
             out.append(f"{'cut off':<{LABEL}}", style="bold")
-            for col in range(width):
-                middle = (col + 0.5) / width
-                hit = any(a <= middle < b for a, b, _ in self.cut_off)
-                out.append("✕" if hit else "·", style=P.HEX[P.ACTIVE] if hit else "dim")
+            hits = _columns([(a, b) for a, b, _ in self.cut_off], width)
+            _append_runs(out, [("✕", P.HEX[P.ACTIVE]) if hit else ("·", "dim") for hit in hits])
             out.append("\n")
         out.append(f"{'route':<{LABEL}}", style="bold")
         lengths = [v for _, v in self.forecast if v is not None]
@@ -199,3 +225,48 @@ class Timeline(Widget):
                 level = 0 if hi == lo else int((value - lo) / (hi - lo) * (len(SPARK) - 1))
                 out.append(SPARK[level], style=P.HEX[P.PATH] if col != now_col else f"bold {P.HEX[P.CURSOR]}")
         return out
+
+
+def _columns(spans: Sequence[tuple[float, float]], width: int) -> list[bool]:
+    """Which of ``width`` columns show a span: each column shows the state at its middle."""
+    on = [False] * width
+    for a, b in spans:
+        first = max(0, math.floor(a * width - 0.5) - 1)  # a column or two before the first middle >= a
+        for col in range(first, width):
+            if (col + 0.5) / width >= b:
+                break
+            if a <= (col + 0.5) / width:
+                on[col] = True
+    return on
+
+
+def _append_runs(
+    out: Text, cells: list[tuple[str, str]], mark: int = -1, marker: tuple[str, str] | None = None
+) -> None:
+    """Append one character per cell, joined into runs of one style: a hundred lanes a tick
+    stay cheap. Column ``mark`` shows ``marker`` instead (the now line)."""
+    if marker is not None and 0 <= mark < len(cells):
+        cells = cells[:mark] + [marker] + cells[mark + 1 :]
+    run, style = "", None
+    for ch, st in cells:
+        if st != style and run:
+            out.append(run, style=style)
+            run = ""
+        run += ch
+        style = st
+    if run:
+        out.append(run, style=style)
+
+
+def _fitted(lanes: tuple[Lane, ...], room: int) -> tuple[Lane, ...]:
+    """The lanes that fit in ``room`` rows: all of them, or the active ones first, then those
+    with a window in the day, in the file's order, and one last lane that stands for the rest
+    ("+ 95 more"), closed wherever any of them is."""
+    if len(lanes) <= room:
+        return lanes
+    rank = sorted(range(len(lanes)), key=lambda i: (lanes[i].state != "active", not lanes[i].spans))
+    keep = sorted(rank[: room - 1])
+    rest = [lanes[i] for i in rank[room - 1 :]]
+    spans = tuple(span for lane in rest for span in lane.spans)
+    state = "active" if any(lane.state == "active" for lane in rest) else "later"
+    return tuple(lanes[i] for i in keep) + (Lane(f"+ {len(rest)} more", spans, state),)
