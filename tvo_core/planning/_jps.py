@@ -110,7 +110,7 @@ def _direction(dx, dy):
     return NORTH
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _jump_straight(grid, memo, x, y, dx, dy, gx, gy):
     """The jump point (or the goal) straight ahead of (x, y): (x, y, steps), or (-1, -1, 0)."""
     direction = _direction(dx, dy)

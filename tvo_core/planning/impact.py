@@ -120,6 +120,7 @@ class SiteImpact:
         names = list(self.usable)  # the schedule's order: S to G, as the operator wrote them
         wanted = pairs if pairs is not None else list(combinations(names, 2))
         self.pairs = [(a, b) for a, b in wanted if a in self.usable and b in self.usable and a != b]
+        self._pair_set = set(self.pairs)
         self._grown: dict[str, tuple[slice, slice, np.ndarray]] = {}
         self._by_set: dict[tuple[str, ...], Findings] = {}
         self._shut: dict[tuple[str, ...], tuple[str, ...]] = {}
@@ -167,12 +168,21 @@ class SiteImpact:
             partners.setdefault(b, set()).add(a)
         sources = sorted(partners)
         fields = _fields(self.base, [self.usable[s] for s in sources], [[] for _ in sources])
+        from ._field import descend
+
         self._base = {}
+        u8 = self.base.view(np.uint8)
+        routes: dict[tuple[str, str], tuple[float, np.ndarray]] = {}
         for name, field in zip(sources, fields):
             self._near[name] = field.ravel()[self._near_cells]
             for other in partners[name]:
                 ox, oy = self.usable[other]
-                self._base[(name, other)] = float(field[oy, ox])
+                self._base[(name, other)] = length = float(field[oy, ox])
+                if (name, other) in self._pair_set and np.isfinite(length):
+                    routes[(name, other)] = (length, descend(field, u8, ox, oy))
+        # One shortest route per pair with nothing closed: a set whose closures miss it (and
+        # its corners) leaves that pair's length alone, however many routes pass nearby.
+        self._routes[()] = routes
 
     # -- one active set ---------------------------------------------------------------------------
 
@@ -383,6 +393,7 @@ class SiteImpact:
         mine = set(ids)
         # The largest few: the nearest to this set, and a bound on the work when sets are many.
         known = sorted((k for k in self._routes if k and set(k) < mine), key=len, reverse=True)[:REUSE_FROM]
+        known.append(())  # and the routes with nothing closed
         found: dict[tuple[str, str], tuple[float, np.ndarray]] = {}
         left = []
         extra: dict[tuple[str, ...], np.ndarray] = {}
