@@ -77,6 +77,44 @@ def grow_shape(out: np.ndarray, shape: Shape, radius_cells: float) -> None:
     out[window.slices()] |= inflate(covered, radius_cells)
 
 
+def grown_window(
+    size: tuple[int, int], shape: Shape, radius_cells: float, *, margin: int = 0
+) -> tuple[slice, slice, np.ndarray]:
+    """``shape`` grown by ``radius_cells`` (as :func:`grow_shape`) in the box that holds it and
+    ``margin`` cells more, clipped to a map of ``size`` (H, W): (rows, columns, mask). A hundred
+    closures on a large map cost their own areas, not the map's each."""
+    h, w = size
+    reach = (int(math.floor(radius_cells)) + 1 if radius_cells > 0 else 0) + margin
+    b = shape.bounds
+    box = Rect(b.x1 - reach, b.y1 - reach, b.x2 + reach, b.y2 + reach).clipped(w, h)
+    if box.is_empty():
+        return slice(0, 0), slice(0, 0), np.zeros((0, 0), bool)
+    local = np.zeros((box.height, box.width), bool)
+    if isinstance(shape, Rect):
+        grow_rect(local, shape.translated(-box.x1, -box.y1), radius_cells)  # whole cells: the same cells
+    else:  # a polygon's cells come from its own coordinates (no float shifted), then grow here
+        block, cells = shape.cells(w, h)
+        if not block.is_empty():
+            local[block.y1 - box.y1 : block.y2 - box.y1, block.x1 - box.x1 : block.x2 - box.x1] = cells
+            if radius_cells > 0:
+                local = inflate(local, radius_cells)
+    return slice(box.y1, box.y2), slice(box.x1, box.x2), local
+
+
+def closed_near(
+    size: tuple[int, int], shape: Shape, radius_cells: float, already: np.ndarray
+) -> tuple[slice, slice, np.ndarray]:
+    """The cells ``shape`` (grown) closes beyond ``already`` (blocked) and their eight neighbours:
+    a route that passes there is the one a closure may lengthen (it may have squeezed
+    diagonally past a corner the closure now forbids). (rows, columns, mask), as grown_window."""
+    from scipy.ndimage import binary_dilation
+
+    rows, cols, mask = grown_window(size, shape, radius_cells, margin=1)
+    if not mask.size:
+        return rows, cols, mask
+    return rows, cols, binary_dilation(mask & ~already[rows, cols], structure=np.ones((3, 3), bool))
+
+
 def blocks(shape: Shape, cell: tuple[int, int], radius_cells: float) -> bool:
     """Is ``cell`` in ``shape`` grown by ``radius_cells`` (the rule of :func:`grow_shape`, for one cell)?"""
     if radius_cells <= 0:

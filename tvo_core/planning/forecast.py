@@ -19,7 +19,7 @@ import numpy as np
 from ..errors import NoPathError
 from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
-from .footprint import grown_mask
+from .footprint import closed_near
 from .planner import Point
 from .with_closures import plan_with
 
@@ -54,27 +54,15 @@ class Forecaster:
         self.base, self.start, self.goal, self.grow = base, start, goal, grow
         self.closures = {c.id: c for c in closures}
         self._answers: dict[frozenset[str], _Answer] = {}
-        self._near: dict[str, tuple[int, int, np.ndarray]] = {}
+        self._near: dict[str, tuple[slice, slice, np.ndarray]] = {}
         self._touches: dict[tuple[int, str], bool] = {}
         self.searches = 0
 
-    def _window(self, cid: str) -> tuple[int, int, np.ndarray]:
+    def _window(self, cid: str) -> tuple[slice, slice, np.ndarray]:
         """The cells newly closed by ``cid`` (grown for the robot) and their neighbours, in the
-        window that holds them: (x0, y0, mask)."""
+        box that holds them."""
         if cid not in self._near:
-            from scipy.ndimage import binary_dilation
-
-            h, w = self.base.shape
-            reach = int(np.floor(self.grow)) + 2
-            b = self.closures[cid].shape.bounds
-            x0, y0 = max(0, b.x1 - reach), max(0, b.y1 - reach)
-            x1, y1 = min(w, b.x2 + reach), min(h, b.y2 + reach)
-            if x0 >= x1 or y0 >= y1:
-                self._near[cid] = (0, 0, np.zeros((0, 0), bool))
-            else:
-                grown = grown_mask(self.base.shape, [self.closures[cid].shape], self.grow)[y0:y1, x0:x1]
-                grown &= ~self.base[y0:y1, x0:x1]
-                self._near[cid] = (x0, y0, binary_dilation(grown, structure=np.ones((3, 3), bool)))
+            self._near[cid] = closed_near(self.base.shape, self.closures[cid].shape, self.grow, self.base)
         return self._near[cid]
 
     def _meets(self, found: _Answer, cid: str) -> bool:
@@ -82,7 +70,8 @@ class Forecaster:
         assert found.route is not None
         key = (id(found), cid)
         if key not in self._touches:
-            x0, y0, mask = self._window(cid)
+            rows, cols, mask = self._window(cid)
+            x0, y0 = cols.start, rows.start
             h, w = mask.shape
             xs, ys = found.route % self.base.shape[1] - x0, found.route // self.base.shape[1] - y0
             inside = (xs >= 0) & (xs < w) & (ys >= 0) & (ys < h)

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
-from .footprint import grown_mask
+from .footprint import closed_near, grown_window
 from .planner import Point
 
 SAME = 1e-7  # lengths closer than this (cells) are the same route
@@ -135,16 +135,9 @@ class SiteImpact:
     # -- the base: one field per place ------------------------------------------------------------
 
     def _grown_cells(self, closure_id: str) -> tuple[slice, slice, np.ndarray]:
-        """The closure's grown cells as (rows, columns, mask): the box that holds them, so that
-        a hundred closures on a large map cost their own area, not the map's each."""
+        """The closure's grown cells as (rows, columns, mask), in the box that holds them."""
         if closure_id not in self._grown:
-            full = grown_mask(self.base.shape, [self.closures[closure_id].shape], self.grow)
-            ys, xs = np.nonzero(full)
-            if ys.size:
-                rows, cols = slice(int(ys.min()), int(ys.max()) + 1), slice(int(xs.min()), int(xs.max()) + 1)
-            else:
-                rows, cols = slice(0, 0), slice(0, 0)
-            self._grown[closure_id] = (rows, cols, full[rows, cols].copy())
+            self._grown[closure_id] = grown_window(self.base.shape, self.closures[closure_id].shape, self.grow)
         return self._grown[closure_id]
 
     def _add(self, out: np.ndarray, closure_id: str) -> np.ndarray:
@@ -157,11 +150,7 @@ class SiteImpact:
         closure (the closed cells grown by one: what the skip test reads)."""
         if self._base is not None:
             return
-        near = np.zeros(self.base.shape, bool)
-        for cid in self.closures:
-            self._add(near, cid)
-        near = self._around(near)
-        self._near_cells = np.flatnonzero(near)
+        self._near_cells = np.flatnonzero(self._newly_around(list(self.closures), self.base))
         partners: dict[str, set[str]] = {}
         for a, b in self.pairs:
             partners.setdefault(a, set()).add(b)
@@ -228,36 +217,13 @@ class SiteImpact:
             self._by_set[key] = self._work_out(key)
         return self._by_set[key]
 
-    @staticmethod
-    def _around(cells: np.ndarray) -> np.ndarray:
-        """``cells`` and their eight neighbours, worked out in the box that holds them."""
-        from scipy.ndimage import binary_dilation
-
-        out = np.zeros_like(cells)
-        ys, xs = np.nonzero(cells)
-        if ys.size:
-            y0, y1 = max(0, ys.min() - 1), ys.max() + 2
-            x0, x1 = max(0, xs.min() - 1), xs.max() + 2
-            out[y0:y1, x0:x1] = binary_dilation(cells[y0:y1, x0:x1], structure=np.ones((3, 3), bool))
-        return out
-
     def _newly_around(self, ids: Sequence[str], already: np.ndarray) -> np.ndarray:
         """The cells that ``ids`` close beyond ``already`` (a blocked grid), and their eight
         neighbours: worked out beside each closure, as growing a union grows each part of it."""
-        from scipy.ndimage import binary_dilation
-
-        h, w = already.shape
         out = np.zeros(already.shape, bool)
         for cid in ids:
-            rows, cols, mask = self._grown_cells(cid)
-            if not mask.size:
-                continue
-            r0, r1 = max(rows.start - 1, 0), min(rows.stop + 1, h)
-            c0, c1 = max(cols.start - 1, 0), min(cols.stop + 1, w)
-            local = np.zeros((r1 - r0, c1 - c0), bool)
-            inner = (slice(rows.start - r0, rows.stop - r0), slice(cols.start - c0, cols.stop - c0))
-            local[inner] = mask & ~already[rows, cols]
-            out[r0:r1, c0:c1] |= binary_dilation(local, structure=np.ones((3, 3), bool))
+            rows, cols, mask = closed_near(already.shape, self.closures[cid].shape, self.grow, already)
+            out[rows, cols] |= mask
         return out
 
     def _closed(self, ids: Sequence[str]) -> np.ndarray:
