@@ -316,7 +316,8 @@ class SiteImpact:
 
         # Newly closed cells and their neighbours: a route that passes next to one may have
         # squeezed diagonally past its corner, which the closure now forbids.
-        newly = self._newly_around(ids, self.base).ravel()[self._near_cells]
+        around = self._newly_around(ids, self.base)
+        newly = around.ravel()[self._near_cells]
         unreachable, again = [], []
         for a, b in self.pairs:
             base_len = self._base.get((a, b), np.inf)
@@ -332,7 +333,7 @@ class SiteImpact:
             if through.size and through.min() <= base_len + SAME:
                 again.append((a, b, base_len))
         longer = self._longer(ids, blocked, again)
-        cut = self._cut_off(ids, blocked, labels, lifting)
+        cut = self._cut_off(ids, around, labels, lifting)
         return Findings(tuple(longer), tuple(unreachable), tuple(cut), inside)
 
     def _sandwiched(self, ids: tuple[str, ...], again: list[tuple[str, str, float]]) -> list[tuple[str, str, float]]:
@@ -409,20 +410,19 @@ class SiteImpact:
         out = [PairChange(a, b, bases[(a, b)], n) for (a, b), (n, _) in routes.items() if n > bases[(a, b)] + SAME]
         return sorted(out, key=lambda p: (order[p.a], order[p.b]))
 
-    def _cut_off(self, ids, blocked, labels, lifting) -> list[CutOff]:
+    def _cut_off(self, ids, around, labels, lifting) -> list[CutOff]:
         """Parts of a base region that the closures split off from its largest part."""
         flat = labels.ravel()
-        count = int(flat.max(initial=0))
-        # A cell of each part (any one: with repeated indices numpy keeps one of them), and the
-        # base region it lies in: closing only takes cells away, so a part lies in one region.
-        cell_of_part = np.zeros(count + 1, np.int64)
-        cell_of_part[flat] = np.arange(flat.size)
-        region_of_part = self._base_labels.ravel()[cell_of_part]
-        regions = region_of_part[1:]
+        # Every part of a region that closing split touches a newly closed cell (the region was
+        # connected before), so the free cells beside them name all the parts there are.
+        beside = np.flatnonzero(around.ravel() & (flat > 0))
+        span = int(flat.max(initial=0)) + 1
+        regions = self._base_labels.ravel()[beside].astype(np.int64)
+        keys, first = np.unique(regions * span + flat[beside], return_index=True)
         parts_of: dict[int, list[tuple[int, int]]] = {}
-        for region in np.flatnonzero(np.bincount(regions) >= 2).tolist():  # the regions split apart
-            members = np.flatnonzero(regions == region) + 1
-            parts_of[region] = [(int(p), int(cell_of_part[p])) for p in members]
+        for key, cell in zip(keys.tolist(), beside[first].tolist()):
+            parts_of.setdefault(key // span, []).append((key % span, cell))
+        parts_of = {region: parts for region, parts in parts_of.items() if len(parts) >= 2}
         sizes = np.bincount(labels.ravel())
         place_label = {n: int(labels[y, x]) for n, (x, y) in self.usable.items()}
         out = []

@@ -81,6 +81,7 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
         self.robot = PRESETS[robot]
         self.body = BodyGrid(grid, self.robot.planning_radius)  # one footprint for route, forecast and robot
         self._started = False
+        self._routed = False  # the first route has come back (see update_timeline)
         self._gaps_told: set[str] = set()
         self.show_scan = False
         self.saving = SaveFlow(self, self.session, self.update_list)
@@ -112,7 +113,9 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
         self.set_interval(1 / 20, self._tick, name="clock")
         self.serve_status.tz = self.session.tz
         self.watch_service()
-        # Plan once the first frame is on screen: loading the compiled planner takes a moment.
+        # Load the compiled planner and inflate the map for the body while the first frame is
+        # drawn (numba's loading is mostly LLVM, which runs without the GIL); plan once it is up.
+        self.run_worker(self._prepare, thread=True, group="prepare", exit_on_error=False)
         self.call_after_refresh(self._start_planning)
 
     @property
@@ -122,6 +125,12 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
     def watch_service(self) -> None:
         """Point the service panel at the open file (once saved; the shipped demo is never served)."""
         self.serve_status.path = None if self.session.demo else self.session.doc.path
+
+    def _prepare(self) -> None:
+        from tvo_core.planning.planner import warm_up
+
+        warm_up()  # behind a lock: the planning workers that start meanwhile wait for it, once
+        self.body.base()
 
     def _start_planning(self) -> None:
         self._started = True
@@ -159,7 +168,8 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
         widget.lanes = day_lanes(s, start, end)
         widget.start_hour = start.hour
         widget.now_frac = (self.clock.now - start).total_seconds() / (end - start).total_seconds()
-        if self._started:
+        # The day's forecast and site wait for the first route: on two cores they would slow it.
+        if self._started and (self._routed or s.start is None or s.goal is None):
             ends = (s.start, s.goal) if s.start is not None and s.goal is not None else None
             widget.request_forecast((ends, s.generation), self.body, s.closures, ends, start, end, s.tz)
             widget.request_site(
@@ -206,6 +216,9 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
         self.refresh_bindings()
         self.update_map()
         self.update_status()
+        if not self._routed:
+            self._routed = True
+            self.update_timeline()
 
     # -- actions --------------------------------------------------------------------------------
 
