@@ -143,6 +143,7 @@ class MapView(ScrollView, can_focus=True):
         self._square_cache: dict[tuple[Shape, int], tuple[int, int, np.ndarray]] = {}
         self._codes: np.ndarray = np.zeros((1, 1), np.uint8)
         self._glyphs: dict[tuple[int, int], tuple[str, Style]] = {}
+        self._closed_for: tuple[tuple[int, object], np.ndarray] | None = None
 
     @property
     def box(self) -> Rect | None:
@@ -437,13 +438,22 @@ class MapView(ScrollView, can_focus=True):
         window = codes[y0:y1, x0:x1]
         window[near & (base[y0:y1, x0:x1] == P.FREE) & (window == P.FREE)] = P.SWEPT
 
+    def _closed_layer(self, base: np.ndarray) -> np.ndarray:
+        """The map at this scale with the closures painted, kept while they and the scale stay:
+        the robot moves twenty times a second, the closures only at an edit or a boundary."""
+        key = (self.scale, self.overlay.closures)
+        if self._closed_for is None or self._closed_for[0] != key:
+            codes = base.copy()
+            for shape, state in self.overlay.closures:
+                fill, wall = P.STATE_CODES[state]
+                self._paint(codes, base, shape, fill, wall)
+            self._closed_for = (key, codes)
+        return self._closed_for[1]
+
     def _rebuild(self) -> None:
         base = self.base(self.scale)
-        codes = base.copy()
+        codes = self._closed_layer(base).copy()
         overlay = self.overlay
-        for shape, state in overlay.closures:
-            fill, wall = P.STATE_CODES[state]
-            self._paint(codes, base, shape, fill, wall)
         if overlay.selected is not None:
             self._outline(codes, overlay.selected, P.SELECTED)
         if overlay.path is not None and len(overlay.path):
