@@ -10,6 +10,7 @@ import contextlib
 import hashlib
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -437,9 +438,16 @@ def test_an_output_folder_that_goes_away_is_logged_and_retried(tmp_path):
     out = tmp_path / "out"
     with serving(str(schedule), "--out", str(out), "--hook-retry", "0.2", "--clock-start", "2026-12-14T09:00") as proc:
         wait_for(lambda: log_lines(out), what="the start")
+        # state.json follows the log line: taking the folder away before it lands races the
+        # service's own write (which may make the folder again before the file below).
+        wait_for(lambda: state(out).get("pid") == proc.pid, what="the start's state")
         blocked = tmp_path / "blocked"
         out.rename(blocked)
-        out.write_text("not a folder any more")  # the next write fails
+        try:
+            out.write_text("not a folder any more")  # the next write fails
+        except IsADirectoryError:  # the service made its folder again in between: that one goes too
+            shutil.rmtree(out)
+            out.write_text("not a folder any more")
         schedule.write_text(schedule.read_text().rstrip() + "\n" + LIFT_REPAIR)
         time.sleep(1.0)
         assert proc.poll() is None, "the service stays up"
