@@ -141,6 +141,7 @@ class Planner:
     it remembers the jump distances its searches walk (see :mod:`._jps`) and reuses its scratch
     memory, so later searches on the same grid are faster than the first. ``compiled=False``
     runs the very same kernels in CPython: for tests and debugging, with identical results.
+    A Planner's memory is its own: use one from one thread at a time (``plan`` makes its own).
     """
 
     def __init__(
