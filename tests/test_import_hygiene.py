@@ -25,6 +25,23 @@ def test_core_imports_no_ui():
     assert bad.strip() == "", f"tvo_core pulled in UI modules: {bad}"
 
 
+def test_the_console_and_the_light_commands_load_no_numba():
+    """numba's import and kernel load cost about half a second: the console loads them in a
+    worker while its first frame is drawn, and commands that plan nothing never do."""
+    code = (
+        "import sys, tvo_tui.app, tvo_core.cli.main\n"
+        "from tvo_core.cli.main import main\n"
+        "main(['check', sys.argv[1]])\n"
+        "print(sorted(n for n in sys.modules if n.split('.')[0] in ('numba', 'llvmlite')))\n"
+    )
+    from tvo_core.data import SCHEDULES
+
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(SCHEDULES / "lunch.yaml")], capture_output=True, text=True, check=True
+    )
+    assert out.stdout.strip().splitlines()[-1] == "[]"
+
+
 #: Reading a clock to tell the time is forbidden in the core; timing how long work takes is not.
 WALL_CLOCK = re.compile(r"datetime\.now\(|datetime\.utcnow\(|time\.time\(\)|date\.today\(|time\.localtime\(")
 ALLOWED_TIMERS = re.compile(r"time\.perf_counter\(|time\.monotonic\(")

@@ -14,7 +14,6 @@ import numpy as np
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.polygon import Shape
 from tvo_core.robot.simulate import Frame
-from tvo_core.sensing.laser import hits_in_pixels
 
 from .editing import Change, EditSession
 from .formatting import shape_text, when_text, windows_text
@@ -79,6 +78,8 @@ def map_overlay(
 
 def scan_from(grid: OccupancyGrid, frame: Frame | None, start: tuple[int, int] | None) -> np.ndarray | None:
     """Where the laser's beams hit, seen from the robot (or from the start when idle)."""
+    from tvo_core.sensing.laser import hits_in_pixels  # numba: loaded when the scan is first shown
+
     if frame is not None:
         return hits_in_pixels(grid, frame.x, frame.y, frame.theta)
     return hits_in_pixels(grid, start[0] + 0.5, start[1] + 0.5, 0.0) if start is not None else None

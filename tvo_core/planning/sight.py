@@ -8,11 +8,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _sight
+
+def _kernels():
+    """The compiled module, imported on first use: importing this one (the robot's simulation
+    does) should not load numba before a console has drawn its first frame."""
+    from . import _sight
+
+    return _sight
 
 
 def visible(blocked: np.ndarray, a: tuple[float, float], b: tuple[float, float], *, compiled: bool = True) -> bool:
     """Does the segment from ``a`` to ``b`` (fractional pixels) cross only cells free in ``blocked``?"""
+    _sight = _kernels()
     fn = _sight.visible if compiled else _sight.visible.py_func
     return bool(fn(np.ascontiguousarray(blocked, dtype=np.bool_), float(a[0]), float(a[1]), float(b[0]), float(b[1])))
 
@@ -22,5 +29,5 @@ def waypoints(blocked: np.ndarray, cells: np.ndarray, start: tuple[float, float]
     free cells; the first waypoint is the first one after ``start``, the last the last cell's centre."""
     centres = cells.astype(np.float64) + 0.5
     grid = np.ascontiguousarray(blocked, dtype=np.bool_)
-    index = _sight.pull(grid, centres[:, 0].copy(), centres[:, 1].copy(), float(start[0]), float(start[1]))
+    index = _kernels().pull(grid, centres[:, 0].copy(), centres[:, 1].copy(), float(start[0]), float(start[1]))
     return centres[index]

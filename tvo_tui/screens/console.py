@@ -113,9 +113,10 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
         self.set_interval(1 / 20, self._tick, name="clock")
         self.serve_status.tz = self.session.tz
         self.watch_service()
-        # Load the compiled planner and inflate the map for the body while the first frame is
-        # drawn (numba's loading is mostly LLVM, which runs without the GIL); plan once it is up.
-        self.run_worker(self._prepare, thread=True, group="prepare", exit_on_error=False)
+        # Load the compiled planner and inflate the map for the body, side by side, while the
+        # first frame is drawn (numba's loading is mostly LLVM, which runs without the GIL).
+        self.run_worker(self._load_planner, thread=True, group="prepare", exit_on_error=False)
+        self.run_worker(self.body.base, thread=True, group="prepare", exit_on_error=False)
         self.call_after_refresh(self._start_planning)
 
     @property
@@ -126,11 +127,11 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
         """Point the service panel at the open file (once saved; the shipped demo is never served)."""
         self.serve_status.path = None if self.session.demo else self.session.doc.path
 
-    def _prepare(self) -> None:
+    @staticmethod
+    def _load_planner() -> None:
         from tvo_core.planning.planner import warm_up
 
         warm_up()  # behind a lock: the planning workers that start meanwhile wait for it, once
-        self.body.base()
 
     def _start_planning(self) -> None:
         self._started = True
