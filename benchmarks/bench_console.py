@@ -37,13 +37,22 @@ def timed(self, y):  # the first line of the map handed to the compositor: the f
         first.append(time.perf_counter())
     return render_line(self, y)
 MapView.render_line = timed
+from tvo_tui.widgets.route_planner import RoutePlanner
+routed = []
+ready = RoutePlanner.on_route_planner_ready
+def answered(self, message):  # the route handed to the map: drawn on the next refresh
+    ready(self, message)
+    if self.path is not None and not routed:
+        routed.append(time.perf_counter())
+RoutePlanner.on_route_planner_ready = answered
 async def main():
     app = make_app(schedule=demo_schedule(), now=datetime(2026, 12, 14, 12, tzinfo=zone("Asia/Tokyo")), demo=True)
     async with app.run_test(size=(120, 40)) as pilot:
-        await pilot.pause()
+        while not routed:
+            await asyncio.sleep(0.005)
         await app.workers.wait_for_complete()
-        planned = time.perf_counter()
-        print((first[0] - t0) * 1000, (planned - t0) * 1000)
+        everything = time.perf_counter()
+        print((first[0] - t0) * 1000, (routed[0] - t0) * 1000, (everything - t0) * 1000)
 asyncio.run(main())
 """
 
@@ -128,15 +137,16 @@ def main() -> None:
     firsts = []
     for _ in range(3):
         run = subprocess.run([sys.executable, "-c", FIRST_FRAME], capture_output=True, text=True, cwd=ROOT, check=True)
-        frame_ms, planned_ms = run.stdout.strip().splitlines()[-1].split()
-        firsts.append((float(frame_ms), float(planned_ms)))
+        frame_ms, route_ms, all_ms = run.stdout.strip().splitlines()[-1].split()
+        firsts.append((float(frame_ms), float(route_ms), float(all_ms)))
     result = asyncio.run(interactive())
     with tempfile.TemporaryDirectory() as folder:
         busy = asyncio.run(interactive(busy_site(Path(folder))))
-    frame, planned = min(firsts)
+    frame, route, everything = min(firsts)
     rows = [
         ["first frame of the demo, fresh process", f"{frame:.0f} ms", "< 1000 ms"],
-        ["  ... and the route planned and drawn", f"{planned:.0f} ms", "-"],
+        ["  ... the route on the map", f"{route:.0f} ms", "< 1000 ms"],
+        ["  ... and the day's forecast and site on the timeline", f"{everything:.0f} ms", "-"],
     ]
     base = result["baseline: an unbound key (the pilot's own cost)"]
     rows.append(["pilot press + pause, unbound key (subtracted below)", f"{base:.1f} ms", "-"])
