@@ -87,7 +87,7 @@ class Timeline(Widget):
 
         # Kept while the schedule, places and body stay: the day shown moves on the hour, and
         # the sets it meets again are answered from what this impact remembers.
-        same = (key[0], id(body))
+        same = (key[0], body)
         if self._impact is None or self._impact[0] != same:
             impact = SiteImpact(
                 body.base(), places, closures, grow=body.radius_cells, min_area_cells=round(1 / body.grid.resolution**2)
@@ -140,7 +140,7 @@ class Timeline(Widget):
         end: datetime,
         tz: tzinfo,
     ) -> None:
-        same = (key[0], id(body))  # as for the site: kept while the route's ends and schedule stay
+        same = (key[0], body)  # as for the site: kept while the route's ends and schedule stay
         if self._forecaster is None or self._forecaster[0] != same:
             self._forecaster = (same, Forecaster(body.base(), closures, *ends, grow=body.radius_cells))
         worker = get_current_worker()
