@@ -205,3 +205,24 @@ def folded_json(payload) -> str:
 
     text = json.dumps(payload, indent=2)
     return re.sub(r"\[\s+([^\[\]{}]*?)\s+\]", lambda m: "[" + re.sub(r",\s+", ", ", m.group(1)) + "]", text)
+
+
+def shut_in_brute(blocked: np.ndarray, places: dict, rects: list[Rect]) -> set[str]:
+    """The places closed over by a rect, or cut off: in a part of their free region (4-connected,
+    as the planner's moves without corner cutting) that is not the region's largest part once
+    the rects are closed. Labels the whole map for every region, the obvious way."""
+    from scipy.ndimage import label
+
+    closed = blocked.copy()
+    for r in rects:
+        closed[r.slices()] = True
+    before, _ = label(~blocked)
+    after, _ = label(~closed)
+    out = {n for n, (x, y) in places.items() if any(r.contains(x, y) for r in rects)}
+    for name, (x, y) in places.items():
+        part, region = after[y, x], before[y, x]
+        if part and region:
+            parts = after[(before == region) & (after > 0)]
+            if part != np.argmax(np.bincount(parts)):
+                out.add(name)
+    return out

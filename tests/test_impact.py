@@ -21,7 +21,7 @@ from tvo_core.schedules.schedule_file import load_schedule
 from tvo_core.schedules.windows import AlwaysWindow
 
 from .helpers import blocked_from, brute_dijkstra, find, fuzz_examples, run_tvo
-from .references import csr_graph
+from .references import csr_graph, shut_in_brute
 
 NONE = np.zeros((0, 2), np.int64)
 
@@ -128,16 +128,21 @@ def test_every_answer_matches_searching_every_pair_from_scratch(site):
         ids = [c.id for c in closures[:n]]
         found = impact.findings(ids)
         named = {p for c in found.cut_off for p in c.places} | {p for p, _ in found.inside}
-        assert set(quick.shut_in(ids)) == named
+        assert set(quick.shut_in(ids)) == named == shut_in_brute(blocked, places, [c.shape for c in closures[:n]])
     for n in range(1, len(closures)):  # then smaller ones: what the larger left alone stays alone
         check_against_dijkstra(impact, blocked, places, closures[n:])
 
 
-def check_against_dijkstra(impact, blocked, places, closures):
-    findings = impact.findings([c.id for c in closures])
+def _closed(blocked, closures):
     closed = blocked.copy()
     for c in closures:
         closed[c.shape.slices()] = True
+    return closed
+
+
+def check_against_dijkstra(impact, blocked, places, closures):
+    findings = impact.findings([c.id for c in closures])
+    closed = _closed(blocked, closures)
     changed = {(p.a, p.b): p.length for p in findings.longer + findings.unreachable}
     for a, b in combinations(places, 2):
         before = brute_dijkstra(blocked, places[a], places[b])
@@ -157,10 +162,7 @@ def check_against_dijkstra(impact, blocked, places, closures):
 
 
 def _route_without(blocked, closures, lifted, start, goal) -> bool:
-    closed = blocked.copy()
-    for c in closures:
-        if c is not lifted:
-            closed[c.shape.slices()] = True
+    closed = _closed(blocked, [c for c in closures if c is not lifted])
     return (
         not closed[start[1], start[0]]
         and not closed[goal[1], goal[0]]

@@ -140,11 +140,6 @@ class SiteImpact:
             self._grown[closure_id] = grown_window(self.base.shape, self.closures[closure_id].shape, self.grow)
         return self._grown[closure_id]
 
-    def _add(self, out: np.ndarray, closure_id: str) -> np.ndarray:
-        rows, cols, mask = self._grown_cells(closure_id)
-        out[rows, cols] |= mask
-        return out
-
     def _prepare(self) -> None:
         """Base lengths for every pair, and each place's base distance to every cell near any
         closure (the closed cells grown by one: what the skip test reads)."""
@@ -193,22 +188,17 @@ class SiteImpact:
         if not ids:
             return ()
         labels, _ = _labels(~self._closed(ids))
-        sizes = np.bincount(labels.ravel())
-        base_labels = self._base_labels
-        out = [n for n, (x, y) in self.places.items() for cid in ids if self.closures[cid].shape.contains(x, y)]
-        # A place is cut off when its part of its base region is not that region's largest part.
-        largest: dict[int, int] = {}
-        for name, (x, y) in self.usable.items():
-            part, region = int(labels[y, x]), int(base_labels[y, x])
-            if part == 0 or region == 0:
-                continue
-            if region not in largest:
-                in_region = labels.ravel()[base_labels.ravel() == region]
-                counts = np.bincount(in_region[in_region > 0], minlength=sizes.size)
-                largest[region] = int(np.argmax(counts))
-            if part != largest[region]:
-                out.append(name)
-        return tuple(out)
+        cut = self._cut_off(ids, self._newly_around(ids, self.base), labels, None)
+        return tuple(p for c in cut for p in c.places) + tuple(p for p, _ in self._inside(ids))
+
+    def _inside(self, ids: Sequence[str]) -> tuple[tuple[str, str], ...]:
+        """(place, closure) for each place that an active closure covers."""
+        return tuple(
+            (name, cid)
+            for name, (x, y) in self.places.items()
+            for cid in ids
+            if self.closures[cid].shape.contains(x, y)
+        )
 
     def findings(self, active: Sequence[str]) -> Findings:
         """What the closures ``active`` (ids) do, worked out once per set."""
@@ -229,7 +219,8 @@ class SiteImpact:
     def _closed(self, ids: Sequence[str]) -> np.ndarray:
         out = self.base.copy()
         for cid in ids:
-            self._add(out, cid)
+            rows, cols, mask = self._grown_cells(cid)
+            out[rows, cols] |= mask
         return out
 
     def _lifting(self, cid: str, labels: np.ndarray, cover: np.ndarray) -> Callable[[int, int], bool]:
@@ -284,23 +275,18 @@ class SiteImpact:
             return Findings()
         self._prepare()
         assert self._base is not None and self._near_cells is not None
-        blocked = self._closed(ids)
+        cover = np.zeros(self.base.shape, np.int16)  # how many active closures close each cell
+        for cid in ids:
+            rows, cols, mask = self._grown_cells(cid)
+            cover[rows, cols] += mask
+        blocked = self.base | (cover > 0)
         labels, _ = _labels(~blocked)
-        inside = tuple(
-            (name, cid)
-            for name, (x, y) in self.places.items()
-            for cid in ids
-            if self.closures[cid].shape.contains(x, y)
-        )
+        inside = self._inside(ids)
 
         def label_of(lab: np.ndarray, name: str) -> int:
             x, y = self.usable[name]
             return int(lab[y, x])
 
-        cover = np.zeros(self.base.shape, np.int16)  # how many active closures close each cell
-        for cid in ids:
-            rows, cols, mask = self._grown_cells(cid)
-            cover[rows, cols] += mask
         lifted: dict[str, Callable[[int, int], bool]] = {}
 
         def lifting(cid: str) -> Callable[[int, int], bool]:
@@ -353,7 +339,7 @@ class SiteImpact:
         return self._base.get(pair, np.inf)
 
     def _reused(
-        self, ids: tuple[str, ...], blocked: np.ndarray, again: list[tuple[str, str, float]]
+        self, ids: tuple[str, ...], again: list[tuple[str, str, float]]
     ) -> tuple[dict[tuple[str, str], tuple[float, np.ndarray]], list[tuple[str, str, float]]]:
         """Answers from smaller sets already worked out whose route the extra closures miss
         (exact: obstacles added off a shortest route leave it shortest), and the pairs left."""
@@ -386,7 +372,7 @@ class SiteImpact:
         from ._field import descend
 
         bases = {(a, b): base for a, b, base in again}
-        routes, todo = self._reused(ids, blocked, self._sandwiched(ids, again))
+        routes, todo = self._reused(ids, self._sandwiched(ids, again))
         left = {(a, b): base for a, b, base in todo}
         plan: list[tuple[str, list[str]]] = []
         while left:
@@ -411,7 +397,8 @@ class SiteImpact:
         return sorted(out, key=lambda p: (order[p.a], order[p.b]))
 
     def _cut_off(self, ids, around, labels, lifting) -> list[CutOff]:
-        """Parts of a base region that the closures split off from its largest part."""
+        """Parts of a base region that the closures split off from its largest part; blame
+        from ``lifting`` (None: not wanted, ``blocking`` stays empty)."""
         flat = labels.ravel()
         # Every part of a region that closing split touches a newly closed cell (the region was
         # connected before), so the free cells beside them name all the parts there are.
@@ -434,7 +421,7 @@ class SiteImpact:
                 cells = int(sizes[part])
                 if not names and cells < max(1, self.min_area_cells):
                     continue
-                blame = tuple(cid for cid in ids if lifting(cid)(cell, main_cell))
+                blame = tuple(cid for cid in ids if lifting(cid)(cell, main_cell)) if lifting else ()
                 out.append(CutOff(names, cells, blame))
         return out
 
