@@ -168,7 +168,7 @@ def jps(blocked, memo, sx, sy, gx, gy, parent, g_cost, state, opened, hf, hg, hn
 
     Scratch, one entry per cell: ``g_cost`` (float64, read only where ``state`` is set),
     ``state`` (uint8: 0 unseen, 1 open, 2 closed; all zero on entry and on return) and
-    ``opened`` (int64, the cells this search opened, so it can clear them); ``hf``, ``hg``,
+    ``opened`` (int32, the cells this search opened, so it can clear them); ``hf``, ``hg``,
     ``hn`` and ``stack`` are the open list, of one length. Returns (status, expanded)."""
     w = blocked.shape[1]
     cap = hf.shape[0]

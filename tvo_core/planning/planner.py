@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -180,11 +180,10 @@ class Planner:
                     return status, expanded, parent
                 capacity *= 4
         search = self._kernel("jps")
+        if self._scratch is None:
+            self._scratch = _Scratch.for_cells(h * w, min(2 * h * w + 16, _HEAP_START))
         while True:
-            scratch = self._scratch
-            if scratch is None:
-                scratch = self._scratch = _Scratch.for_cells(h * w, min(2 * h * w + 16, _HEAP_START))
-            s = scratch
+            s = self._scratch
             status, expanded = search(
                 self.grid, self.memo, *ends, s.parent, s.g_cost, s.state, s.opened, *s.heap, s.stack
             )
@@ -192,9 +191,7 @@ class Planner:
                 return status, expanded, s.parent
             # The search left its scratch clean; a larger open list, the rest kept.
             capacity = len(s.stack) * 4
-            self._scratch = _Scratch(
-                s.parent, s.g_cost, s.state, s.opened, _empty_heap(capacity), np.empty(capacity, np.int64)
-            )
+            self._scratch = replace(s, heap=_empty_heap(capacity), stack=np.empty(capacity, np.int64))
 
     def plan(self, start: Point, goal: Point) -> Path:
         check_endpoint(self.blocked, start, "start")
