@@ -142,43 +142,43 @@ def _steady_until(after: datetime, before: datetime, tz: tzinfo) -> datetime:
     return end
 
 
+def _periodic_starts(expr: str, period: timedelta, after: datetime, before: datetime, tz: tzinfo) -> Iterator[datetime]:
+    """As :func:`_croniter_starts` for an expression that repeats every ``period``: while the
+    zone keeps one offset it repeats exactly in UTC too, so croniter is asked for one period and
+    the rest are copies; across an offset change croniter walks the day it falls in."""
+    tick = timedelta(microseconds=1)  # (cursor, end]: a start on a seam belongs to one stretch
+    cursor = after
+    while cursor < before:
+        steady = _steady_until(cursor, before, tz)
+        if steady - cursor >= 2 * period:
+            first = list(_croniter_starts(expr, cursor, cursor + period + tick, tz))
+            copies = (s + k * period for k in range((steady - cursor) // period + 1) for s in first)
+            yield from sorted(s for s in copies if s <= steady and s < before)
+            cursor = steady
+        else:
+            until = min(steady + timedelta(days=1), before)
+            yield from _croniter_starts(expr, cursor, min(until + tick, before), tz)
+            cursor = until
+
+
 def _cron_starts(expr: str, after: datetime, before: datetime, tz: tzinfo) -> Iterator[datetime]:
     """Cron starts s with after < s < before, as croniter yields them in ``tz``, in UTC.
 
     Everything here is compared in UTC: Python compares two datetimes of the same zone by their
     wall-clock reading and ignores ``fold``, which is wrong in the repeated hour of a fall-back day.
-    While the zone keeps one offset, a weekly or daily expression repeats exactly in UTC too, so
-    croniter is asked for one period and the rest are copies (a year of "every 3 hours on
-    weekdays" costs 40 croniter steps, not 2,000); across an offset change croniter walks.
+    A weekly or daily expression is copied by its period (a year of "every 3 hours on weekdays"
+    costs 40 croniter steps, not 2,000); one that follows the calendar is walked.
     """
     after, before = after.astimezone(UTC), before.astimezone(UTC)
     period = _period(expr)
-    count = 0
-    cursor = after
-    while cursor < before:
-        steady = _steady_until(cursor, before, tz) if period else cursor
-        if period and steady - cursor >= 2 * period:
-            first = list(_croniter_starts(expr, cursor, cursor + period + timedelta(microseconds=1), tz))
-            stretch: list[datetime] = []
-            for k in range((steady - cursor) // period + 1):
-                shift = k * period
-                stretch += [s + shift for s in first if s + shift <= steady]
-            starts: Iterator[datetime] | list[datetime] = sorted(s for s in stretch if s < before)
-            cursor = steady
-        else:
-            # An offset change (or a calendar expression): croniter walks the next day, or all.
-            until = min(steady + timedelta(days=1), before) if period else before
-            # (cursor, until]: a start at ``until`` itself is this stretch's, not lost between two.
-            starts = _croniter_starts(expr, cursor, min(until + timedelta(microseconds=1), before), tz)
-            cursor = until
-        for start in starts:
-            count += 1
-            if count > MAX_STARTS:
-                raise HorizonError(
-                    f"cron {expr!r} starts more than {MAX_STARTS:,} times between {after:%Y-%m-%d %H:%M} and "
-                    f"{before:%Y-%m-%d %H:%M}; ask about a shorter span"
-                )
-            yield start
+    starts = _periodic_starts(expr, period, after, before, tz) if period else _croniter_starts(expr, after, before, tz)
+    for count, start in enumerate(starts, 1):
+        if count > MAX_STARTS:
+            raise HorizonError(
+                f"cron {expr!r} starts more than {MAX_STARTS:,} times between {after:%Y-%m-%d %H:%M} and "
+                f"{before:%Y-%m-%d %H:%M}; ask about a shorter span"
+            )
+        yield start
 
 
 @dataclass(frozen=True)
