@@ -4,7 +4,6 @@ a place off or shut one in."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 from datetime import datetime, tzinfo
@@ -55,7 +54,7 @@ class Timeline(Widget):
     _site_key: Hashable = None
     _forecaster: tuple[Hashable, Forecaster] | None = None
     _columns_for: tuple[object, int] | None = None
-    _columns: dict[tuple[str, tuple[tuple[float, float], ...]], list[bool]] = {}
+    _columns: dict[tuple[str, tuple[tuple[float, float], ...]], list[bool]]  # set with _columns_for
     _impact: tuple[Hashable, SiteImpact] | None = None
 
     @dataclass
@@ -229,15 +228,8 @@ class Timeline(Widget):
 
 def _columns(spans: Sequence[tuple[float, float]], width: int) -> list[bool]:
     """Which of ``width`` columns show a span: each column shows the state at its middle."""
-    on = [False] * width
-    for a, b in spans:
-        first = max(0, math.floor(a * width - 0.5) - 1)  # a column or two before the first middle >= a
-        for col in range(first, width):
-            if (col + 0.5) / width >= b:
-                break
-            if a <= (col + 0.5) / width:
-                on[col] = True
-    return on
+    middles = [(col + 0.5) / width for col in range(width)]
+    return [any(a <= middle < b for a, b in spans) for middle in middles]
 
 
 def _append_runs(
