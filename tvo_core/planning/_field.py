@@ -18,8 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit_cache import njit
-
-SQRT2 = 1.4142135623730951
+from ._astar import _DX, _DY, SQRT2
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -182,10 +181,8 @@ def descend(dist, blocked, tx, ty):
     n += 1
     while d > 0.0:
         moved = False
-        for j in range(8):
-            dx = (1, -1, 0, 0, 1, 1, -1, -1)[j]
-            dy = (0, 0, 1, -1, 1, -1, 1, -1)[j]
-            nx, ny = x + dx, y + dy
+        for j in range(8):  # the planner's moves, in its order: straight first
+            nx, ny = x + _DX[j], y + _DY[j]
             if nx < 0 or ny < 0 or nx >= w or ny >= h or blocked[ny, nx]:
                 continue
             if j >= 4:
