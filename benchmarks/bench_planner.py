@@ -23,6 +23,7 @@ import numpy as np
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent.parent))
 
 from benchmarks._common import ROOT, SHARED, best_of, table  # noqa: E402
+from benchmarks.peers import far_pair  # noqa: E402
 from tests.references import MOVES, SQ2, csr_graph, grid_edges, scipy_solve  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.planning.planner import Planner, plan  # noqa: E402
@@ -116,13 +117,7 @@ def cases(quick: bool):
             grid = load_map(SHARED / name)
             b = grid.blocked()
             if start is None:
-                from scipy.ndimage import label
-
-                lab, _ = label(~b)
-                big = np.argmax(np.bincount(lab.ravel())[1:]) + 1
-                ys, xs = np.nonzero(lab == big)
-                first, last = np.argmin(xs + ys), np.argmax(xs + ys)
-                start, goal = (int(xs[first]), int(ys[first])), (int(xs[last]), int(ys[last]))
+                start, goal = far_pair(b)
             yield f"{name.split('/')[0]} {grid.width}x{grid.height}", b, start, goal
 
 
