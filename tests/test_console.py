@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tvo_core.data import SCHEDULES
 from tvo_core.schedules.schedule_file import load_schedule
 from tvo_tui.app import make_app
 from tvo_tui.screens.closure_dialog import ClosureDialog
@@ -605,6 +606,30 @@ async def test_space_says_what_it_will_do_and_the_operator_words_hold(tmp_path):
         assert isinstance(app.screen, AskText)
         assert app.screen.query_one("Input").value == str(tmp_path / "lab.schedule.yaml")
         assert "demo" not in str(app.screen.query(".hint").first().render())
+
+
+async def test_a_live_clock_with_an_idle_robot_says_run_and_space_sets_the_robot_off():
+    """Launched as `tvo` launches (the clock live at now), the robot is idle: the footer says
+    Run, the first space sets it off without pausing the clock, and only then is it Pause."""
+
+    def footer_words() -> set[str]:
+        return {str(k.description) for k in app.screen.query("FooterKey") if k.display}
+
+    app = make_app(schedule=SCHEDULES / "lunch.yaml", now=at(11), running=True, demo=True)
+    app.animation_level = "none"
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        assert screen.clock.running and not screen.driver.driving
+        assert "Run" in footer_words() and "Pause" not in footer_words()
+        await pilot.press("space")
+        await settle(pilot)
+        assert screen.clock.running and (screen.driver.driving or screen.driver.preparing)
+        assert "Pause" in footer_words() and "Run" not in footer_words()
+        await pilot.press("space")
+        await settle(pilot)
+        assert not screen.clock.running
+        assert "Run" in footer_words() and "Pause" not in footer_words()
 
 
 async def test_at_80x24_the_dialog_in_cron_mode_still_reaches_save_by_tab():

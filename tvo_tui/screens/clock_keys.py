@@ -37,7 +37,7 @@ class ClockKeys(ConsoleParts):
         self.update_status()
 
     def on_robot_driver_moved(self, message: RobotDriver.Moved) -> None:
-        self.refresh_bindings()  # 'a' (again) shows once the robot has arrived
+        self.refresh_bindings()  # 'a' (again) shows once the robot has arrived; space's word
         for text, title, severity in robot_news(message.frames):
             self.notify(text, title=title, severity=severity, markup=False, timeout=NEWS_S)  # type: ignore[arg-type]
         self.update_map()
@@ -88,10 +88,11 @@ class ClockKeys(ConsoleParts):
 
     def action_run_pause(self) -> None:
         s = self.session
-        self.clock.running = not self.clock.running
+        self.clock.running = not self.space_pauses()
         self._last_tick = time.monotonic()
         if self.clock.running and s.start and s.goal:
             self.driver.depart(s.closures, s.tz, self.clock.now, s.start, s.goal)
+        self.refresh_bindings()
         self.update_status()
 
     def action_jump_time(self) -> None:

@@ -139,8 +139,8 @@ class ClosureKeys(ConsoleParts):
             return True if self.session.history else None
         if action == "seal":  # shown only when the route slips past a closure
             return bool(self.planner.gaps)
-        if action in ("run_pause", "pause"):  # space: Run while paused, Pause while running
-            return self.clock.running == (action == "pause")
+        if action in ("run_pause", "pause"):  # space: the word says what it will do
+            return self.space_pauses() == (action == "pause")
         if action == "again":  # shown once the robot has arrived
             frame = self.driver.frame
             return frame is not None and frame.status == "arrived"

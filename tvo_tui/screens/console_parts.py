@@ -44,6 +44,16 @@ class ConsoleParts(_Screen):
     def driver(self) -> RobotDriver:
         return self.query_one(RobotDriver)
 
+    def space_pauses(self) -> bool:
+        """What space does now: pause a running clock that has nothing left to start, else run.
+
+        With the clock live and the robot idle at a start and goal, space sets the robot off
+        (it never pauses first), so the footer's word and the key always agree.
+        """
+        s = self.session
+        idle = bool(s.start and s.goal) and not (self.driver.driving or self.driver.preparing)
+        return self.clock.running and not idle
+
     def update_all(self) -> None:
         raise NotImplementedError
 
