@@ -632,6 +632,25 @@ async def test_a_live_clock_with_an_idle_robot_says_run_and_space_sets_the_robot
         assert "Run" in footer_words() and "Pause" not in footer_words()
 
 
+@pytest.mark.parametrize("size", [(80, 24), (120, 40)])
+async def test_toasts_sit_at_the_top_right_never_over_the_status_bar_or_timeline(size):
+    app = demo_app(9)
+    async with app.run_test(size=size, notifications=True) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        screen.map_view.move_to((140, 600))
+        await pilot.press("n", "right", "enter")
+        await pilot.pause()
+        await pilot.press(*"Mop", "ctrl+s")
+        await settle(pilot)
+        toasts = list(app.screen.query("Toast"))
+        assert toasts and "Closure added (not saved yet)" in str(toasts[0].render())
+        status, timeline = screen.query_one("StatusBar").region, screen.query_one(Timeline).region
+        for toast in toasts:
+            assert not toast.region.overlaps(status) and not toast.region.overlaps(timeline)
+            assert toast.region.y < size[1] // 2
+
+
 async def test_at_80x24_the_dialog_in_cron_mode_still_reaches_save_by_tab():
     app = demo_app(9)
     async with app.run_test(size=(80, 24)) as pilot:

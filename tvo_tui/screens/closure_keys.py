@@ -124,12 +124,13 @@ class ClosureKeys(ConsoleParts):
     def _dialog_done(self, result: DialogResult | None) -> None:
         if result is None:
             return
+        added = self.session.closure(result.closure.id) is None
         self.session.put(result.closure)
         self._edited()
         self.notify(
             f"'{result.closure.id}': {windows_text(result.closure)}",
             markup=False,
-            title="Closure changed (not saved yet)",
+            title=f"Closure {'added' if added else 'changed'} (not saved yet)",
         )
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
