@@ -76,6 +76,8 @@ def test_times_as_operators_write_them_and_sensible_defaults():
     at_noon = json.loads(run_tvo(*plan, "--at", "12:00").stdout)
     assert at_noon["at"].endswith("T12:00:00+09:00") and at_noon["active"] == ["cafeteria"]
     assert run_tvo(*plan).returncode == 0, "--schedule without --at plans for now"
+    wrong = run_tvo(*plan, "--at", "lunch")
+    assert wrong.returncode == 2 and "neither HH:MM nor ISO 8601" in wrong.stderr and "Traceback" not in wrong.stderr
     span = json.loads(run_tvo("timeline", str(schedules / "lunch.yaml"), "--json").stdout)["intervals"]
     from datetime import datetime
 

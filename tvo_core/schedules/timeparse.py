@@ -148,4 +148,9 @@ def parse_when(text: str, tz: tzinfo, now: datetime) -> datetime:
     if _CLOCK.match(stripped):
         today = now.astimezone(tz).date()
         return localize(datetime.combine(today, parse_clock(stripped)), tz)
-    return parse_instant(stripped, tz)
+    try:
+        return parse_instant(stripped, tz)
+    except TimeFormatError as exc:
+        if "ISO 8601" not in str(exc):
+            raise
+        raise TimeFormatError(f"time {brief(stripped)} is neither HH:MM nor ISO 8601 like 2026-12-14T09:00") from None

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from datetime import datetime, tzinfo
+from datetime import datetime, timedelta, tzinfo
 
 from rich.text import Text
 from textual import on
@@ -71,7 +71,8 @@ class AskTime(AskText):
                 return str(exc)
             return None
 
-        hint = "HH:MM today or 2026-12-14T12:00, in the schedule's zone"
+        tomorrow = (now.astimezone(tz) + timedelta(days=1)).date()
+        hint = f"HH:MM today or {tomorrow.isoformat()}T12:00, in the schedule's zone"
         super().__init__("Jump to a time", f"{now.astimezone(tz):%H:%M}", check, hint=hint)
 
 
