@@ -796,7 +796,7 @@ async def test_a_closure_with_several_windows_added_reordered_and_removed_in_the
         await pilot.press("ctrl+s")
         await settle(pilot)
         cafeteria = screen.session.closure("cafeteria")
-        assert [w.describe() for w in cafeteria.windows][0].startswith("07:00-08:00")
+        assert [w.describe(screen.session.tz) for w in cafeteria.windows][0].startswith("07:00-08:00")
         assert len(cafeteria.windows) == 2
         await pilot.press("ctrl+s")
         await settle(pilot)

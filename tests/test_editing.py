@@ -7,14 +7,14 @@ from __future__ import annotations
 
 import subprocess
 import sys
-from datetime import datetime
+from datetime import UTC, datetime
 
 from tvo_core.data import SCHEDULES
 from tvo_core.maps.geometry import Rect
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.schedule_file import ScheduleDocument, load_schedule
 from tvo_core.schedules.timeparse import parse_clock, zone
-from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow
+from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, OneOffWindow
 from tvo_tui.clock import SimClock
 from tvo_tui.editing import EditSession
 
@@ -139,6 +139,11 @@ def test_the_presenter_says_what_the_widgets_show(tmp_path):
     session.select("x30")
     rows, hidden, _ = closure_rows(session, session.clock.now)
     assert len(rows) == LIST_ROWS and "x30" in [r.id for r in rows] and sum(hidden) == 61 - LIST_ROWS
+    # A one-off is said in the schedule's zone, as the file wrote it and as "closes ..." says it.
+    night = datetime(2026, 12, 20, 22, tzinfo=TOKYO).astimezone(UTC)  # as a file is read
+    session.put(Closure("wax", Rect(0, 5, 2, 7), windows=(OneOffWindow(night, night + timedelta(hours=6)),)))
+    wax = next(r for r in closure_rows(session, session.clock.now)[0] if r.id == "wax")
+    assert wax.window == "once 2026-12-20 22:00 for 6h" and "22:00" in wax.when
     start = session.day_start(session.clock.now)
     lane = day_lanes(session, start, start + timedelta(hours=24))[0]
     assert lane.name == "cafeteria" and lane.spans == ((1.5 / 24, 3.5 / 24),)  # 11:30-13:30 from 10:00

@@ -171,7 +171,7 @@ def test_lord_howe_half_hour_shifts_the_answer_at_an_instant_agrees_with_the_tim
             for minute in range(24 * 60):
                 at = t0 + timedelta(minutes=minute)
                 segment = next(s for s in segments if s.start <= at < s.end)
-                assert ("a" in segment.active) == closure.active_at(at, tz), (day, window.describe(), at)
+                assert ("a" in segment.active) == closure.active_at(at, tz), (day, window.describe(tz), at)
 
 
 CRON_ZONES = ["UTC", "Asia/Tokyo", "Europe/Berlin", "America/New_York", "Australia/Lord_Howe", "America/Santiago"]

@@ -52,8 +52,8 @@ def shape_text(shape: Shape, resolution: float) -> str:
     return f"polygon of {len(shape.vertices)} vertices ({b.width * resolution:.2f} x {b.height * resolution:.2f} m, {area})"
 
 
-def windows_text(closure: Closure) -> str:
-    return "; ".join(w.describe() for w in closure.windows) or "no window"
+def windows_text(closure: Closure, tz: tzinfo) -> str:
+    return "; ".join(w.describe(tz) for w in closure.windows) or "no window"
 
 
 def route_text(

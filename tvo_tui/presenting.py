@@ -34,7 +34,8 @@ def closure_rows(session: EditSession, now: datetime) -> tuple[tuple[Row, ...], 
     first = max(0, min(index - LIST_ROWS // 2, len(closures) - LIST_ROWS))
     shown = closures[first : first + LIST_ROWS]
     rows = tuple(
-        Row(c.id, c.title, session.state_of(c), when_text(c, now, session.tz, ledger), windows_text(c)) for c in shown
+        Row(c.id, c.title, session.state_of(c), when_text(c, now, session.tz, ledger), windows_text(c, session.tz))
+        for c in shown
     )
     name = session.doc.path.name if session.doc.path else "new schedule"
     title = f"Closures · {name}{' (demo)' if session.demo else ''}"

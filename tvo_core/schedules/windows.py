@@ -191,7 +191,7 @@ class CronWindow:
     def occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
         return [(s, s + self.duration) for s in _cron_starts(self.cron, t0 - self.duration, t1, tz)]
 
-    def describe(self) -> str:
+    def describe(self, tz: tzinfo) -> str:
         return f"cron {self.cron} for {format_duration(self.duration)}"
 
 
@@ -231,7 +231,7 @@ class BetweenWindow:
                 out.append((s, end))
         return out
 
-    def describe(self) -> str:
+    def describe(self, tz: tzinfo) -> str:
         days = {"*": "daily", "mon-fri": "weekdays", "sat,sun": "weekends"}.get(self.days, self.days)
         return f"{self.start:%H:%M}-{self.end:%H:%M} {days}"
 
@@ -249,8 +249,9 @@ class OneOffWindow:
             return [(start, end)]
         return []
 
-    def describe(self) -> str:
-        return f"once {self.start:%Y-%m-%d %H:%M} for {format_duration(self.end - self.start)}"
+    def describe(self, tz: tzinfo) -> str:
+        """In the schedule's zone, as the file's naive times and the closure list's times are."""
+        return f"once {self.start.astimezone(tz):%Y-%m-%d %H:%M} for {format_duration(self.end - self.start)}"
 
 
 @dataclass(frozen=True)
@@ -260,7 +261,7 @@ class AlwaysWindow:
     def occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
         return [(t0.astimezone(UTC), t1.astimezone(UTC))] if t0 < t1 else []
 
-    def describe(self) -> str:
+    def describe(self, tz: tzinfo) -> str:
         return "always"
 
 

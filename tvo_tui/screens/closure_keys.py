@@ -128,7 +128,7 @@ class ClosureKeys(ConsoleParts):
         self.session.put(result.closure)
         self._edited()
         self.notify(
-            f"'{result.closure.id}': {windows_text(result.closure)}",
+            f"'{result.closure.id}': {windows_text(result.closure, self.session.tz)}",
             markup=False,
             title=f"Closure {'added' if added else 'changed'} (not saved yet)",
         )
