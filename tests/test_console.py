@@ -14,7 +14,7 @@ from tvo_tui.screens.prompts import AskText, Choose
 from tvo_tui.widgets.map_view import MapView
 from tvo_tui.widgets.timeline import Timeline
 
-from .console_helpers import at, demo_app, settle, site_copy
+from .console_helpers import at, demo_app, settle, site_copy, until
 
 SIZE = (120, 40)
 
@@ -218,10 +218,10 @@ async def test_running_the_robot_moves_it_along_the_route():
         screen = app.main_screen
         screen.clock.speed = 60
         await pilot.press("space")
-        assert screen.clock.running and screen.robot_frame is not None
+        await until(pilot, lambda: screen.robot_frame is not None)
+        assert screen.clock.running
         start = (screen.robot_frame.x, screen.robot_frame.y)
-        await pilot.pause(0.5)
-        assert (screen.robot_frame.x, screen.robot_frame.y) != start
+        await until(pilot, lambda: (screen.robot_frame.x, screen.robot_frame.y) != start)
         assert screen.robot_frame.distance_m > 1.0
         assert screen.clock.now > screen.robot_frame.at - __import__("datetime").timedelta(seconds=1)
         await pilot.press("space")
