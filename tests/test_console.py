@@ -538,6 +538,18 @@ async def test_draw_a_polygon_by_keyboard_save_it_and_find_it_in_the_file(tmp_pa
         # Escape drops a polygon half drawn.
         await pilot.press("o", "escape")
         assert view.vertices is None
+        # Closed with o where the cursor stands: that corner is the last vertex, as drawn.
+        view.move_to((140, 600))
+        await pilot.press("o")
+        view.move_to((160, 600))
+        await pilot.press("enter")
+        view.move_to((160, 630))
+        await pilot.press("o")
+        await pilot.pause()
+        assert isinstance(app.screen, ClosureDialog)
+        assert "polygon of 3 vertices" in str(app.screen.query(".hint").first().render())
+        await pilot.press("escape")
+        await pilot.pause()
         await pilot.press("ctrl+s")
         await settle(pilot)
     saved = load_schedule(schedule).closure("slanted-spill")

@@ -201,17 +201,18 @@ class MapView(ScrollView, can_focus=True):
         self.move_to(cursor or self.cursor)
 
     def action_polygon(self) -> None:
-        """``o`` starts a polygon at the cursor; pressed again (three vertices or more), closes it."""
+        """``o`` starts a polygon at the cursor; pressed again, closes it as drawn: the cursor is
+        its last vertex, as the outline and the status show (three vertices or more)."""
         if self.vertices is None:
             if not self.drawing:
                 self.vertices = (self.cursor,)
                 self.refresh_bindings()
                 self.move_to(self.cursor)
             return
-        if len(self.vertices) < 3:
+        polygon = self.sketch
+        if polygon is None or len(polygon.vertices) < 3:
             self.notify("A polygon needs three vertices: press enter at each corner", markup=False)
             return
-        polygon = Polygon(tuple((x + 0.5, y + 0.5) for x, y in self.vertices))
         self.vertices = None
         self.refresh_bindings()
         self.post_message(self.PolygonDrawn(polygon))
