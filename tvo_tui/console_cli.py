@@ -28,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="for a new schedule: the IANA zone its times are in (default: this machine's, else UTC)",
     )
     add_robot(console)
-    console.set_defaults(run=run)
+    console.set_defaults(run=run, long_running=True)
 
 
 def local_zone() -> str:

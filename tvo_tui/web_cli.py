@@ -26,7 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     web.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
     web.add_argument("--port", type=int, default=8000, help="port (default 8000)")
     add_robot(web)
-    web.set_defaults(run=run)
+    web.set_defaults(run=run, long_running=True)
 
 
 def console_command(options: argparse.Namespace) -> str:

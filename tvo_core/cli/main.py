@@ -12,6 +12,7 @@ the UI: ``tvo_core`` stays usable from a script or a ROS node with no terminal a
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import re
 import sys
@@ -28,6 +29,7 @@ from .output import EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Outcome, emit
 
 COMMANDS = (map_command, plan, check, timeline, forecast, impact, export, simulate, serve, reproduce)
 DEFAULT_COMMAND = "console"
+ONE_SHOT_GC_THRESHOLD = 200_000  # allocations between young collections (Python: 700)
 Register = Callable[[argparse._SubParsersAction], None]
 
 
@@ -124,6 +126,11 @@ def main(argv: Sequence[str] | None = None, *, now: datetime | None = None, extr
         return EXIT_BAD_INPUT
     args = parser.parse_args(_join_negative_points(args_list))
     args.now = now
+    if not getattr(args, "long_running", False):
+        # A one-shot command builds many small objects and little cyclic garbage (a year's
+        # timeline is 95,000 intervals): collect less often, as mypy does, instead of spending
+        # some 15 % of the run there. The console and the service keep Python's default.
+        gc.set_threshold(ONE_SHOT_GC_THRESHOLD, *gc.get_threshold()[1:])
     run: Callable[[argparse.Namespace], Outcome] | None = getattr(args, "run", None)
     if run is None:
         parser.print_help()

@@ -11,7 +11,8 @@ from typing import Any
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 
-_PLAIN = (str, int, float, bool, type(None))
+_PLAIN = frozenset({str, int, float, bool, type(None)})
+_STR = frozenset({str})
 
 
 def _plain_json(value: Any) -> str:
@@ -21,24 +22,41 @@ def _plain_json(value: Any) -> str:
 
 
 def _encode(value: Any, depth: int, out: list[str]) -> None:
+    """Plain values and lists of them in one C call each (a year's "active" lists hold millions
+    of ids); containers of anything else one item per line, indented two spaces a level."""
     if isinstance(value, dict):
         if not value:
             out.append("{}")
             return
-        inner = "\n" + "  " * (depth + 1)
+        inner = ",\n" + "  " * (depth + 1)
         out.append("{")
-        for i, (key, item) in enumerate(value.items()):
-            out.append(("," if i else "") + inner + encode_basestring_ascii(str(key)) + ": ")
-            _encode(item, depth + 1, out)
+        lead = inner[1:]
+        for key, item in value.items():
+            head = lead + encode_basestring_ascii(str(key)) + ": "
+            lead = inner
+            kind = type(item)
+            if kind is str:
+                out.append(head + encode_basestring_ascii(item))
+            elif kind in _PLAIN:
+                out.append(head + json.dumps(item))
+            else:
+                out.append(head)
+                _encode(item, depth + 1, out)
         out.append("\n" + "  " * depth + "}")
     elif isinstance(value, (list, tuple)):
-        if all(isinstance(item, _PLAIN) for item in value):
-            out.append("[" + ", ".join(map(_plain_json, value)) + "]")
+        kinds = set(map(type, value))
+        if kinds <= _STR:  # ids: escaped in C, item by item, with no encoder to set up
+            out.append("[" + ", ".join(map(encode_basestring_ascii, value)) + "]")
             return
-        inner = "\n" + "  " * (depth + 1)
+        if kinds <= _PLAIN:
+            out.append(json.dumps(value))  # the C encoder lays a flat list out as '[a, b]'
+            return
+        inner = ",\n" + "  " * (depth + 1)
         out.append("[")
-        for i, item in enumerate(value):
-            out.append(("," if i else "") + inner)
+        lead = inner[1:]
+        for item in value:
+            out.append(lead)
+            lead = inner
             _encode(item, depth + 1, out)
         out.append("\n" + "  " * depth + "]")
     else:

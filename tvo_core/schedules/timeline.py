@@ -60,26 +60,42 @@ def timeline(closures: Sequence[Closure], t0: datetime, t1: datetime, tz: tzinfo
             events.setdefault(start, []).append((index, +1))
             events.setdefault(end, []).append((index, -1))
     counts = [0] * len(closures)
-    id_of = [c.id for c in closures].__getitem__
-    on: set[int] = set()  # the closures active now: only those that change are looked at
+    ids = [c.id for c in closures]
+    # The closures active now as the bits of one int: a boundary costs the changes at it, and
+    # each distinct set's ids (in the schedule's order) are worked out once and shared.
+    on = 0
+    named: dict[int, tuple[str, ...]] = {}
     starts: list[datetime] = []
     sets: list[tuple[str, ...]] = []
+    last = -1
     for left in sorted(set(events) | {t0}):
         if left >= t1:
             break
         for index, delta in events.get(left, ()):
             counts[index] += delta
             if counts[index] > 0:
-                on.add(index)
+                on |= 1 << index
             else:
-                on.discard(index)
-        ids = tuple(map(id_of, sorted(on)))
-        if not sets or sets[-1] != ids:
+                on &= ~(1 << index)
+        if on != last:
+            if on not in named:
+                named[on] = _ids_of(on, ids)
             starts.append(left)
-            sets.append(ids)
+            sets.append(named[on])
+            last = on
     ends = starts[1:] + [t1]
     segments = [Segment(a, b, ids) for a, b, ids in zip(starts, ends, sets)]
     return segments
+
+
+def _ids_of(bits: int, ids: list[str]) -> tuple[str, ...]:
+    """The ids whose bits are set, lowest bit first."""
+    out = []
+    while bits:
+        low = bits & -bits
+        out.append(ids[low.bit_length() - 1])
+        bits ^= low
+    return tuple(out)
 
 
 #: How far ahead ``next_change`` looks before saying nothing will change (a leap-day cron

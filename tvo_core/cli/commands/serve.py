@@ -52,7 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     serve.add_argument("--clock-speed", type=float, default=1.0, metavar="X", help="simulated clock speed (default 1)")
     serve.add_argument("--until", metavar="ISO", help="stop cleanly when the clock reaches this instant")
     add_json(serve)
-    serve.set_defaults(run=run)
+    serve.set_defaults(run=run, long_running=True)
 
 
 def parse_address(text: str) -> tuple[str, int]:

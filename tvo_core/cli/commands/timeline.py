@@ -28,9 +28,7 @@ def run(args: argparse.Namespace) -> Outcome:
     stamps = [iso(s.start, schedule.tz) for s in segments] + [iso(segments[-1].end, schedule.tz)] if segments else []
     payload = {
         "timezone": schedule.timezone,
-        "intervals": [
-            {"start": stamps[i], "end": stamps[i + 1], "active": list(s.active)} for i, s in enumerate(segments)
-        ],
+        "intervals": [{"start": stamps[i], "end": stamps[i + 1], "active": s.active} for i, s in enumerate(segments)],
     }
 
     def text() -> str:
