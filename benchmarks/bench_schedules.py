@@ -14,8 +14,12 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
+import statistics
+import subprocess
 import sys
 import tempfile
+import time
 from datetime import timedelta
 from pathlib import Path
 from unittest import mock
@@ -62,6 +66,49 @@ def year_of_timeline(closures: list[Closure], naive: bool) -> tuple[float, int]:
         return ms, len(out.getvalue())
 
 
+FILED_AT = "96940d9"  # main when #14 ("a year's timeline ... at least 5x faster") was filed
+
+
+def year_against_filed(closures: list[Closure]) -> tuple[float, float] | None:
+    """``tvo timeline --json`` over a year in fresh processes: this tree and the tree at
+    :data:`FILED_AT` (a git worktree), alternately, median of three; same bytes checked. None
+    without git history."""
+    with tempfile.TemporaryDirectory() as folder:
+        old = Path(folder) / "old"
+        made = subprocess.run(
+            ["git", "-C", str(ROOT), "worktree", "add", "--detach", str(old), FILED_AT], capture_output=True
+        )
+        if made.returncode:
+            return None
+        try:
+            path = Path(folder) / "year.yaml"
+            with path.open("w") as handle:
+                yaml = {"version": 1, "timezone": "UTC", "closures": [closure_to_yaml(c, TZ) for c in closures]}
+                YAML().dump(yaml, handle)
+            code = (
+                "import sys; from tvo_core.cli.main import main; sys.exit(main(['timeline', sys.argv[1], "
+                "'--from', '2026-12-14T00:00', '--to', '2027-12-14T00:00', '--json']))"
+            )
+            times: dict[Path, list[float]] = {ROOT: [], old: []}
+            outputs: dict[Path, bytes] = {}
+            for _ in range(3):
+                for tree in (ROOT, old):
+                    start = time.perf_counter()
+                    run = subprocess.run(
+                        [sys.executable, "-c", code, str(path)],
+                        capture_output=True,
+                        check=True,
+                        env={**os.environ, "PYTHONPATH": str(tree)},
+                        cwd=folder,
+                    )
+                    times[tree].append((time.perf_counter() - start) * 1000)
+                    outputs[tree] = run.stdout
+            assert outputs[ROOT] == outputs[old], "the same JSON, byte for byte"
+            return statistics.median(times[ROOT]), statistics.median(times[old])
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)], capture_output=True)
+
+
 def main() -> None:
     rng = np.random.default_rng(1)
     base = load_map(ROOT / "maps" / "building.yaml").blocked()
@@ -77,6 +124,7 @@ def main() -> None:
     year_ms, year_bytes = year_of_timeline(year, naive=False)
     naive_ms, naive_bytes = year_of_timeline(year, naive=True)
     assert year_bytes == naive_bytes
+    filed = year_against_filed(year)
     rows = [
         [
             "effective grid, 100 active closures, 1279x1327",
@@ -97,6 +145,15 @@ def main() -> None:
             ">= 5x",
         ],
     ]
+    if filed is not None:
+        rows.append(
+            [
+                "the same, each in a fresh process (median of 3)",
+                f"{filed[0]:.0f} ms",
+                f"{filed[1]:.0f} ms (tvo at {FILED_AT}, when #14 was filed), {filed[1] / filed[0]:.1f}x",
+                ">= 5x",
+            ]
+        )
     print(table(rows, ["what", "tvo", "peer in the same run", "target"]))
 
 
