@@ -114,6 +114,24 @@ def test_inflation_is_the_squares_rule(seed, radius):
             assert grown[y, x] == (nearest <= radius), (x, y, nearest, radius)
 
 
+@settings(max_examples=fuzz_examples(60), deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.one_of(st.floats(0.05, 12.0), st.integers(1, 12).map(float), st.integers(1, 144).map(math.sqrt)),
+)
+def test_inflating_by_rows_gives_the_distance_transforms_cells(seed, radius):
+    """The row-shift dilation (small bodies) against one Euclidean distance transform (the
+    rule as first written, still used for large ones), radii on a lattice distance included."""
+    from scipy.ndimage import binary_dilation, distance_transform_edt
+
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((37, 41)) < rng.uniform(0.002, 0.05)
+    blocked[rng.integers(37), :] |= rng.random() < 0.3  # a wall across, now and then
+    around = binary_dilation(blocked, structure=np.ones((3, 3), bool))
+    want = distance_transform_edt(~around) <= radius if blocked.any() else blocked
+    assert np.array_equal(inflate(blocked, radius), want)
+
+
 @settings(max_examples=fuzz_examples(40), deadline=None)
 @given(st.integers(0, 30), st.integers(0, 30), st.integers(1, 8), st.integers(1, 8), st.floats(0.0, 4.0))
 def test_a_closure_grows_by_the_same_rule(x, y, w, h, radius):

@@ -25,15 +25,57 @@ from ..maps.geometry import Rect
 from ..maps.grid import OccupancyGrid
 from ..maps.polygon import Shape
 
+#: Up to this radius (cells) a body is inflated by shifting rows, about 4 r + 1 passes over the
+#: map; beyond it one distance transform is cheaper. Both give exactly the same cells.
+SHIFT_RADIUS = 32
+
 
 def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
     """Cells whose square lies within ``radius_cells`` of a blocked cell's square (a new array)."""
     if radius_cells <= 0 or not blocked.any():
         return blocked.copy()
-    from scipy.ndimage import binary_dilation, distance_transform_edt  # only when inflation is asked for
+    around = _dilate_3x3(np.asarray(blocked, bool))
+    if radius_cells > SHIFT_RADIUS:
+        from scipy.ndimage import distance_transform_edt  # only for bodies this large
 
-    around = binary_dilation(blocked, structure=np.ones((3, 3), bool))
-    return distance_transform_edt(~around) <= radius_cells
+        return distance_transform_edt(~around) <= radius_cells
+    return _dilate_disc(around, radius_cells)
+
+
+def _dilate_3x3(cells: np.ndarray) -> np.ndarray:
+    """Every cell next to (or on) a set one, the eight neighbours included: rows, then columns."""
+    across = cells.copy()
+    across[:, 1:] |= cells[:, :-1]
+    across[:, :-1] |= cells[:, 1:]
+    out = across.copy()
+    out[1:] |= across[:-1]
+    out[:-1] |= across[1:]
+    return out
+
+
+def _dilate_disc(cells: np.ndarray, radius: float) -> np.ndarray:
+    """Every cell whose centre is within ``radius`` of a set cell's centre (the offsets that
+    ``hypot(dx, dy) <= radius`` admits, as grow_rect tests them): each row of the disc is a run
+    of columns, so the set cells are widened one column at a time and the run of each width
+    laid over the rows at that height."""
+    reach = int(math.floor(radius))
+    dy = np.arange(-reach, reach + 1)
+    dx = np.arange(reach + 1)
+    inside = np.hypot(dy[:, None], dx[None, :]) <= radius
+    half = inside.sum(axis=1) - 1  # the run at height dy covers |dx| <= half[dy]
+    h = cells.shape[0]
+    out = np.zeros_like(cells)
+    wide = cells.copy()
+    for width in range(reach + 1):
+        if width:
+            wide[:, width:] |= cells[:, :-width]
+            wide[:, :-width] |= cells[:, width:]
+        for shift in dy[half == width]:
+            if shift >= 0:
+                out[shift:] |= wide[: h - shift]
+            else:
+                out[:shift] |= wide[-shift:]
+    return out
 
 
 def grow_rect(out: np.ndarray, rect: Rect, radius_cells: float) -> None:
