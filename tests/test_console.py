@@ -635,13 +635,11 @@ async def test_a_live_clock_with_an_idle_robot_says_run_and_space_sets_the_robot
         assert screen.clock.running and not screen.driver.driving
         assert "Run" in footer_words() and "Pause" not in footer_words()
         await pilot.press("space")
-        await settle(pilot)
+        await until(pilot, lambda: "Pause" in footer_words() and "Run" not in footer_words())
         assert screen.clock.running and (screen.driver.driving or screen.driver.preparing)
-        assert "Pause" in footer_words() and "Run" not in footer_words()
         await pilot.press("space")
-        await settle(pilot)
+        await until(pilot, lambda: "Run" in footer_words() and "Pause" not in footer_words())
         assert not screen.clock.running
-        assert "Run" in footer_words() and "Pause" not in footer_words()
 
 
 @pytest.mark.parametrize("size", [(80, 24), (120, 40)])

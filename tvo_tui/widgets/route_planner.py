@@ -69,13 +69,6 @@ class RoutePlanner(Widget):
     @work(thread=True, exclusive=True, group="plan")
     def _plan(self, key: Hashable, start: Point, goal: Point, active: tuple[Closure, ...]) -> None:
         base = self.body.base()  # inflated for the robot's body once, here in the worker
-        if (start, goal) in self._baselines:
-            baseline = self._baselines[(start, goal)]
-        else:
-            try:
-                baseline = plan(base, start, goal).length
-            except NoPathError:
-                baseline = None
         gaps: list[Gap] = []
         try:
             for which, end in (("start", start), ("goal", goal)):  # in the CLI's words: occupied, unknown, too close
@@ -84,8 +77,17 @@ class RoutePlanner(Widget):
             gaps = gaps_used(self.body.walls(), active, path.cells, self.body.grid.resolution)
         except NoPathError as exc:  # the same words as 'tvo plan': which end, which closures
             path, error = None, str(exc)
-        self._baselines[(start, goal)] = baseline
-        self.post_message(self.Ready(key, path, error, baseline, gaps))
+        if (start, goal) not in self._baselines:
+            if active:  # the route first; the length without closures to compare it with next
+                self.post_message(self.Ready(key, path, error, None, gaps))
+                try:
+                    baseline: float | None = plan(base, start, goal).length
+                except NoPathError:
+                    baseline = None
+            else:  # nothing closed: the route is the baseline
+                baseline = path.length if path is not None else None
+            self._baselines[(start, goal)] = baseline
+        self.post_message(self.Ready(key, path, error, self._baselines[(start, goal)], gaps))
 
     def on_route_planner_ready(self, message: Ready) -> None:
         if message.key != self._key:
