@@ -34,6 +34,7 @@ from benchmarks._common import ROOT, SHARED, best_of, table  # noqa: E402
 from benchmarks.peers import far_pair, numba_astar  # noqa: E402
 from tvo_core.cli.main import main as tvo  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
+from tvo_core.planning import _compiled  # noqa: E402
 from tvo_core.planning.planner import plan  # noqa: E402
 
 
@@ -125,11 +126,12 @@ def scale() -> dict | None:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--cold", action="store_true", help="only the fresh-process figures")
     args = parser.parse_args()
     numba_astar(np.zeros((2, 2), bool), 0, 0, 1, 1)  # compile (or load) the peer before timing it
     rows, report = [], []
     with tempfile.TemporaryDirectory() as folder:
-        for name, map_path in maps():
+        for name, map_path in [] if args.cold else maps():
             blocked = load_map(map_path).blocked()
             start, goal = far_pair(blocked)
             schedule, closed = schedule_for(map_path, blocked, start, goal, Path(folder))
@@ -150,16 +152,22 @@ def main() -> None:
     cold = {
         "python_import_numpy_ms": fresh([sys.executable, "-c", "import numpy"]),
         "tvo_plan_demo_ms": fresh([TVO, *demo]),
+        "tvo_plan_demo_robot_ms": fresh([TVO, *demo, "--robot", "turtlebot"]),
         "tvo_check_demo_ms": fresh([TVO, "check", "schedules/lunch.yaml"]),
+        "compiled_ahead": _compiled.load() is not None,
     }
-    big = scale()
+    big = None if args.cold else scale()
     if args.json:
         print(json.dumps({"maps": report, "cold_start": cold, "scale": big}, indent=2))
         return
     print(table(rows, ["map", "size", "length", "tvo plan_ms", "numba A* ms", "speed-up", "same length"]))
     print(
-        f"\nfresh process: python -c 'import numpy' {cold['python_import_numpy_ms']:.0f} ms, "
-        f"tvo plan on the demo {cold['tvo_plan_demo_ms']:.0f} ms, tvo check {cold['tvo_check_demo_ms']:.0f} ms"
+        f"\nfresh process (best of 5): python -c 'import numpy' {cold['python_import_numpy_ms']:.0f} ms, "
+        f"tvo plan on the demo {cold['tvo_plan_demo_ms']:.0f} ms "
+        f"({cold['tvo_plan_demo_ms'] / cold['python_import_numpy_ms']:.1f}x), "
+        f"with --robot turtlebot {cold['tvo_plan_demo_robot_ms']:.0f} ms, "
+        f"tvo check {cold['tvo_check_demo_ms']:.0f} ms; search compiled ahead of time: "
+        f"{'yes' if cold['compiled_ahead'] else 'no (numba at run time)'}"
     )
     if big:
         print(

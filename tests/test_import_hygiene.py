@@ -6,6 +6,8 @@ import re
 import subprocess
 import sys
 
+import pytest
+
 import tvo_core
 
 CORE = pathlib.Path(tvo_core.__path__[0])
@@ -40,6 +42,26 @@ def test_the_console_and_the_light_commands_load_no_numba():
         [sys.executable, "-c", code, str(SCHEDULES / "lunch.yaml")], capture_output=True, text=True, check=True
     )
     assert out.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_a_plan_in_a_fresh_process_loads_no_numba_when_the_install_compiled_the_search():
+    from tvo_core.data import MAPS, SCHEDULES
+    from tvo_core.planning import _compiled
+
+    if _compiled.load() is None:
+        pytest.skip("the install did not compile the kernels ahead of time")
+    code = (
+        "import sys\nfrom tvo_core.cli.main import main\n"
+        "main(['plan', sys.argv[1], '--schedule', sys.argv[2], '--start', 'S', '--goal', 'G', '--at', '12:00'])\n"
+        "print(sorted(n for n in sys.modules if n.split('.')[0] in ('numba', 'llvmlite', 'scipy')))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(MAPS / "building.yaml"), str(SCHEDULES / "lunch.yaml")],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert "2451" in out.stdout and out.stdout.strip().splitlines()[-1] == "[]"
 
 
 #: Reading a clock to tell the time is forbidden in the core; timing how long work takes is not.

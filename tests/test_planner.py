@@ -133,6 +133,41 @@ def test_interpreted_kernel_gives_identical_results(algorithm):
         assert fast.length == slow.length and fast.expanded == slow.expanded
 
 
+def test_ahead_of_time_just_in_time_and_cpython_kernels_agree(monkeypatch):
+    """The install's compiled search (numba.pycc), numba's just-in-time one (the fallback) and
+    CPython running the same code give the same path, cell for cell."""
+    from tvo_core.planning import _compiled, planner
+
+    if _compiled.load() is None:
+        pytest.skip("the install did not compile the kernels ahead of time")
+    rng = np.random.default_rng(11)
+    for _ in range(8):
+        blocked = rng.random((33, 47)) < 0.3
+        blocked[0, 0] = blocked[-1, -1] = False
+        answers = []
+        for how in ("ahead", "jit", "cpython"):
+            if how == "jit":
+                monkeypatch.setattr(_compiled, "load", lambda: None)
+            try:
+                path = planner.plan(blocked, (0, 0), (46, 32), compiled=how != "cpython")
+                answers.append((path.cells.tolist(), path.length, path.expanded))
+            except NoPathError as exc:
+                answers.append(str(exc))
+        monkeypatch.undo()
+        assert answers[0] == answers[1] == answers[2]
+
+
+def test_a_kernel_edited_after_the_install_is_not_run_stale(tmp_path, monkeypatch):
+    from tvo_core.planning import _compiled
+
+    for name in _compiled.SOURCES:
+        (tmp_path / name).write_bytes((_compiled.HERE / name).read_bytes())
+    monkeypatch.setattr(_compiled, "HERE", tmp_path)
+    built_for = _compiled.module_name()
+    (tmp_path / "_jps.py").write_text((tmp_path / "_jps.py").read_text() + "\n# edited\n")
+    assert _compiled.module_name() != built_for, "the extension's name follows the sources"
+
+
 @st.composite
 def grids(draw):
     h = draw(st.integers(1, 14))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Sequence
 from datetime import datetime, timezone
@@ -12,8 +13,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     from . import console_cli, web_cli
 
-    # The one place the command line reads the clock; the core takes it as an argument.
-    return cli_main(argv, now=datetime.now(timezone.utc), extra=(console_cli.register, web_cli.register))
+    try:
+        # The one place the command line reads the clock; the core takes it as an argument.
+        return cli_main(argv, now=datetime.now(timezone.utc), extra=(console_cli.register, web_cli.register))
+    except BrokenPipeError:  # 'tvo timeline ... | head': the reader has what it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import importlib
 import os
 import re
 import sys
@@ -22,12 +23,13 @@ from pathlib import Path
 
 from .. import __version__
 from ..errors import NoPathError, TvoError
-from .commands import check, export, forecast, impact, plan, reproduce, serve, simulate, timeline
-from .commands import map as map_command
 from .options import Parser
 from .output import EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Outcome, emit
 
-COMMANDS = (map_command, plan, check, timeline, forecast, impact, export, simulate, serve, reproduce)
+#: The core's commands: each is the module of its name in ``.commands``, whose ``register``
+#: adds it. Only the command being run is imported (``tvo --help`` imports them all): a plan
+#: in a fresh process need not load the service's HTTP server.
+COMMANDS = ("map", "plan", "check", "timeline", "forecast", "impact", "export", "simulate", "serve", "reproduce")
 DEFAULT_COMMAND = "console"
 ONE_SHOT_GC_THRESHOLD = 200_000  # allocations between young collections (Python: 700)
 Register = Callable[[argparse._SubParsersAction], None]
@@ -57,8 +59,13 @@ class _Help(argparse.Action):
         parser.exit()
 
 
-def build_parser(extra: Sequence[Register] = ()) -> Parser:
-    """The whole tree: the core's commands plus those that ``extra`` registers (the console)."""
+def _register(name: str, sub: argparse._SubParsersAction) -> None:
+    importlib.import_module(f"{__package__}.commands.{name}").register(sub)
+
+
+def build_parser(extra: Sequence[Register] = (), only: str | None = None) -> Parser:
+    """The tree: the core's commands (or ``only`` that one of them, with every name still
+    known) plus those that ``extra`` registers (the console)."""
     parser = Parser(
         prog="tvo",
         description="Transient Virtual Obstacles: close passages on a robot's map for a time window.",
@@ -69,9 +76,12 @@ def build_parser(extra: Sequence[Register] = ()) -> Parser:
     parser.add_argument("-h", "--help", action=_Help)
     parser.add_argument("--version", action="version", version=f"tvo {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
-    for register in (*(extra or ()), *(c.register for c in COMMANDS)):
+    for register in extra or ():
         register(sub)
-    parser.command_names = frozenset(sub.choices)
+    for name in COMMANDS:
+        if only is None or name == only:
+            _register(name, sub)
+    parser.command_names = frozenset(sub.choices) | frozenset(COMMANDS)
     parser.default_parser = sub.choices.get(DEFAULT_COMMAND)
     return parser
 
@@ -113,9 +123,10 @@ def _looks_like_file(word: str) -> bool:
 def main(argv: Sequence[str] | None = None, *, now: datetime | None = None, extra: Sequence[Register] = ()) -> int:
     """Run one command. ``now`` is the current time, passed in by the entry point: the core
     never reads the clock (it is used for warnings such as a one-off window in the past)."""
-    parser = build_parser(extra)
-    names = set(parser.command_names)
+    names = set(COMMANDS) | set(build_parser(extra, only="").command_names)
     args_list = _with_default_command(list(sys.argv[1:] if argv is None else argv), names)
+    word = args_list[0] if args_list else ""
+    parser = build_parser(extra, only=word if word in COMMANDS or word in names else None)
     if args_list and not args_list[0].startswith("-") and args_list[0] not in names:
         listed = ", ".join(sorted(names))
         print(

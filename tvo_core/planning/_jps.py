@@ -33,24 +33,10 @@ from ._astar import FOUND, HEAP_FULL, NOT_FOUND, SQRT2, _octile, _pop, _push
 EAST, WEST, SOUTH, NORTH = 0, 1, 2, 3  # +x, -x, +y (down the image), -y
 
 
-def pad(blocked: np.ndarray) -> np.ndarray:
-    """The grid as uint8 with a blocked border one cell wide, so the kernels need no bounds
-    checks: every coordinate inside them is shifted by (1, 1)."""
-    h, w = blocked.shape
-    grid = np.ones((h + 2, w + 2), np.uint8)
-    grid[1:-1, 1:-1] = blocked
-    return grid
-
-
 #: Memo entries are int16: 0 unknown; d > 0 the next jump point is d cells ahead; -(k + 1) the
 #: wall comes after k free cells. A run too long for int16 is left unknown near its start and
 #: walked again when needed: slower on a corridor over 32,000 cells, never wrong.
 MEMO_LIMIT = 32767
-
-
-def new_memo(grid: np.ndarray) -> np.ndarray:
-    """An empty jump memo for a padded grid: (4, H, W) int16 zeros, allocated lazily."""
-    return np.zeros((4,) + grid.shape, np.int16)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

@@ -12,11 +12,13 @@ import math
 import threading
 import time
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
 from ..errors import NoPathError
 from ..maps.grid import OccupancyGrid
+from . import _compiled
 from .footprint import inflate
 
 SQRT2 = math.sqrt(2.0)
@@ -76,12 +78,39 @@ FOUND, NOT_FOUND, HEAP_FULL = 1, 0, -1  # the kernels' status codes (see astar_k
 
 
 def _kernels():
-    """The compiled search modules, imported on first use: numba's import and cache load cost
-    a few hundred milliseconds that a console should not spend before its first frame."""
+    """The just-in-time search modules, imported on first use: numba's import and cache load
+    cost a few hundred milliseconds that a console should not spend before its first frame."""
     from . import _astar as astar_kernel
     from . import _jps as jps_kernel
 
     return astar_kernel, jps_kernel
+
+
+def _search_kernels(algorithm: str, compiled: bool) -> tuple[Any, Any]:
+    """The search and trace functions: jump point search compiled ahead of time when the
+    install built it (no numba to load, see :mod:`._compiled`), else numba's, else CPython's."""
+    if algorithm == "jps" and compiled:
+        ahead = _compiled.load()
+        if ahead is not None:
+            return ahead.jps, ahead.trace
+    module = _kernels()[0 if algorithm == "astar" else 1]
+    search, trace = getattr(module, algorithm), module.trace
+    return (search, trace) if compiled else (search.py_func, trace.py_func)
+
+
+def pad(blocked: np.ndarray) -> np.ndarray:
+    """The grid as uint8 with a blocked border one cell wide, so the JPS kernel needs no bounds
+    checks: every coordinate inside it is shifted by (1, 1)."""
+    h, w = blocked.shape
+    grid = np.ones((h + 2, w + 2), np.uint8)
+    grid[1:-1, 1:-1] = blocked
+    return grid
+
+
+def new_memo(grid: np.ndarray) -> np.ndarray:
+    """An empty jump memo for a padded grid: (4, H, W) int16 zeros, allocated lazily (the
+    entries are described in :mod:`._jps`)."""
+    return np.zeros((4,) + grid.shape, np.int16)
 
 
 def _empty_heap(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -120,7 +149,7 @@ def warm_up(algorithm: str = "jps") -> None:
     """Load the compiled kernels (from numba's cache) now, so timings are the search's own.
     Threads that ask at once (the console's workers) load them once, behind a lock."""
     with _warm_lock:
-        if algorithm in _warm:
+        if algorithm in _warm or (algorithm == "jps" and _compiled.load() is not None):
             return
         astar_kernel, jps_kernel = _kernels()
         if algorithm == "jps":
@@ -154,20 +183,15 @@ class Planner:
         self.compiled = compiled
         if compiled and not _warm:
             warm_up(algorithm)
-        astar_kernel, jps_kernel = _kernels()
-        self._modules = {"astar": astar_kernel, "jps": jps_kernel}
+        self._search_kernel, self._trace = _search_kernels(algorithm, compiled)
         t0 = time.perf_counter()
         if algorithm == "jps":
-            self.grid = jps_kernel.pad(blocked)  # coordinates inside shift by (1, 1)
-            self.memo = jps_kernel.new_memo(self.grid)
+            self.grid = pad(blocked)  # coordinates inside shift by (1, 1)
+            self.memo = new_memo(self.grid)
         else:
             self.grid = np.ascontiguousarray(blocked, dtype=np.uint8)
         self.prepare_ms = (time.perf_counter() - t0) * 1000.0
         self._scratch: _Scratch | None = None
-
-    def _kernel(self, name: str):
-        function = getattr(self._modules[self.algorithm], name)
-        return function if self.compiled else function.py_func
 
     def _search(self, ends: tuple[int, int, int, int]) -> tuple[int, int, np.ndarray]:
         h, w = self.grid.shape
@@ -175,11 +199,11 @@ class Planner:
             parent = np.empty(h * w, dtype=np.int64)
             capacity = min(2 * h * w + 16, _HEAP_START)
             while True:
-                status, expanded = self._kernel("astar")(self.grid, *ends, parent, *_empty_heap(capacity))
+                status, expanded = self._search_kernel(self.grid, *ends, parent, *_empty_heap(capacity))
                 if status != HEAP_FULL:
                     return status, expanded, parent
                 capacity *= 4
-        search = self._kernel("jps")
+        search = self._search_kernel
         if self._scratch is None:
             self._scratch = _Scratch.for_cells(h * w, min(2 * h * w + 16, _HEAP_START))
         while True:
@@ -207,7 +231,7 @@ class Planner:
                 f"no path from {_describe(start)} to {_describe(goal)}: they are not connected "
                 f"({expanded:,} cells expanded from the start)"
             )
-        cells = self._kernel("trace")(parent, ends[3] * w + ends[2], w)
+        cells = self._trace(parent, ends[3] * w + ends[2], w)
         if shift:
             cells -= shift
         return Path(cells=cells, length=path_length(cells), expanded=int(expanded), elapsed_ms=elapsed)

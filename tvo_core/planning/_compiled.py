@@ -1,0 +1,64 @@
+"""The jump point search compiled ahead of time, when the install could build it.
+
+A fresh process that plans once (``tvo plan``, the console's first route) would otherwise spend
+most of its time importing numba and loading its cached kernels (about 0.5 s), not searching.
+``pip install`` builds the kernels of :mod:`._jps` into a C extension with ``numba.pycc``
+(see ``setup.py``); the extension needs only numpy, so planning loads it in milliseconds.
+
+The extension is named after a hash of the kernel sources and of the signatures it was built
+with, so a kernel edited after the install never runs stale: the name no longer matches and
+tvo falls back to numba's just-in-time kernels, which are the same code. Without a C compiler
+the install goes on without the extension, and tvo plans the same way, only slower to start.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+from pathlib import Path
+from types import ModuleType
+
+HERE = Path(__file__).resolve().parent
+SOURCES = ("_jps.py", "_astar.py", "_compiled.py")  # the kernels, and these signatures
+#: Exported kernels and their numba signatures: arrays C-contiguous, as the Planner makes them.
+SIGNATURES = {
+    "jps": (
+        "UniTuple(i8, 2)(u1[:, ::1], i2[:, :, ::1], i8, i8, i8, i8, i4[::1], f8[::1], u1[::1], i4[::1],"
+        " f8[::1], f8[::1], i8[::1], i8[::1])"
+    ),
+    "trace": "i8[:, ::1](i4[::1], i8, i8)",
+}
+_loaded: list[ModuleType | None] = []
+
+
+def module_name() -> str:
+    """The extension's name for the kernel sources as they are now."""
+    digest = hashlib.sha256()
+    for name in SOURCES:
+        digest.update((HERE / name).read_bytes())
+    return f"_jps_aot_{digest.hexdigest()[:16]}"
+
+
+def load() -> ModuleType | None:
+    """The compiled kernels (``jps``, ``trace``) if the install built them for these sources."""
+    if not _loaded:
+        try:
+            _loaded.append(importlib.import_module(f"{__package__}.{module_name()}"))
+        except (ImportError, OSError):
+            _loaded.append(None)
+    return _loaded[0]
+
+
+def build(output_dir: Path) -> Path:
+    """Compile the kernels into ``output_dir`` (this imports numba: for the install only)."""
+    from numba.pycc import CC
+
+    from . import _jps
+
+    cc = CC(module_name())
+    cc.output_dir = str(output_dir)
+    cc.verbose = False
+    for name, signature in SIGNATURES.items():
+        cc.export(name, signature)(getattr(_jps, name).py_func)
+    cc.compile()
+    return output_dir / module_name()
