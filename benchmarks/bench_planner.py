@@ -242,7 +242,9 @@ def main() -> None:
             ],
         )
     )
-    print(f"\nfirst search in a fresh process, imports and JIT cache load included: {first:.0f} ms")
+    print(
+        f"\nfirst search in a fresh process, imports included (and numba's cache load without an ahead-of-time build): {first:.0f} ms"
+    )
     if memory:
         print(
             f"4000 x 4000 warehouse PNG: loads in {memory[0]:.0f} ms, peak {memory[1]:.2f} bytes per cell above the baseline"

@@ -33,9 +33,13 @@ def test_nothing_writable_falls_back_to_a_folder_of_its_own_and_says_so(monkeypa
 
 
 def test_plan_runs_in_a_fresh_process_with_numba_pointed_at_its_own_folder(tmp_path):
-    """The fallback's folder works for a real compile and search (a fresh cache there)."""
+    """The fallback's folder works for a real compile and search (a fresh cache there). The A*
+    kernel is always numba's (the install may have compiled the jump point search ahead of time)."""
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), HOME=str(tmp_path / "no-home"))
-    code = "from tvo_core.planning.planner import plan; import numpy as np; print(plan(np.zeros((5, 5), bool), (0, 0), (4, 4)).length)"
+    code = (
+        "from tvo_core.planning.planner import plan; import numpy as np; "
+        "print(plan(np.zeros((5, 5), bool), (0, 0), (4, 4), algorithm='astar').length)"
+    )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     assert abs(float(out.stdout) - 4 * 2**0.5) < 1e-9
