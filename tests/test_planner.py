@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -155,6 +156,46 @@ def test_ahead_of_time_just_in_time_and_cpython_kernels_agree(monkeypatch):
                 answers.append(str(exc))
         monkeypatch.undo()
         assert answers[0] == answers[1] == answers[2]
+
+
+def test_the_compiled_search_lets_other_threads_run():
+    """As numba's kernels do (``nogil``): the console plans in a worker while it draws. With a
+    long switch interval another thread can run Python only when the GIL is let go, so its
+    timestamps fall inside the search only if the compiled search releases it."""
+    import threading
+    import time
+
+    from tvo_core.planning import _compiled, planner
+
+    ahead = _compiled.load()
+    if ahead is None:
+        pytest.skip("the install did not compile the kernels ahead of time")
+    blocked = np.zeros((1200, 1200), bool)
+    blocked[::4, 1:-1] = True  # a serpentine: the search walks the whole map
+    blocked[::8, 1] = blocked[4::8, -2] = False
+    grid = planner.pad(blocked)
+    memo = planner.new_memo(grid)
+    s = planner._Scratch.for_cells(grid.size, 2 * grid.size + 16)
+    window: list[float] = []
+
+    def run() -> None:
+        window.append(time.perf_counter())
+        ahead.jps(grid, memo, 1, 1, 1200, 1200, s.parent, s.g_cost, s.state, s.opened, *s.heap, s.stack)
+        window.append(time.perf_counter())
+
+    before = sys.getswitchinterval()
+    sys.setswitchinterval(0.5)
+    try:
+        worker = threading.Thread(target=run)
+        stamps = []
+        worker.start()
+        while worker.is_alive():
+            stamps.append(time.perf_counter())
+        worker.join()
+    finally:
+        sys.setswitchinterval(before)
+    assert window[1] - window[0] > 0.005, "the search ran long enough to tell"
+    assert any(window[0] < t < window[1] for t in stamps), "another thread ran while the search did"
 
 
 def test_a_kernel_edited_after_the_install_is_not_run_stale(tmp_path, monkeypatch):

@@ -51,14 +51,26 @@ def load() -> ModuleType | None:
 
 def build(output_dir: Path) -> Path:
     """Compile the kernels into ``output_dir`` (this imports numba: for the install only)."""
-    from numba.pycc import CC
+    from unittest import mock
+
+    from numba.pycc import CC, compiler
 
     from . import _jps
+
+    class KernelFlags(compiler.Flags):  # type: ignore[misc]  # numba has no stubs
+        """As the kernels' own ``njit`` flags: the GIL released (the console plans in a worker
+        while it draws) and numpy's error model. pycc takes no flags, so its own are replaced."""
+
+        def __init__(self, *args: object, **kwargs: object) -> None:
+            super().__init__(*args, **kwargs)
+            self.release_gil = True
+            self.error_model = "numpy"
 
     cc = CC(module_name())
     cc.output_dir = str(output_dir)
     cc.verbose = False
     for name, signature in SIGNATURES.items():
         cc.export(name, signature)(getattr(_jps, name).py_func)
-    cc.compile()
+    with mock.patch.object(compiler, "Flags", KernelFlags):
+        cc.compile()
     return output_dir / module_name()
