@@ -17,6 +17,7 @@ import hashlib
 import importlib
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
 HERE = Path(__file__).resolve().parent
 SOURCES = ("_jps.py", "_astar.py", "_compiled.py")  # the kernels, and these signatures
@@ -57,14 +58,15 @@ def build(output_dir: Path) -> Path:
 
     from . import _jps
 
-    class KernelFlags(compiler.Flags):  # type: ignore[misc]  # numba has no stubs
+    class KernelFlags(compiler.Flags):
         """As the kernels' own ``njit`` flags: the GIL released (the console plans in a worker
         while it draws) and numpy's error model. pycc takes no flags, so its own are replaced."""
 
         def __init__(self, *args: object, **kwargs: object) -> None:
             super().__init__(*args, **kwargs)
-            self.release_gil = True
-            self.error_model = "numpy"
+            options: Any = self  # numba types these as its Option descriptors
+            options.release_gil = True
+            options.error_model = "numpy"
 
     cc = CC(module_name())
     cc.output_dir = str(output_dir)
