@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import sys
 
 import numpy as np
@@ -196,6 +197,15 @@ def test_the_compiled_search_lets_other_threads_run():
         sys.setswitchinterval(before)
     assert window[1] - window[0] > 0.005, "the search ran long enough to tell"
     assert any(window[0] < t < window[1] for t in stamps), "another thread ran while the search did"
+
+
+@pytest.mark.skipif(os.environ.get("CI") != "true", reason="an install without a C compiler falls back to numba")
+def test_ci_installs_compile_the_search_ahead_of_time():
+    """On CI (which has gcc) the install must have built the extension, or the tests above
+    that hold it to the other kernels would skip unseen."""
+    from tvo_core.planning import _compiled
+
+    assert _compiled.load() is not None, f"no {_compiled.module_name()} built by pip install (see setup.py)"
 
 
 def test_a_kernel_edited_after_the_install_is_not_run_stale(tmp_path, monkeypatch):
