@@ -281,7 +281,9 @@ async def test_the_console_says_a_box_cuts_off_a_room_and_asks_before_saving_it(
         await pilot.pause(0.5)
         await settle(pilot)
         panel = screen.query_one("#drawing-impact")
-        assert panel.cut_off_places() == ("E",) and "cuts off E" in str(panel.render())
+        shown = str(panel.render())
+        assert panel.cut_off_places() == ("E",) and "If closed now:" in shown and "cuts off E" in shown
+        assert "09:00" not in shown, "a box being drawn has no windows yet: no times"
         await pilot.press("enter")
         await settle(pilot)
         dialog = app.screen

@@ -96,7 +96,7 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
             yield MapView(self.grid, id="map")
             with Vertical(id="side"):
                 yield ClosureList(id="closures")
-                yield ImpactPanel(id="drawing-impact")
+                yield ImpactPanel(id="drawing-impact", now=True)
                 yield PlaceList(id="places")
                 yield ServeStatus(id="serve")
         yield Timeline(id="timeline")

@@ -38,8 +38,8 @@ class Site:
     end: datetime
 
 
-def summary(effects: Sequence[Effect], tz: tzinfo) -> list[tuple[str, str]]:
-    """(style, line) per distinct effect, worst first, with when it first happens."""
+def summary(effects: Sequence[Effect], tz: tzinfo, *, spans: bool = True) -> list[tuple[str, str]]:
+    """(style, line) per distinct effect, worst first, with when it first happens (``spans``)."""
     rank = {"inside": 0, "cut_off": 1, "unreachable": 2, "longer": 3}
     seen: dict[str, Effect] = {}
     for effect in sorted(effects, key=lambda e: (rank[e.kind], e.start)):
@@ -47,7 +47,8 @@ def summary(effects: Sequence[Effect], tz: tzinfo) -> list[tuple[str, str]]:
     out = []
     for words, e in seen.items():
         style = "bold red" if e.kind in ("inside", "cut_off", "unreachable") else "yellow"
-        out.append((style, f"{words} {e.start.astimezone(tz):%H:%M}-{e.end.astimezone(tz):%H:%M}"))
+        when = f" {e.start.astimezone(tz):%H:%M}-{e.end.astimezone(tz):%H:%M}" if spans else ""
+        out.append((style, words + when))
     return out
 
 
@@ -64,9 +65,12 @@ class ImpactPanel(Widget):
         key: Hashable
         effects: tuple[Effect, ...]
 
-    def __init__(self, **kwargs: object) -> None:
+    def __init__(self, *, now: bool = False, **kwargs: object) -> None:
+        """``now``: the candidate is asked about the present only (a box being drawn has no
+        windows yet), so its effects are said without times."""
         super().__init__(**kwargs)  # type: ignore[arg-type]
         self._key: Hashable = None
+        self.now = now
 
     def request(self, key: Hashable, site: Site | None, candidate: Closure | None) -> None:
         """Work out what ``candidate`` adds to ``site`` (nothing to show without places)."""
@@ -108,12 +112,13 @@ class ImpactPanel(Widget):
     def render(self) -> Text:
         if self._key is None or self.tz is None:
             return Text("")
+        heading = "If closed now:" if self.now else "What it would do:"
         if self.effects is None:
-            return Text("What it would do: working it out…", style="dim")
+            return Text(f"{heading} working it out…", style="dim")
         if not self.effects:
-            return Text("What it would do: no route longer, nothing cut off", style="green")
-        lines = summary(self.effects, self.tz)
-        text = Text("What it would do:", style="bold")
+            return Text(f"{heading} no route longer, nothing cut off", style="green")
+        lines = summary(self.effects, self.tz, spans=not self.now)
+        text = Text(heading, style="bold")
         for style, line in lines[:SHOWN]:
             text.append("\n  " + line, style=style)
         if len(lines) > SHOWN:
