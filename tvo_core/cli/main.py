@@ -126,7 +126,7 @@ def main(argv: Sequence[str] | None = None, *, now: datetime | None = None, extr
     names = set(COMMANDS) | set(build_parser(extra, only="").command_names)
     args_list = _with_default_command(list(sys.argv[1:] if argv is None else argv), names)
     word = args_list[0] if args_list else ""
-    parser = build_parser(extra, only=word if word in COMMANDS or word in names else None)
+    parser = build_parser(extra, only=word if word in names else None)  # --help, a typo: all of them
     if args_list and not args_list[0].startswith("-") and args_list[0] not in names:
         listed = ", ".join(sorted(names))
         print(
