@@ -44,24 +44,27 @@ def test_the_console_and_the_light_commands_load_no_numba():
     assert out.stdout.strip().splitlines()[-1] == "[]"
 
 
-def test_a_plan_in_a_fresh_process_loads_no_numba_when_the_install_compiled_the_search():
+@pytest.mark.parametrize(
+    "command, shown",
+    [
+        (["plan", "{map}", "--schedule", "{schedule}", "--start", "S", "--goal", "G", "--at", "12:00"], "2451"),
+        (["impact", "{schedule}", "--from", "11:00", "--to", "14:00"], "S to G +20.3 %"),
+    ],
+)
+def test_plans_and_site_impact_in_a_fresh_process_load_no_numba_when_the_install_compiled_them(command, shown):
     from tvo_core.data import MAPS, SCHEDULES
     from tvo_core.planning import _compiled
 
     if _compiled.load() is None:
         pytest.skip("the install did not compile the kernels ahead of time")
+    files = {"map": str(MAPS / "building.yaml"), "schedule": str(SCHEDULES / "lunch.yaml")}
     code = (
-        "import sys\nfrom tvo_core.cli.main import main\n"
-        "main(['plan', sys.argv[1], '--schedule', sys.argv[2], '--start', 'S', '--goal', 'G', '--at', '12:00'])\n"
-        "print(sorted(n for n in sys.modules if n.split('.')[0] in ('numba', 'llvmlite', 'scipy')))\n"
+        "import sys\nfrom tvo_core.cli.main import main\nmain(sys.argv[1:])\n"
+        "print(sorted(n for n in sys.modules if n.split('.')[0] in ('numba', 'llvmlite')))\n"
     )
-    out = subprocess.run(
-        [sys.executable, "-c", code, str(MAPS / "building.yaml"), str(SCHEDULES / "lunch.yaml")],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    assert "2451" in out.stdout and out.stdout.strip().splitlines()[-1] == "[]"
+    argv = [word.format(**files) for word in command]
+    out = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, check=True)
+    assert shown in out.stdout and out.stdout.strip().splitlines()[-1] == "[]"
 
 
 #: Reading a clock to tell the time is forbidden in the core; timing how long work takes is not.

@@ -159,6 +159,27 @@ def test_ahead_of_time_just_in_time_and_cpython_kernels_agree(monkeypatch):
         assert answers[0] == answers[1] == answers[2]
 
 
+def test_the_compiled_distance_fields_and_routes_agree_with_numbas():
+    from tvo_core.planning import _compiled, _field
+
+    ahead = _compiled.load()
+    if ahead is None:
+        pytest.skip("the install did not compile the kernels ahead of time")
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        blocked = (rng.random((29, 37)) < 0.3).astype(np.uint8)
+        blocked[0, 0] = 0
+        free = np.argwhere(blocked == 0)[:, ::-1]
+        targets = free[rng.choice(len(free), 3)].astype(np.int64)
+        for want in (np.zeros((0, 2), np.int64), targets):
+            a = ahead.distance_field(blocked, 0, 0, want)
+            b = _field.distance_field(blocked, 0, 0, want)
+            c = _field.distance_field.py_func(blocked, 0, 0, want)
+            assert np.array_equal(a, b) and np.array_equal(a, c)
+        for x, y in targets:
+            assert np.array_equal(ahead.descend(a, blocked, x, y), _field.descend(b, blocked, x, y))
+
+
 def test_the_compiled_search_lets_other_threads_run():
     """As numba's kernels do (``nogil``): the console plans in a worker while it draws. With a
     long switch interval another thread can run Python only when the GIL is let go, so its

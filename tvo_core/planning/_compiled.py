@@ -20,14 +20,18 @@ from types import ModuleType
 from typing import Any
 
 HERE = Path(__file__).resolve().parent
-SOURCES = ("_jps.py", "_astar.py", "_compiled.py")  # the kernels, and these signatures
-#: Exported kernels and their numba signatures: arrays C-contiguous, as the Planner makes them.
-SIGNATURES = {
+SOURCES = ("_jps.py", "_astar.py", "_field.py", "_compiled.py")  # the kernels, and these signatures
+#: Exported kernels: the module each comes from and its numba signature (arrays C-contiguous
+#: where the callers make them so; ``A`` layout where a kernel hands back a view).
+KERNELS = {
     "jps": (
+        "_jps",
         "UniTuple(i8, 2)(u1[:, ::1], i2[:, :, ::1], i8, i8, i8, i8, i4[::1], f8[::1], u1[::1], i4[::1],"
-        " f8[::1], f8[::1], i8[::1], i8[::1])"
+        " f8[::1], f8[::1], i8[::1], i8[::1])",
     ),
-    "trace": "i8[:, ::1](i4[::1], i8, i8)",
+    "trace": ("_jps", "i8[:, ::1](i4[::1], i8, i8)"),
+    "distance_field": ("_field", "f8[:, :](u1[:, ::1], i8, i8, i8[:, ::1])"),
+    "descend": ("_field", "i8[::1](f8[:, :], u1[:, ::1], i8, i8)"),
 }
 _loaded: list[ModuleType | None] = []
 
@@ -41,7 +45,7 @@ def module_name() -> str:
 
 
 def load() -> ModuleType | None:
-    """The compiled kernels (``jps``, ``trace``) if the install built them for these sources."""
+    """The compiled kernels (see :data:`KERNELS`) if the install built them for these sources."""
     if not _loaded:
         try:
             _loaded.append(importlib.import_module(f"{__package__}.{module_name()}"))
@@ -50,13 +54,19 @@ def load() -> ModuleType | None:
     return _loaded[0]
 
 
+def kernel(name: str) -> Any:
+    """One kernel of :data:`KERNELS`: compiled ahead of time if it was, else numba's."""
+    ahead = load()
+    if ahead is not None:
+        return getattr(ahead, name)
+    return getattr(importlib.import_module(f"{__package__}.{KERNELS[name][0]}"), name)
+
+
 def build(output_dir: Path) -> Path:
     """Compile the kernels into ``output_dir`` (this imports numba: for the install only)."""
     from unittest import mock
 
     from numba.pycc import CC, compiler
-
-    from . import _jps
 
     class KernelFlags(compiler.Flags):
         """As the kernels' own ``njit`` flags: the GIL released (the console plans in a worker
@@ -71,8 +81,8 @@ def build(output_dir: Path) -> Path:
     cc = CC(module_name())
     cc.output_dir = str(output_dir)
     cc.verbose = False
-    for name, signature in SIGNATURES.items():
-        cc.export(name, signature)(getattr(_jps, name).py_func)
+    for name, (module, signature) in KERNELS.items():
+        cc.export(name, signature)(getattr(importlib.import_module(f"{__package__}.{module}"), name).py_func)
     with mock.patch.object(compiler, "Flags", KernelFlags):
         cc.compile()
     return output_dir / module_name()

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
+from . import _compiled
 from .footprint import closed_near, grown_window
 from .planner import Point
 
@@ -82,8 +83,7 @@ def _labels(free: np.ndarray) -> tuple[np.ndarray, int]:
 
 
 def _fields(blocked: np.ndarray, sources: list[Point], targets: list[list[Point]]) -> list[np.ndarray]:
-    from ._field import distance_field
-
+    distance_field = _compiled.kernel("distance_field")
     u8 = np.ascontiguousarray(blocked, dtype=np.uint8)
 
     def one(i: int) -> np.ndarray:
@@ -152,8 +152,7 @@ class SiteImpact:
             partners.setdefault(b, set()).add(a)
         sources = sorted(partners)
         fields = _fields(self.base, [self.usable[s] for s in sources], [[] for _ in sources])
-        from ._field import descend
-
+        descend = _compiled.kernel("descend")
         self._base = {}
         u8 = self.base.view(np.uint8)
         routes: dict[tuple[str, str], tuple[float, np.ndarray]] = {}
@@ -369,8 +368,7 @@ class SiteImpact:
     ) -> list[PairChange]:
         """Search the pairs a closure may lengthen again: a field from the place in most of them,
         for all its partners, until every pair is answered. Each route found is kept."""
-        from ._field import descend
-
+        descend = _compiled.kernel("descend")
         bases = {(a, b): base for a, b, base in again}
         routes, todo = self._reused(ids, self._sandwiched(ids, again))
         left = {(a, b): base for a, b, base in todo}
