@@ -49,7 +49,7 @@ def load() -> ModuleType | None:
     if not _loaded:
         try:
             _loaded.append(importlib.import_module(f"{__package__}.{module_name()}"))
-        except (ImportError, OSError):
+        except Exception:  # noqa: BLE001 - absent, stale or built for another numpy: numba's kernels serve
             _loaded.append(None)
     return _loaded[0]
 
