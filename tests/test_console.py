@@ -780,6 +780,20 @@ async def test_p_names_a_place_that_is_labelled_saved_and_found_by_the_palette(t
         await pilot.press("enter")
         await settle(pilot)
         assert "dock" not in app.main_screen.session.places and app.main_screen.session.dirty
+        # A new name at a place renames it, where it stands in the list, its comment kept.
+        app.main_screen.map_view.move_to((500, 83))  # near S: snapped to it
+        await pilot.press("p")
+        await pilot.pause()
+        assert app.screen.query_one("Input").value == "S"
+        app.screen.query_one("Input").value = "Dock"
+        await pilot.press("enter")
+        await settle(pilot)
+        places = app.main_screen.session.places
+        assert "S" not in places and places["Dock"] == (499, 82) and list(places)[0] == "Dock"
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+    line = next(line for line in schedule.read_text().splitlines() if "Dock" in line)
+    assert line.startswith("  Dock: [499, 82]") and "# the robot's start" in line
 
 
 async def test_a_closure_with_several_windows_added_reordered_and_removed_in_the_dialog(tmp_path):

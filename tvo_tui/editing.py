@@ -85,6 +85,10 @@ class EditSession:
         self.doc.set_place(name, cell)
         self.generation += 1
 
+    def rename_place(self, old: str, new: str) -> None:
+        self.doc.rename_place(old, new)
+        self.generation += 1
+
     def remove_place(self, name: str) -> None:
         self.doc.remove_place(name)
         self.generation += 1

@@ -757,6 +757,21 @@ class ScheduleDocument:
         places[name] = value
         self.schedule = self.schedule.with_places({**self.schedule.places, name: (int(cell[0]), int(cell[1]))})
 
+    def rename_place(self, old: str, new: str) -> None:
+        """Give the place ``old`` the name ``new`` (unused), where it stands in the list, its
+        comments kept."""
+        places = self.tree.get("places")
+        if isinstance(places, CommentedMap) and old in places:
+            position, value = list(places).index(old), places[old]
+            comment = places.ca.items.pop(old, None)
+            del places[old]
+            places.insert(position, new, value)
+            if comment is not None:
+                places.ca.items[new] = comment
+        self.schedule = self.schedule.with_places(
+            {(new if n == old else n): c for n, c in self.schedule.places.items()}
+        )
+
     def remove_place(self, name: str) -> None:
         places = self.tree.get("places")
         if isinstance(places, CommentedMap) and name in places:

@@ -52,7 +52,9 @@ from .prompts import AskText
 from .saving import SaveFlow
 
 PLACE_SNAP = 3  # squares: s/g near a named place pick the place
-PLACE_HINT = "Letters, digits, - _ . (a name in use moves that place here; empty removes the place here)"
+PLACE_HINT = (
+    "Letters, digits, - _ . On a place: a new name renames it, empty removes it. A name in use moves that place here."
+)
 
 
 def check_place_name(text: str) -> str | None:
@@ -245,7 +247,11 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
                 self.notify(f"{near} removed", title="Place", markup=False)
                 return
             name = (name or "").strip()
-            if name:
+            if name and near is not None and name not in self.session.places:  # a new name for it
+                self.session.rename_place(near, name)
+                self.update_all()
+                self.notify(f"{near} is now {name}", title="Place", markup=False)
+            elif name and name != near:
                 moved = name in self.session.places
                 self.session.put_place(name, cursor)
                 self.update_all()
