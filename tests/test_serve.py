@@ -465,6 +465,46 @@ def test_an_output_folder_that_goes_away_is_logged_and_retried(tmp_path):
         )
 
 
+def test_a_folder_taken_away_between_the_maps_and_the_state_is_a_retry_not_an_exit(tmp_path, monkeypatch):
+    """The race the real-process test above meets now and then, made certain: the maps land,
+    then the folder goes before ``state.json`` and the audit line. The service stays up, says
+    so, retries, and writes both once the folder is back."""
+    from datetime import datetime, timezone
+
+    from tvo_core.cli.clocks import ScaledClock
+    from tvo_core.errors import WriteError
+    from tvo_core.ros import service as service_module
+    from tvo_core.ros.service import ServeOptions, Service
+
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    real_write = service_module.atomic_write
+    taken: list[Path] = []
+
+    def write(path: Path, data: bytes, **kwargs: object) -> None:
+        if path.name == "state.json" and not taken:
+            away = tmp_path / "away"
+            out.rename(away)  # the maps are in; the folder goes now, under the write's feet
+            taken.append(away)
+            raise WriteError(f"{path}: cannot write it there: No such file or directory")
+        real_write(path, data, **kwargs)
+
+    monkeypatch.setattr(service_module, "atomic_write", write)
+    said: list[str] = []
+    clock = ScaledClock(datetime(2026, 12, 14, 12, tzinfo=timezone.utc), 1.0)
+    service = Service(ServeOptions(schedule=schedule, out=out, hook_retry_s=0.01), clock, log=said.append)
+    service.start()  # raised WriteError (exit 2 from tvo serve) before
+    assert service.error is not None and "cannot write" in service.error and service._retry is not None
+    assert any("retrying" in line for line in said)
+    shutil.rmtree(out, ignore_errors=True)  # what the failed write's record made meanwhile
+    taken[0].rename(out)  # the folder is back
+    last = service.last
+    assert last is not None
+    service.apply(last.at, last.active, last.next_change, "retry", attempt=service._retry[1])
+    assert service.error is None and state(out)["error"] is None
+    assert any(line["reason"] == "retry" for line in log_lines(out))
+
+
 def test_a_fifo_swapped_in_for_the_schedule_is_refused_not_waited_on(tmp_path):
     schedule = site_copy(tmp_path)
     out = tmp_path / "out"

@@ -262,7 +262,13 @@ class Service:
         state's ``error`` and retried like a failed hook: the service stays up."""
         try:
             keepout, effective = self._write_maps(ids)
-        except (OSError, WriteError) as exc:
+            applied = Applied(at, ids, reason, following)
+            with self.lock:
+                self.last = applied
+                if self.error is not None and self.error.startswith("cannot write the maps"):
+                    self.error = None
+            self._write_state()  # the maps are on disk before the hook runs: the robots may read them now
+        except (OSError, WriteError) as exc:  # the maps or the state beside them (a folder gone)
             backoff = self._backoff(attempt)
             why = f"cannot write the maps into {self.options.out}: {getattr(exc, 'strerror', None) or exc}"
             self.log(f"{why}; retrying in {backoff:.0f} s")
@@ -270,18 +276,8 @@ class Service:
             with self.lock:
                 self.last, self.error = applied, why
             self._retry = (time.monotonic() + backoff, attempt + 1)
-            try:
-                self._write_state()
-            except (OSError, WriteError):
-                pass
+            self._record_state()
             return applied
-        if self.error is not None and self.error.startswith("cannot write the maps"):
-            with self.lock:
-                self.error = None
-        applied = Applied(at, ids, reason, following)
-        with self.lock:
-            self.last = applied
-        self._write_state()  # the maps are on disk before the hook runs: the robots may read them now
         hook = None
         if self.options.hook is not None:
             hook = run_hook(self.options.hook, self._hook_env(applied, keepout, effective), self.options.hook_timeout_s)
@@ -298,7 +294,7 @@ class Service:
         with self.lock:
             self.last = applied
         self._append_log(applied, attempt)
-        self._write_state()
+        self._record_state()
         self.on_apply(applied)
         return applied
 
@@ -313,10 +309,15 @@ class Service:
             "attempt": attempt,
             "hook": applied.hook.as_json() if applied.hook else None,
         }
-        with open(self.options.out / "applied.jsonl", "a", encoding="utf-8") as handle:
-            handle.write(json.dumps(line) + "\n")
-            handle.flush()
-            os.fsync(handle.fileno())
+        try:
+            with open(self.options.out / "applied.jsonl", "a", encoding="utf-8") as handle:
+                handle.write(json.dumps(line) + "\n")
+                handle.flush()
+                os.fsync(handle.fileno())
+        except OSError as exc:  # the folder taken away since the maps went in: say so, stay up
+            self.log(
+                f"cannot append to {self.options.out / 'applied.jsonl'}: {exc.strerror or exc}: {json.dumps(line)}"
+            )
 
     def state(self) -> dict[str, Any]:
         """What ``state.json`` and ``GET /state`` say."""
@@ -342,6 +343,14 @@ class Service:
     def _write_state(self) -> None:
         data = json.dumps(self.state(), indent=2).encode("utf-8") + b"\n"
         atomic_write(self.options.out / "state.json", data, check=False, backup=False)
+
+    def _record_state(self) -> None:
+        """Write ``state.json`` if the folder lets us; a folder taken away is said in the log (the
+        next change or retry writes it again), and never stops the service."""
+        try:
+            self._write_state()
+        except (OSError, WriteError) as exc:
+            self.log(f"cannot write {self.options.out / 'state.json'}: {getattr(exc, 'strerror', None) or exc}")
 
     # -- restart ----------------------------------------------------------------------------------
 
@@ -377,7 +386,7 @@ class Service:
             if self._already_applied(began, ids):
                 with self.lock:
                     self.last = Applied(began, ids, "restart", following)
-                self._write_state()
+                self._record_state()
                 self.log(f"resumed: {', '.join(ids) or 'nothing'} closed since {iso(began)} was applied already")
                 return
             self.apply(began, ids, following, "restart")
@@ -395,7 +404,7 @@ class Service:
                 self.log(f"edit refused, the last good schedule stays in force: {why}")
                 with self.lock:
                     self.error = why
-                self._write_state()
+                self._record_state()
             return
         if loaded.sha256 == self.loaded.sha256 and self.error is None:
             return
