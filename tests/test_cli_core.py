@@ -94,11 +94,16 @@ _plain = st.one_of(
     st.booleans(),
     st.integers(-(10**12), 10**12),
     st.floats(allow_nan=False, allow_infinity=False),
+    st.floats(allow_nan=False, allow_infinity=False).map(np.float64),  # numpy's, a float subclass
     st.text(alphabet=st.characters(blacklist_characters="[]{}", blacklist_categories=("Cs",)), max_size=8),
 )
 _payloads = st.recursive(
     _plain,
-    lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=5), inner, max_size=4)),
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=4),
+        st.lists(inner, max_size=4).map(tuple),  # the timeline hands its ids over as tuples
+        st.dictionaries(st.text(max_size=5), inner, max_size=4),
+    ),
     max_leaves=30,
 )
 

@@ -13,6 +13,7 @@ EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 
 _PLAIN = frozenset({str, int, float, bool, type(None)})
 _STR = frozenset({str})
+_PLAIN_KINDS = tuple(_PLAIN)  # their subclasses (numpy's float64, say) are plain too
 
 
 def _plain_json(value: Any) -> str:
@@ -48,7 +49,7 @@ def _encode(value: Any, depth: int, out: list[str]) -> None:
         if kinds <= _STR:  # ids: escaped in C, item by item, with no encoder to set up
             out.append("[" + ", ".join(map(encode_basestring_ascii, value)) + "]")
             return
-        if kinds <= _PLAIN:
+        if kinds <= _PLAIN or all(isinstance(item, _PLAIN_KINDS) for item in value):  # numpy floats too
             out.append(json.dumps(value))  # the C encoder lays a flat list out as '[a, b]'
             return
         inner = ",\n" + "  " * (depth + 1)
