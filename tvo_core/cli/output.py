@@ -13,7 +13,7 @@ EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 
 _PLAIN = frozenset({str, int, float, bool, type(None)})
 _STR = frozenset({str})
-_PLAIN_KINDS = tuple(_PLAIN)  # their subclasses (numpy's float64, say) are plain too
+_PLAIN_KINDS = (str, int, float, bool, type(None))  # and their subclasses (numpy's float64, say)
 
 
 def _plain_json(value: Any) -> str:
