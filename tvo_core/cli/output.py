@@ -11,9 +11,9 @@ from typing import Any
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 
-_PLAIN = frozenset({str, int, float, bool, type(None)})
-_STR = frozenset({str})
 _PLAIN_KINDS = (str, int, float, bool, type(None))  # and their subclasses (numpy's float64, say)
+_PLAIN = frozenset(_PLAIN_KINDS)  # exactly these: one set lookup a value
+_STR = frozenset({str})
 
 
 def _plain_json(value: Any) -> str:
