@@ -253,17 +253,27 @@ def grids(draw):
     return blocked, (sx, sy), (gx, gy)
 
 
-@pytest.mark.parametrize("algorithm", ["jps", "astar"])
+@pytest.mark.parametrize("algorithm", ["jps", "jps-jit", "astar"])
 @settings(max_examples=fuzz_examples(300), deadline=None)
 @given(case=grids())
 def test_optimal_against_brute_force_dijkstra(algorithm, case):
+    """``jps`` runs the install's compiled search when there is one; ``jps-jit`` numba's, the
+    fallback without a C compiler."""
+    import contextlib
+    from unittest import mock
+
+    from tvo_core.planning import _compiled
+
     blocked, start, goal = case
     best = brute_dijkstra(blocked, start, goal)
-    if math.isinf(best):
-        with pytest.raises(NoPathError):
-            plan(blocked, start, goal, algorithm=algorithm)
-        return
-    path = plan(blocked, start, goal, algorithm=algorithm)
+    jit = mock.patch.object(_compiled, "load", lambda: None) if algorithm == "jps-jit" else contextlib.nullcontext()
+    with jit:
+        algorithm = algorithm.removesuffix("-jit")
+        if math.isinf(best):
+            with pytest.raises(NoPathError):
+                plan(blocked, start, goal, algorithm=algorithm)
+            return
+        path = plan(blocked, start, goal, algorithm=algorithm)
     assert path.length == pytest.approx(best, abs=1e-9)
     assert path_length(path.cells) == pytest.approx(path.length)
     assert_legal(blocked, path.cells)
