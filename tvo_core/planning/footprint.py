@@ -149,12 +149,10 @@ def closed_near(
     """The cells ``shape`` (grown) closes beyond ``already`` (blocked) and their eight neighbours:
     a route that passes there is the one a closure may lengthen (it may have squeezed
     diagonally past a corner the closure now forbids). (rows, columns, mask), as grown_window."""
-    from scipy.ndimage import binary_dilation
-
     rows, cols, mask = grown_window(size, shape, radius_cells, margin=1)
     if not mask.size:
         return rows, cols, mask
-    return rows, cols, binary_dilation(mask & ~already[rows, cols], structure=np.ones((3, 3), bool))
+    return rows, cols, _dilate_3x3(mask & ~already[rows, cols])
 
 
 def blocks(shape: Shape, cell: tuple[int, int], radius_cells: float) -> bool:
