@@ -112,6 +112,11 @@ def file_sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+def _reason(exc: Exception) -> object:
+    """What the system said (``No such file or directory``), or the error itself (ours say it all)."""
+    return getattr(exc, "strerror", None) or exc
+
+
 def run_hook(hook: Path, env: dict[str, str], timeout_s: float) -> HookResult:
     """Run ``hook`` without a shell, in its own process group (killed whole on timeout)."""
     t0 = time.monotonic()
@@ -125,7 +130,7 @@ def run_hook(hook: Path, env: dict[str, str], timeout_s: float) -> HookResult:
             start_new_session=True,
         )
     except OSError as exc:
-        return HookResult(None, time.monotonic() - t0, f"cannot run the hook: {exc.strerror or exc}")
+        return HookResult(None, time.monotonic() - t0, f"cannot run the hook: {_reason(exc)}")
     try:
         _, err = proc.communicate(timeout=timeout_s)
     except subprocess.TimeoutExpired:
@@ -270,7 +275,7 @@ class Service:
             self._write_state()  # the maps are on disk before the hook runs: the robots may read them now
         except (OSError, WriteError) as exc:  # the maps or the state beside them (a folder gone)
             backoff = self._backoff(attempt)
-            why = f"cannot write the maps into {self.options.out}: {getattr(exc, 'strerror', None) or exc}"
+            why = f"cannot write the maps into {self.options.out}: {_reason(exc)}"
             self.log(f"{why}; retrying in {backoff:.0f} s")
             applied = Applied(at, ids, reason, following)
             with self.lock:
@@ -315,9 +320,7 @@ class Service:
                 handle.flush()
                 os.fsync(handle.fileno())
         except OSError as exc:  # the folder taken away since the maps went in: say so, stay up
-            self.log(
-                f"cannot append to {self.options.out / 'applied.jsonl'}: {exc.strerror or exc}: {json.dumps(line)}"
-            )
+            self.log(f"cannot append to {self.options.out / 'applied.jsonl'}: {_reason(exc)}: {json.dumps(line)}")
 
     def state(self) -> dict[str, Any]:
         """What ``state.json`` and ``GET /state`` say."""
@@ -350,7 +353,7 @@ class Service:
         try:
             self._write_state()
         except (OSError, WriteError) as exc:
-            self.log(f"cannot write {self.options.out / 'state.json'}: {getattr(exc, 'strerror', None) or exc}")
+            self.log(f"cannot write {self.options.out / 'state.json'}: {_reason(exc)}")
 
     # -- restart ----------------------------------------------------------------------------------
 
