@@ -84,8 +84,7 @@ def timeline(closures: Sequence[Closure], t0: datetime, t1: datetime, tz: tzinfo
             sets.append(named[on])
             last = on
     ends = starts[1:] + [t1]
-    segments = [Segment(a, b, ids) for a, b, ids in zip(starts, ends, sets)]
-    return segments
+    return [Segment(a, b, active) for a, b, active in zip(starts, ends, sets)]
 
 
 def _ids_of(bits: int, ids: list[str]) -> tuple[str, ...]:
