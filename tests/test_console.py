@@ -216,14 +216,15 @@ async def test_running_the_robot_moves_it_along_the_route():
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         screen = app.main_screen
-        screen.clock.speed = 60
+        screen.clock.speed = 20  # about 10 s of wall time to the goal: still driving at the end
         await pilot.press("space")
         await until(pilot, lambda: screen.robot_frame is not None)
         assert screen.clock.running
         start = (screen.robot_frame.x, screen.robot_frame.y)
         await until(pilot, lambda: (screen.robot_frame.x, screen.robot_frame.y) != start)
-        assert screen.robot_frame.distance_m > 1.0
+        await until(pilot, lambda: screen.robot_frame.distance_m > 1.0)
         assert screen.clock.now > screen.robot_frame.at - __import__("datetime").timedelta(seconds=1)
+        assert screen.driver.driving, "on its way: space pauses (once arrived, it would set off again)"
         await pilot.press("space")
         assert not screen.clock.running
 
