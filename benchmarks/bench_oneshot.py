@@ -10,7 +10,8 @@ planning work once the map is loaded (the blocked grid, closures, search, trace)
 (benchmarks/peers.py) gets the blocked grid with the closure already applied and is timed on
 its search alone. Lengths must agree.
 
-Also: ``tvo plan`` in a fresh process against ``python -c "import numpy"``, and one-shot
+Also: ``tvo plan`` in a fresh process against ``python -c "import numpy"`` (bytecode compiled,
+as installed; the map's cells cached after the first run, which is reported too), and one-shot
 planning on a 64 M-cell map (the warehouse scaled up 2x) with its peak memory per cell.
 """
 
@@ -20,6 +21,7 @@ import argparse
 import contextlib
 import io
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -73,13 +75,24 @@ def tvo_plan_ms(argv: list[str]) -> tuple[float, float]:
 TVO = str(Path(sys.executable).with_name("tvo"))  # the installed command, as a user runs it
 
 
-def fresh(command: list[str], repeat: int = 5) -> float:
+def fresh(command: list[str], repeat: int = 5, env: dict[str, str] | None = None) -> float:
     best = float("inf")
     for _ in range(repeat):
         t0 = time.perf_counter()
-        subprocess.run(command, cwd=ROOT, check=True, capture_output=True)
+        subprocess.run(command, cwd=ROOT, check=True, capture_output=True, env=env)
         best = min(best, (time.perf_counter() - t0) * 1000)
     return best
+
+
+def with_cache(folder: str) -> dict[str, str]:
+    """The environment for a fresh process whose cache of decoded maps is ``folder`` (or off)."""
+    return {**os.environ, "TVO_CACHE_DIR": folder}
+
+
+def compile_bytecode() -> None:
+    """Bytecode for tvo's modules, as an install has it: with PYTHONDONTWRITEBYTECODE set (as
+    on this machine) a fresh process would otherwise compile every module from source, each run."""
+    subprocess.run([sys.executable, "-m", "compileall", "-q", "tvo_core", "tvo_tui"], cwd=ROOT, check=True)
 
 
 SCALE = r"""
@@ -149,13 +162,18 @@ def main() -> None:
             print(f"  done: {name}", file=sys.stderr, flush=True)
     demo = ["plan", "maps/building.yaml", "--schedule", "schedules/lunch.yaml", "--start", "S", "--goal", "G",
             "--at", "2026-12-16T12:00"]  # fmt: skip
-    cold = {
-        "python_import_numpy_ms": fresh([sys.executable, "-c", "import numpy"]),
-        "tvo_plan_demo_ms": fresh([TVO, *demo]),
-        "tvo_plan_demo_robot_ms": fresh([TVO, *demo, "--robot", "turtlebot"]),
-        "tvo_check_demo_ms": fresh([TVO, "check", "schedules/lunch.yaml"]),
-        "compiled_ahead": _compiled.load() is not None,
-    }
+    compile_bytecode()
+    with tempfile.TemporaryDirectory() as cache:
+        cached, off = with_cache(cache), with_cache("off")
+        cold = {
+            "python_import_numpy_ms": fresh([sys.executable, "-c", "import numpy"]),
+            "tvo_plan_demo_first_ms": fresh([TVO, *demo], 1, cached),  # decodes the map, fills the cache
+            "tvo_plan_demo_ms": fresh([TVO, *demo], env=cached),
+            "tvo_plan_demo_robot_ms": fresh([TVO, *demo, "--robot", "turtlebot"], env=cached),
+            "tvo_plan_demo_no_cache_ms": fresh([TVO, *demo], env=off),
+            "tvo_check_demo_ms": fresh([TVO, "check", "schedules/lunch.yaml"], env=cached),
+            "compiled_ahead": _compiled.load() is not None,
+        }
     big = None if args.cold else scale()
     if args.json:
         print(json.dumps({"maps": report, "cold_start": cold, "scale": big}, indent=2))
@@ -166,7 +184,9 @@ def main() -> None:
         f"tvo plan on the demo {cold['tvo_plan_demo_ms']:.0f} ms "
         f"({cold['tvo_plan_demo_ms'] / cold['python_import_numpy_ms']:.1f}x), "
         f"with --robot turtlebot {cold['tvo_plan_demo_robot_ms']:.0f} ms, "
-        f"tvo check {cold['tvo_check_demo_ms']:.0f} ms; search compiled ahead of time: "
+        f"tvo check {cold['tvo_check_demo_ms']:.0f} ms; the very first run (map not yet cached) "
+        f"{cold['tvo_plan_demo_first_ms']:.0f} ms, with the cache off "
+        f"{cold['tvo_plan_demo_no_cache_ms']:.0f} ms; search compiled ahead of time: "
         f"{'yes' if cold['compiled_ahead'] else 'no (numba at run time)'}"
     )
     if big:

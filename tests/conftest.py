@@ -7,6 +7,10 @@ import os
 
 from hypothesis import settings
 
+# Tests never read or fill the user's cache of decoded maps; the cache's own tests point it at
+# a folder of their own. Set here, so processes the tests start inherit it too.
+os.environ["TVO_CACHE_DIR"] = "off"
+
 settings.register_profile("ci", derandomize=True, deadline=None)
 if os.environ.get("CI"):
     settings.load_profile("ci")

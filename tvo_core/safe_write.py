@@ -10,10 +10,8 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
-import glob
 import hashlib
 import os
-import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -68,6 +66,8 @@ def _write_temp(directory: Path, name: str, data: bytes, like: os.stat_result | 
     """A fsynced temporary file beside the target, with the target's mode and owner (or, for a
     new file, the mode the umask gives, as editors do). Its name carries our pid, so a later save
     can tell a leftover of a killed writer from a save in progress."""
+    import tempfile  # here: only a save needs it, and a one-shot reader need not load it
+
     fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{name}.{os.getpid()}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as handle:
@@ -88,6 +88,8 @@ def _write_temp(directory: Path, name: str, data: bytes, like: os.stat_result | 
 
 def _sweep(directory: Path, name: str) -> None:
     """Remove temporary files that killed writers left beside ``name`` (their pid is gone)."""
+    import glob
+
     for leftover in directory.glob(f".{glob.escape(name)}.*.tmp"):
         parts = leftover.name[len(name) + 2 :].split(".")
         if parts and parts[0].isdigit() and not pid_alive(int(parts[0])):

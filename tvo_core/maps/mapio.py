@@ -4,7 +4,9 @@ Reading follows Nav2's ``nav2_map_server/src/map_io.cpp`` so that tvo sees exact
 ROS robot sees: the shade is the mean of the colour channels (with alpha averaged in for
 ``trinary`` maps that have it), ``occ = 1 - shade`` (``shade`` when ``negate``), and the
 thresholds are strict. Images are decoded by Pillow (PGM P2/P5, PNG grey, RGB, RGBA, ...); we
-only check their size before any pixel is allocated.
+only check their size before any pixel is allocated. The cells decoded are kept in the user's
+cache (:mod:`tvo_core.disk_cache`) under a hash of the image's bytes and of the fields that
+read them, so the next process that loads the same map neither imports Pillow nor decodes.
 """
 
 from __future__ import annotations
@@ -15,15 +17,18 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import yaml
-from PIL import Image, UnidentifiedImageError
 
+from .. import disk_cache
 from ..errors import MapError, ReadError, brief
-from ..reading import MAX_IMAGE_BYTES, MAX_MAP_YAML_BYTES, check_regular, read_regular
-from ..safe_write import atomic_write
+from ..reading import MAX_IMAGE_BYTES, MAX_MAP_YAML_BYTES, read_regular
 from .grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+
+if TYPE_CHECKING:
+    from PIL import Image
 
 #: The most cells a map may have (8000 x 8000, 64 M cells, 64 MB as int8). Larger headers are
 #: refused before decoding, which also defeats decompression bombs.
@@ -196,9 +201,8 @@ def _table(sums: int, channels: int, maxval: int, meta: MapMeta) -> np.ndarray:
 MAX_PGM_HEADER = 64 << 10
 
 
-def _check_pgm_header(path: Path) -> None:
-    with open(path, "rb") as handle:
-        head = handle.read(MAX_PGM_HEADER + 1)
+def _check_pgm_header(path: Path, data: bytes) -> None:
+    head = data[: MAX_PGM_HEADER + 1]
     if head[:2] not in (b"P2", b"P5"):
         return
     tokens, i = 0, 2
@@ -218,17 +222,23 @@ def _check_pgm_header(path: Path) -> None:
         raise MapError(path, f"the PGM header runs past {MAX_PGM_HEADER:,} bytes (a comment that long is no map's)")
 
 
-def _open_image(meta: MapMeta) -> Image.Image:
+def _read_image(meta: MapMeta) -> bytes:
     path = meta.image
     try:
-        check_regular(path, MAX_IMAGE_BYTES)
+        return read_regular(path, MAX_IMAGE_BYTES)
     except ReadError as exc:
         if exc.reason == "file not found":
             raise MapError(meta.yaml_path, f"image not found: {path}") from None
         raise MapError(meta.yaml_path, f"image {path}: {exc.reason}") from None
-    _check_pgm_header(path)
+
+
+def _open_image(meta: MapMeta, data: bytes) -> Image.Image:
+    from PIL import Image, UnidentifiedImageError
+
+    path = meta.image
+    _check_pgm_header(path, data)
     try:
-        image = Image.open(path)
+        image = Image.open(io.BytesIO(data))
     except Image.DecompressionBombError as exc:
         raise MapError(path, f"image claims too many pixels for a map; refused before decoding ({exc})") from None
     except UnidentifiedImageError:
@@ -318,8 +328,30 @@ def load_map(yaml_path: str | os.PathLike) -> OccupancyGrid:
     return load_map_meta(meta)
 
 
+#: The cache's kind for decoded maps; the version changes whenever decoding does.
+CELLS_KIND, CELLS_VERSION = "map-cells", b"cells-1"
+
+
+def _cells_key(meta: MapMeta, data: bytes) -> str:
+    """What the cells depend on: the image's bytes, the fields that read them, Pillow's version."""
+    import PIL  # the package alone: its version, without the cost of PIL.Image
+
+    how = repr((meta.mode, meta.negate, meta.occupied_thresh, meta.free_thresh, PIL.__version__))
+    return disk_cache.key(CELLS_VERSION, how.encode(), data)
+
+
 def load_map_meta(meta: MapMeta) -> OccupancyGrid:
-    image = _open_image(meta)
+    data = _read_image(meta)
+    name = _cells_key(meta, data)
+    cells = disk_cache.load(CELLS_KIND, name)
+    if cells is None or cells.dtype != np.int8:
+        cells = _decode_bytes(meta, data)
+        disk_cache.store(CELLS_KIND, name, cells)
+    return OccupancyGrid(cells, meta.resolution, meta.origin, str(meta.yaml_path))
+
+
+def _decode_bytes(meta: MapMeta, data: bytes) -> np.ndarray:
+    image = _open_image(meta, data)
     try:
         cells = _decode(image, meta)
     except MapError:
@@ -330,7 +362,7 @@ def load_map_meta(meta: MapMeta) -> OccupancyGrid:
         raise MapError(meta.image, "not enough memory to decode the image") from None
     finally:
         image.close()
-    return OccupancyGrid(np.ascontiguousarray(cells), meta.resolution, meta.origin, str(meta.yaml_path))
+    return np.ascontiguousarray(cells)
 
 
 # --- writing ---------------------------------------------------------------------------------
@@ -350,6 +382,8 @@ def grid_to_pgm_pixels(cells: np.ndarray) -> np.ndarray:
 
 def encode_map(grid: OccupancyGrid, image_name: str) -> tuple[str, bytes]:
     """The ``map_server`` YAML (naming ``image_name``) and the PGM bytes of a trinary map."""
+    from PIL import Image
+
     buffer = io.BytesIO()
     Image.fromarray(grid_to_pgm_pixels(grid.data), mode="L").save(buffer, format="PPM")
     ox, oy, yaw = grid.origin
@@ -369,6 +403,7 @@ def save_map(grid: OccupancyGrid, prefix: str | os.PathLike) -> tuple[Path, Path
     """Write ``PREFIX.pgm`` and ``PREFIX.yaml`` (trinary), loadable by map_server and by tvo.
 
     Each file is replaced atomically, the image first, so a reader never sees a torn file."""
+    from ..safe_write import atomic_write
 
     prefix = Path(prefix)
     pgm = prefix.with_name(prefix.name + ".pgm")

@@ -1,0 +1,133 @@
+"""Arrays worked out from a file's content, kept in the user's cache folder for the next process.
+
+A one-shot command (``tvo plan``, ``tvo check``) decodes the map's image in every fresh process,
+and importing Pillow to do it costs more than the decoding. The cells are kept here instead,
+under a hash of the image's bytes and of how they were read (:mod:`tvo_core.maps.mapio`), so an
+edited map is simply another key, never a stale entry.
+
+An entry carries a hash of its own content and is checked against it when read: a cell read
+wrongly could open a wall, so a damaged entry is worked out again, never used. The folder is
+``$XDG_CACHE_HOME/tvo`` (``~/.cache/tvo``), or ``TVO_CACHE_DIR``; ``TVO_CACHE_DIR=off`` turns the
+cache off. It is a cache and nothing more: a folder that cannot be written, a file that does
+not read, a full disk, all mean "work it out again", never an error. Entries are written whole
+(a temporary file renamed into place), so processes sharing the folder never read half of one,
+and the least recently used go once a kind holds more than :data:`MAX_BYTES`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numpy as np
+
+#: The most bytes one kind of entry may keep on disk; past it the least recently used go.
+MAX_BYTES = 512 << 20
+MAGIC = b"tvo-cache-1\n"
+_DIGEST = 20
+_HEAD = len(MAGIC) + 8 + 8 + 8 + _DIGEST  # magic, dtype, height, width, digest
+
+
+def folder() -> Path | None:
+    """Where entries live, or None when the cache is off."""
+    chosen = os.environ.get("TVO_CACHE_DIR")
+    if chosen is not None:
+        return None if chosen.strip().lower() in ("", "off", "0", "no") else Path(chosen)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "tvo"
+
+
+def key(*parts: bytes) -> str:
+    """A name for what ``parts`` (in order) determine."""
+    digest = hashlib.blake2b(digest_size=_DIGEST)
+    for part in parts:
+        digest.update(len(part).to_bytes(8, "little"))
+        digest.update(part)
+    return digest.hexdigest()
+
+
+def _digest(payload: bytes | memoryview) -> bytes:
+    return hashlib.blake2b(payload, digest_size=_DIGEST).digest()
+
+
+def _path(kind: str, name: str) -> Path | None:
+    root = folder()
+    return None if root is None else root / kind / name
+
+
+def load(kind: str, name: str) -> np.ndarray | None:
+    """The 2-D array kept under ``name``, writable and the caller's own; None when there is none
+    or it does not check out."""
+    path = _path(kind, name)
+    if path is None:
+        return None
+    try:
+        with open(path, "rb") as handle:
+            data = bytearray(handle.read())
+    except OSError:
+        return None
+    if len(data) < _HEAD or not data.startswith(MAGIC):
+        return None
+    at = len(MAGIC)
+    try:
+        dtype = np.dtype(bytes(data[at : at + 8]).rstrip(b"\0").decode("ascii"))
+    except (TypeError, ValueError, UnicodeDecodeError):
+        return None
+    height = int.from_bytes(data[at + 8 : at + 16], "little")
+    width = int.from_bytes(data[at + 16 : at + 24], "little")
+    digest = bytes(data[at + 24 : _HEAD])
+    payload = memoryview(data)[_HEAD:]
+    if len(payload) != height * width * dtype.itemsize or _digest(payload) != digest:
+        return None
+    try:
+        os.utime(path)  # recently used: among the last to go
+    except OSError:
+        pass
+    return np.frombuffer(data, dtype, offset=_HEAD).reshape(height, width)
+
+
+def store(kind: str, name: str, array: np.ndarray) -> bool:
+    """Keep the 2-D ``array`` under ``name``; False (and the cache as it was) when that fails."""
+    path = _path(kind, name)
+    if path is None:
+        return False
+    payload = np.ascontiguousarray(array).tobytes()
+    height, width = array.shape
+    head = MAGIC + array.dtype.str.encode("ascii").ljust(8, b"\0")
+    head += height.to_bytes(8, "little") + width.to_bytes(8, "little") + _digest(payload)
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(temporary, "wb") as handle:
+            handle.write(head)
+            handle.write(payload)
+        os.replace(temporary, path)
+    except OSError:
+        try:
+            temporary.unlink()
+        except OSError:
+            pass
+        return False
+    _evict(path.parent)
+    return True
+
+
+def _evict(where: Path) -> None:
+    try:
+        entries = []
+        for entry in os.scandir(where):
+            if not entry.name.startswith("."):
+                info = entry.stat()
+                entries.append((info.st_mtime, info.st_size, entry.path))
+    except OSError:
+        return
+    total = sum(size for _, size, _ in entries)
+    for _, size, name in sorted(entries):
+        if total <= MAX_BYTES:
+            return
+        try:
+            os.unlink(name)
+        except OSError:
+            continue
+        total -= size
