@@ -49,6 +49,33 @@ def wing_site() -> tuple[np.ndarray, dict[str, tuple[int, int]]]:
     return blocked, {m: find(WING, m) for m in "SWRE"}
 
 
+LADDER = """
+###################
+#S.......a.......G#
+#.###############.#
+#.###############.#
+#........b........#
+#.###############.#
+#.###############.#
+#.................#
+###################
+"""
+
+
+def test_a_detour_that_meets_a_second_closure_is_searched_again_with_both():
+    """Only a touches S to G's route; alone it sends the robot down the middle corridor, which b
+    closes: with both closed the route is the bottom one, not the middle one."""
+    blocked = blocked_from(LADDER.replace("a", ".").replace("b", "."))
+    places = {"S": find(LADDER, "S"), "G": find(LADDER, "G")}
+    a, b = closure("a", *find(LADDER, "a")), closure("b", *find(LADDER, "b"))
+    impact = SiteImpact(blocked, places, [a, b])
+    middle = impact.findings(["a"]).longer[0].length
+    (both,) = impact.findings(["a", "b"]).longer
+    assert both.length == brute_dijkstra(_closed(blocked, [a, b]), places["S"], places["G"]) > middle
+    assert middle == brute_dijkstra(_closed(blocked, [a]), places["S"], places["G"])
+    assert SiteImpact(blocked, places, [a, b]).findings(["a", "b"]).longer[0].length == both.length  # asked first
+
+
 def test_one_door_closed_cuts_off_the_room_and_names_the_door():
     blocked, places = wing_site()
     door = closure("door-c", *find(WING, "c"))
@@ -131,6 +158,48 @@ def test_every_answer_matches_searching_every_pair_from_scratch(site):
         assert set(quick.shut_in(ids)) == named == shut_in_brute(blocked, places, [c.shape for c in closures[:n]])
     for n in range(1, len(closures)):  # then smaller ones: what the larger left alone stays alone
         check_against_dijkstra(impact, blocked, places, closures[n:])
+
+
+@settings(max_examples=fuzz_examples(40), deadline=None)
+@given(little_sites(), st.randoms(use_true_random=False))
+def test_sets_asked_in_any_order_give_the_answers_of_a_fresh_search(site, rng):
+    """A pair's answer is kept for the closures that touch it, and reused by any later set with
+    the same ones: whatever order the sets come in (larger first, disjoint, overlapping)."""
+    blocked, places, closures = site
+    subsets = [[c for i, c in enumerate(closures) if mask >> i & 1] for mask in range(1, 1 << len(closures))]
+    rng.shuffle(subsets)
+    impact = SiteImpact(blocked, places, closures)
+    for chosen in subsets:
+        check_against_dijkstra(impact, blocked, places, chosen)
+
+
+@settings(max_examples=fuzz_examples(60), deadline=None)
+@given(little_sites())
+def test_a_set_said_to_split_nothing_leaves_every_region_whole(site):
+    """The shortcut that skips labelling is exact: when it says no region splits, the closed
+    grid's regions are the base's, less the closed cells (and it says so often enough to matter)."""
+    from scipy.ndimage import label
+
+    blocked, places, closures = site
+    impact = SiteImpact(blocked, places, closures)
+    ids = tuple(c.id for c in closures)
+    closed = _closed(blocked, closures)
+    if not impact._splits_nothing(ids, closed):
+        return
+    before, _ = label(~blocked)
+    after, _ = label(~closed)
+    free = ~closed
+    pairs = set(zip(before[free].tolist(), after[free].tolist()))
+    assert len({b for b, _ in pairs}) == len(pairs), "a base region came apart"
+
+
+def test_a_closure_in_open_floor_splits_nothing_and_one_across_a_corridor_does():
+    open_floor = np.zeros((30, 30), bool)
+    corridor = np.ones((30, 30), bool)
+    corridor[14:17, :] = False
+    middle = closure("c", 13, 13, 4, 4)
+    assert SiteImpact(open_floor, {}, [middle])._splits_nothing(("c",), _closed(open_floor, [middle]))
+    assert not SiteImpact(corridor, {}, [middle])._splits_nothing(("c",), _closed(corridor, [middle]))
 
 
 def _closed(blocked, closures):

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..jit_cache import njit
 from ._astar import _DX, _DY, SQRT2
+from ._field_state import DONE, WALL, WANT
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -26,9 +27,6 @@ def _grown(bucket, size):
     bigger = np.empty(bucket.size * 2, np.int32)
     bigger[:size] = bucket[:size]
     return bigger
-
-
-WALL, DONE, WANT = 1, 2, 4  # bits of a cell's state: one byte, one cache line fewer per step
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -42,22 +40,31 @@ def distance_field(blocked, sx, sy, targets):
         row = (y + 1) * pw + 1
         for x in range(w):
             state[row + x] = WALL if blocked[y, x] else 0
-    n_cells = state.size
-    dist = np.full(n_cells, np.inf)
+    dist = np.full(state.size, np.inf)
     left = 0
     for t in range(targets.shape[0]):
         m = (targets[t, 1] + 1) * pw + targets[t, 0] + 1
         if not state[m] & WANT:
             state[m] |= WANT
             left += 1
+    settle(state, dist, pw, (sy + 1) * pw + sx + 1, left)
+    return dist.reshape(h + 2, pw)[1 : h + 1, 1 : w + 1]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def settle(state, dist, pw, start, left):
+    """The search itself, on a padded grid ``pw`` cells wide: ``state`` (flat uint8, WALL bits,
+    WANT on the ``left`` cells to stop after; DONE bits are set as it goes) and ``dist`` (flat
+    float64, all ``inf``) are the caller's, so a worker can keep them from one field to the next
+    instead of allocating 15 MB a field on the building. Fills ``dist`` from ``start``."""
     early = left > 0
+    n_cells = state.size
     # Buckets of width 1 (the cheapest step): bucket k holds the cells at distance [k, k + 1).
     # A step costs 1 or sqrt(2), so it lands one or two buckets on; three rotate. A bucket is a
     # ring round the source, far smaller than the map; one that may fill is doubled first.
     cap = max(1024, n_cells // 8)
     b0, b1, b2 = np.empty(cap, np.int32), np.empty(cap, np.int32), np.empty(cap, np.int32)
     n0, n1, n2 = 1, 0, 0
-    start = (sy + 1) * pw + sx + 1
     dist[start] = 0.0
     b0[0] = start
     k = 0
@@ -72,7 +79,7 @@ def distance_field(blocked, sx, sy, targets):
             if here & WANT:
                 left -= 1
                 if early and left == 0:
-                    return dist.reshape(h + 2, pw)[1 : h + 1, 1 : w + 1]
+                    return
             if n1 + 8 > b1.size:
                 b1 = _grown(b1, n1)
             if n2 + 8 > b2.size:
@@ -165,7 +172,6 @@ def distance_field(blocked, sx, sy, targets):
         b0, b1, b2 = b1, b2, b0
         n0, n1, n2 = n1, n2, 0
         k += 1
-    return dist.reshape(h + 2, pw)[1 : h + 1, 1 : w + 1]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

@@ -9,19 +9,28 @@ The site's places are its stations. For each stretch of time with one set of clo
 - places inside an active closure.
 
 Work is shared, so it runs live. One distance field per place (all targets from one search, see
-:mod:`._field`) gives every base length. For an active set, a pair is skipped when no shortest
-route comes near a closed cell: ``min over c of d(a, c) + d(c, b) > d(a, b)`` over the closed
-cells and their neighbours (a diagonal step squeezes past a neighbour's corner), which is exact.
-Only the pairs left are searched again, one field per source for all its partners. Reachability
-is connected components of the free space (without corner cutting, 8-connected moves connect
-exactly what 4-connected ones do), so an unreachable pair costs no search at all.
+:mod:`._field`) gives every base length. A closure touches a pair when some shortest route of it
+comes near the closure's cells: ``min over c of d(a, c) + d(c, b) = d(a, b)`` over the cells it
+closes and their neighbours (a diagonal step squeezes past a neighbour's corner); a closure that
+touches no shortest route leaves the length alone, which makes the skip exact. A pair is
+searched with only the active closures that touch it closed (its relevant set), and the answer
+is kept for that set: any later set with the same relevant closures for the pair reuses it, as
+long as its route also misses the closures left out; a route that meets one adds it to the
+relevant set and the pair is searched again (closing more cannot shorten a route, so a route
+that stays clear of the rest is shortest with them too). Closures apart from each other are
+thus searched once each, however many sets of the day combine them. The searches left are one
+field per source for all its partners, two at a time. Reachability is connected components of
+the free space (without corner cutting, 8-connected moves connect exactly what 4-connected ones
+do), so an unreachable pair costs no search at all.
 """
 
 from __future__ import annotations
 
+import math
+import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime, tzinfo
 from itertools import combinations
 
@@ -30,12 +39,15 @@ import numpy as np
 from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
 from . import _compiled
+from ._field_state import WANT, padded_state
 from .footprint import closed_near, grown_window
 from .planner import Point
 
 SAME = 1e-7  # lengths closer than this (cells) are the same route
+SPLIT_MARGIN = 4  # cells round a closure in which a detour is looked for (see _splits_nothing)
 WORKERS = 2  # distance fields run in threads (the kernel releases the GIL)
-REUSE_FROM = 4  # smaller sets whose routes a set may reuse (see _reused)
+Pair = tuple[str, str]
+Answer = tuple[float, np.ndarray]  # a length and one shortest route (flat cell ids)
 
 
 @dataclass(frozen=True)
@@ -75,6 +87,15 @@ class ImpactStretch:
     findings: Findings
 
 
+def _sizes(flat: np.ndarray, wanted: list[int]) -> dict[int, int]:
+    """How many cells carry each label in ``wanted``: a pass each for a few (a whole bincount
+    of the building's labels costs 8 ms), one bincount for many."""
+    if len(wanted) > 8:
+        counts = np.bincount(flat)
+        return {label: int(counts[label]) for label in wanted}
+    return {label: int(np.count_nonzero(flat == label)) for label in wanted}
+
+
 def _labels(free: np.ndarray) -> tuple[np.ndarray, int]:
     from scipy.ndimage import label
 
@@ -82,18 +103,78 @@ def _labels(free: np.ndarray) -> tuple[np.ndarray, int]:
     return labels, count
 
 
-def _fields(blocked: np.ndarray, sources: list[Point], targets: list[list[Point]]) -> list[np.ndarray]:
-    distance_field = _compiled.kernel("distance_field")
-    u8 = np.ascontiguousarray(blocked, dtype=np.uint8)
+@dataclass(frozen=True, eq=False)
+class _Grid:
+    """A blocked grid as the field kernels take it: uint8 (for routes) and padded state bits."""
 
-    def one(i: int) -> np.ndarray:
-        want = np.array(targets[i], np.int64).reshape(-1, 2)
-        return distance_field(u8, sources[i][0], sources[i][1], want)
+    blocked: np.ndarray
+    state: np.ndarray
 
-    if len(sources) <= 1:
-        return [one(i) for i in range(len(sources))]
+    @classmethod
+    def of(cls, blocked: np.ndarray) -> _Grid:
+        u8 = np.ascontiguousarray(blocked, dtype=np.uint8)
+        return cls(u8, padded_state(u8))
+
+    def padded(self, flat: np.ndarray) -> np.ndarray:
+        """Flat cell ids of the grid as ids of its padded state."""
+        w = self.blocked.shape[1]
+        return (flat // w + 1) * (w + 2) + flat % w + 1
+
+
+@dataclass(frozen=True, eq=False)
+class _Job:
+    """One distance field: from ``source`` over ``grid``, until ``targets`` are settled (all of
+    them; everywhere when ``near`` is given), and the field read off at ``near`` (flat cells)."""
+
+    grid: _Grid
+    source: Point
+    targets: list[Point]
+    near: np.ndarray | None = None
+    also: list[Point] = field(default_factory=list)  # answered too if the search settled them
+
+
+Found = tuple[list[Answer], np.ndarray | None, dict[int, Answer]]
+
+
+def _answers(jobs: list[_Job]) -> list[Found]:
+    """For each job, the length and a shortest route to each target, the field at ``near``, and
+    answers for those of ``also`` (by index) that the search settled before it stopped. Each
+    worker keeps its state and field buffers from one job to the next (15 MB on the building:
+    allocating and faulting them in cost a sixth of a field)."""
+    settle, descend = _compiled.kernel("settle"), _compiled.kernel("descend")
+    local = threading.local()
+
+    def one(job: _Job) -> Found:
+        h, w = job.grid.blocked.shape
+        if getattr(local, "state", None) is None or local.state.size != job.grid.state.size:
+            local.state, local.dist = np.empty_like(job.grid.state), np.empty(job.grid.state.size)
+        state, dist = local.state, local.dist
+        np.copyto(state, job.grid.state)
+        dist.fill(np.inf)
+        left = 0
+        if job.near is None and job.targets:
+            want = np.unique(job.grid.padded(np.array([y * w + x for x, y in job.targets], np.int64)))
+            state[want] |= WANT
+            left = len(want)
+        x0, y0 = job.source
+        settle(state, dist, w + 2, (y0 + 1) * (w + 2) + x0 + 1, left)
+        distances = dist.reshape(h + 2, w + 2)[1 : h + 1, 1 : w + 1]
+        found = [(float(distances[y, x]), descend(distances, job.grid.blocked, x, y)) for x, y in job.targets]
+        # Stopped in the bucket of the farthest target: every cell below that bucket is settled
+        # (all of them when it searched everything: no targets, or one it never reached).
+        farthest = max((length for length, _ in found), default=math.inf)
+        settled = math.floor(farthest) if job.near is None and math.isfinite(farthest) else math.inf
+        extra = {
+            i: (float(distances[y, x]), descend(distances, job.grid.blocked, x, y))
+            for i, (x, y) in enumerate(job.also)
+            if distances[y, x] < settled
+        }
+        return found, None if job.near is None else dist[job.grid.padded(job.near)], extra
+
+    if len(jobs) <= 1:
+        return [one(job) for job in jobs]
     with ThreadPoolExecutor(WORKERS) as pool:
-        return list(pool.map(one, range(len(sources))))
+        return list(pool.map(one, jobs))
 
 
 class SiteImpact:
@@ -125,12 +206,13 @@ class SiteImpact:
         self._by_set: dict[tuple[str, ...], Findings] = {}
         self._shut: dict[tuple[str, ...], tuple[str, ...]] = {}
         self._base_labels, _ = _labels(~base)
-        self._base: dict[tuple[str, str], float] | None = None
+        self._base: dict[Pair, float] | None = None
         self._near: dict[str, np.ndarray] = {}  # place -> its base field on the cells near closures
         self._near_cells: np.ndarray | None = None
-        # For each set worked out, the pairs searched again: their length and route (flat cells),
-        # so a larger set whose extra closures miss that route reuses the length.
-        self._routes: dict[tuple[str, ...], dict[tuple[str, str], tuple[float, np.ndarray]]] = {}
+        self._touched: dict[str, set[Pair]] = {}  # closure -> the pairs it touches (see module)
+        self._around: dict[str, np.ndarray] = {}  # closure -> its cells and their neighbours (flat)
+        # A pair's answer with the closures of its relevant set (sorted ids) closed.
+        self._known: dict[tuple[tuple[str, ...], Pair], Answer] = {}
 
     # -- the base: one field per place ------------------------------------------------------------
 
@@ -151,21 +233,20 @@ class SiteImpact:
             partners.setdefault(a, set()).add(b)
             partners.setdefault(b, set()).add(a)
         sources = sorted(partners)
-        fields = _fields(self.base, [self.usable[s] for s in sources], [[] for _ in sources])
-        descend = _compiled.kernel("descend")
+        grid = _Grid.of(self.base)
+        jobs = [
+            _Job(grid, self.usable[s], [self.usable[o] for o in sorted(partners[s])], self._near_cells) for s in sources
+        ]
         self._base = {}
-        u8 = self.base.view(np.uint8)
-        routes: dict[tuple[str, str], tuple[float, np.ndarray]] = {}
-        for name, field in zip(sources, fields):
-            self._near[name] = field.ravel()[self._near_cells]
-            for other in partners[name]:
-                ox, oy = self.usable[other]
-                self._base[(name, other)] = length = float(field[oy, ox])
+        for name, (found, near, _) in zip(sources, _answers(jobs)):
+            assert near is not None
+            self._near[name] = near
+            for other, (length, route) in zip(sorted(partners[name]), found):
+                self._base[(name, other)] = length
                 if (name, other) in self._pair_set and np.isfinite(length):
-                    routes[(name, other)] = (length, descend(field, u8, ox, oy))
-        # One shortest route per pair with nothing closed: a set whose closures miss it (and
-        # its corners) leaves that pair's length alone, however many routes pass nearby.
-        self._routes[()] = routes
+                    # One shortest route with nothing closed: a closure that misses it (and its
+                    # corners) leaves the pair's length alone, however many routes pass nearby.
+                    self._known[((), (name, other))] = (length, route)
 
     # -- one active set ---------------------------------------------------------------------------
 
@@ -279,8 +360,13 @@ class SiteImpact:
             rows, cols, mask = self._grown_cells(cid)
             cover[rows, cols] += mask
         blocked = self.base | (cover > 0)
-        labels, _ = _labels(~blocked)
         inside = self._inside(ids)
+        if not any(blocked[y, x] for x, y in self.usable.values()) and self._splits_nothing(ids, blocked):
+            # Every free cell keeps its region: reachability is the base's, nothing is cut off.
+            touched = set().union(*(self._touching(cid) for cid in ids))
+            again = [(a, b, self._base[(a, b)]) for a, b in self.pairs if (a, b) in touched]
+            return Findings(tuple(self._longer(ids, again)), (), (), inside)
+        labels, _ = _labels(~blocked)
 
         def label_of(lab: np.ndarray, name: str) -> int:
             x, y = self.usable[name]
@@ -299,10 +385,8 @@ class SiteImpact:
             x, y = self.usable[name]
             return y * w + x
 
-        # Newly closed cells and their neighbours: a route that passes next to one may have
-        # squeezed diagonally past its corner, which the closure now forbids.
         around = self._newly_around(ids, self.base)
-        newly = around.ravel()[self._near_cells]
+        touched = set().union(*(self._touching(cid) for cid in ids))
         unreachable, again = [], []
         for a, b in self.pairs:
             base_len = self._base.get((a, b), np.inf)
@@ -313,86 +397,127 @@ class SiteImpact:
                 blame = tuple(cid for cid in ids if lifting(cid)(cell_of(a), cell_of(b)))
                 unreachable.append(PairChange(a, b, base_len, None, blame))
                 continue
-            # The exact skip: does any shortest route come near a newly closed cell?
-            through = self._near[a][newly] + self._near[b][newly]
-            if through.size and through.min() <= base_len + SAME:
+            if (a, b) in touched:  # the exact skip: no closure near a shortest route, no change
                 again.append((a, b, base_len))
-        longer = self._longer(ids, blocked, again)
+        longer = self._longer(ids, again)
         cut = self._cut_off(ids, around, labels, lifting)
         return Findings(tuple(longer), tuple(unreachable), tuple(cut), inside)
 
-    def _sandwiched(self, ids: tuple[str, ...], again: list[tuple[str, str, float]]) -> list[tuple[str, str, float]]:
-        """The pairs left once those a larger set already left at their base length are taken
-        out: closing less cannot make a route longer than closing more."""
-        mine = set(ids)
-        larger = [k for k in self._routes if set(k) > mine]
-        if not larger:
-            return again
-        unchanged = {
-            pair for k in larger for pair, (n, _) in self._routes[k].items() if n <= self._base_of(pair) + SAME
-        }
-        return [(a, b, base) for a, b, base in again if (a, b) not in unchanged]
+    def _splits_nothing(self, ids: tuple[str, ...], blocked: np.ndarray) -> bool:
+        """Can closing ``ids`` split no region? True when, for each closure, the free cells beside
+        the cells it closes are connected within a few cells of it (a path through it can go
+        round), and the closures are too far apart for a path to meet two at once. Exact when
+        True: every path through a closure has such a detour. False only means: label to see."""
+        from scipy.ndimage import label
 
-    def _base_of(self, pair: tuple[str, str]) -> float:
-        assert self._base is not None
-        return self._base.get(pair, np.inf)
+        h, w = self.base.shape
+        boxes: list[tuple[int, int, int, int]] = []
+        for cid in ids:
+            rows, cols, mask = self._grown_cells(cid)
+            if not mask.size:
+                continue
+            r0, r1 = max(rows.start - SPLIT_MARGIN, 0), min(rows.stop + SPLIT_MARGIN, h)
+            c0, c1 = max(cols.start - SPLIT_MARGIN, 0), min(cols.stop + SPLIT_MARGIN, w)
+            if any(r0 < b1 and b0 < r1 and c0 < d1 and d0 < c1 for b0, b1, d0, d1 in boxes):
+                return False
+            boxes.append((r0, r1, c0, c1))
+            newly = np.zeros((r1 - r0, c1 - c0), bool)
+            newly[rows.start - r0 : rows.stop - r0, cols.start - c0 : cols.stop - c0] = mask
+            newly &= ~self.base[r0:r1, c0:c1]
+            free = ~blocked[r0:r1, c0:c1]
+            beside = np.zeros_like(newly)  # free cells across a side from a newly closed one
+            beside[1:, :] |= newly[:-1, :]
+            beside[:-1, :] |= newly[1:, :]
+            beside[:, 1:] |= newly[:, :-1]
+            beside[:, :-1] |= newly[:, 1:]
+            beside &= free
+            if not beside.any():
+                continue
+            parts, _ = label(free)
+            if len(np.unique(parts[beside])) > 1:
+                return False
+        return True
 
-    def _reused(
-        self, ids: tuple[str, ...], again: list[tuple[str, str, float]]
-    ) -> tuple[dict[tuple[str, str], tuple[float, np.ndarray]], list[tuple[str, str, float]]]:
-        """Answers from smaller sets already worked out whose route the extra closures miss
-        (exact: obstacles added off a shortest route leave it shortest), and the pairs left."""
-        mine = set(ids)
-        # The largest few: the nearest to this set, and a bound on the work when sets are many.
-        known = sorted((k for k in self._routes if k and set(k) < mine), key=len, reverse=True)[:REUSE_FROM]
-        known.append(())  # and the routes with nothing closed
-        found: dict[tuple[str, str], tuple[float, np.ndarray]] = {}
-        left = []
-        extra: dict[tuple[str, ...], np.ndarray] = {}
-        for a, b, base in again:
-            for k in known:
-                answer = self._routes[k].get((a, b))
-                if answer is None or not answer[1].size:
-                    continue
-                if k not in extra:
-                    extra[k] = self._newly_around([c for c in ids if c not in k], self._closed(k)).ravel()
-                if not extra[k][answer[1]].any():
-                    found[(a, b)] = answer
-                    break
-            else:
-                left.append((a, b, base))
-        return found, left
+    def _touching(self, cid: str) -> set[Pair]:
+        """The pairs some shortest route of which (nothing closed) comes near ``cid``'s cells."""
+        if cid not in self._touched:
+            assert self._base is not None and self._near_cells is not None
+            here = self._around_cells(cid)[self._near_cells]
+            touched = set()
+            if here.any():
+                for a, b in self.pairs:
+                    base_len = self._base.get((a, b), np.inf)
+                    if np.isfinite(base_len) and (self._near[a][here] + self._near[b][here]).min() <= base_len + SAME:
+                        touched.add((a, b))
+            self._touched[cid] = touched
+        return self._touched[cid]
 
-    def _longer(
-        self, ids: tuple[str, ...], blocked: np.ndarray, again: list[tuple[str, str, float]]
-    ) -> list[PairChange]:
-        """Search the pairs a closure may lengthen again: a field from the place in most of them,
-        for all its partners, until every pair is answered. Each route found is kept."""
-        descend = _compiled.kernel("descend")
-        bases = {(a, b): base for a, b, base in again}
-        routes, todo = self._reused(ids, self._sandwiched(ids, again))
-        left = {(a, b): base for a, b, base in todo}
-        plan: list[tuple[str, list[str]]] = []
-        while left:
-            counts: dict[str, int] = {}
-            for a, b in left:
-                counts[a] = counts.get(a, 0) + 1
-                counts[b] = counts.get(b, 0) + 1
-            source = max(sorted(counts), key=lambda n: counts[n])
-            partners = [b if a == source else a for a, b in left if source in (a, b)]
-            plan.append((source, partners))
-            left = {k: v for k, v in left.items() if source not in k}
-        fields = _fields(blocked, [self.usable[s] for s, _ in plan], [[self.usable[p] for p in ps] for _, ps in plan])
-        u8 = blocked.view(np.uint8)
-        for (source, partners), field in zip(plan, fields):
-            for other in partners:
-                a, b = (source, other) if (source, other) in bases else (other, source)
-                x, y = self.usable[other]
-                routes[(a, b)] = (float(field[y, x]), descend(field, u8, x, y))
-        self._routes[ids] = routes
+    def _around_cells(self, cid: str) -> np.ndarray:
+        """The cells ``cid`` closes (beyond the base) and their eight neighbours, flat."""
+        if cid not in self._around:
+            self._around[cid] = self._newly_around([cid], self.base).ravel()
+        return self._around[cid]
+
+    def _longer(self, ids: tuple[str, ...], again: list[tuple[str, str, float]]) -> list[PairChange]:
+        """The pairs that ``ids`` lengthen, of those it touches: each answered with its relevant
+        set closed (kept, see the module), that set grown by any closure its route meets."""
+        relevant = {(a, b): tuple(c for c in ids if (a, b) in self._touching(c)) for a, b, _ in again}
+        lengths: dict[Pair, float] = {}
+        while relevant:
+            self._search([(key, pair) for pair, key in relevant.items() if (key, pair) not in self._known])
+            grown = {}
+            for pair, key in relevant.items():
+                length, route = self._known[(key, pair)]
+                meets = [c for c in ids if c not in key and (not route.size or self._around_cells(c)[route].any())]
+                if meets:
+                    grown[pair] = tuple(c for c in ids if c in key or c in meets)
+                else:
+                    lengths[pair] = length
+            relevant = grown
         order = {n: i for i, n in enumerate(self.usable)}
-        out = [PairChange(a, b, bases[(a, b)], n) for (a, b), (n, _) in routes.items() if n > bases[(a, b)] + SAME]
+        out = [PairChange(a, b, base, lengths[(a, b)]) for a, b, base in again if lengths[(a, b)] > base + SAME]
         return sorted(out, key=lambda p: (order[p.a], order[p.b]))
+
+    def _search(self, wanted: list[tuple[tuple[str, ...], Pair]]) -> None:
+        """Answer each (relevant set, pair): per set, a field from the place in most of its pairs,
+        for all its partners, until every pair is answered."""
+        jobs: list[_Job] = []
+        plans: list[tuple[tuple[str, ...], str, list[str]]] = []
+        by_set: dict[tuple[str, ...], set[Pair]] = {}
+        for key, pair in wanted:
+            by_set.setdefault(key, set()).add(pair)
+        for key, pairs in by_set.items():
+            grid = _Grid.of(self._closed(key))
+            left = set(pairs)
+            while left:
+                counts: dict[str, int] = {}
+                for a, b in left:
+                    counts[a] = counts.get(a, 0) + 1
+                    counts[b] = counts.get(b, 0) + 1
+                source = max(sorted(counts), key=lambda n: counts[n])
+                partners = sorted(b if a == source else a for a, b in left if source in (a, b))
+                # The other places this field may answer for too, for the pairs a later set asks.
+                also = [n for n in self.usable if n != source and n not in partners and self._pair_of(source, n)]
+                plans.append((key, source, partners + also))
+                jobs.append(
+                    _Job(
+                        grid,
+                        self.usable[source],
+                        [self.usable[p] for p in partners],
+                        also=[self.usable[n] for n in also],
+                    )
+                )
+                left = {p for p in left if source not in p}
+        for (key, source, names), (found, _, extra) in zip(plans, _answers(jobs)):
+            answers = dict(enumerate(found)) | {len(found) + i: a for i, a in extra.items()}
+            for i, answer in answers.items():
+                asked = self._pair_of(source, names[i])
+                if asked is not None:
+                    self._known.setdefault((key, asked), answer)
+
+    def _pair_of(self, a: str, b: str) -> Pair | None:
+        """The pair of ``a`` and ``b`` the way it is asked, if it is."""
+        return (a, b) if (a, b) in self._pair_set else (b, a) if (b, a) in self._pair_set else None
 
     def _cut_off(self, ids, around, labels, lifting) -> list[CutOff]:
         """Parts of a base region that the closures split off from its largest part; blame
@@ -408,15 +533,15 @@ class SiteImpact:
         for key, cell in zip(keys.tolist(), beside[first].tolist()):
             parts_of.setdefault(key // span, []).append((key % span, cell))
         parts_of = {region: parts for region, parts in parts_of.items() if len(parts) >= 2}
-        sizes = np.bincount(labels.ravel())
+        sizes = _sizes(flat, [part for parts in parts_of.values() for part, _ in parts])
         place_label = {n: int(labels[y, x]) for n, (x, y) in self.usable.items()}
         out = []
         for parts in parts_of.values():
-            parts.sort(key=lambda p: -int(sizes[p[0]]))
+            parts.sort(key=lambda p: -sizes[p[0]])
             _, main_cell = parts[0]
             for part, cell in parts[1:]:
                 names = tuple(n for n, lab in place_label.items() if lab == part)
-                cells = int(sizes[part])
+                cells = sizes[part]
                 if not names and cells < max(1, self.min_area_cells):
                     continue
                 blame = tuple(cid for cid in ids if lifting(cid)(cell, main_cell)) if lifting else ()
