@@ -173,35 +173,6 @@ def test_sets_asked_in_any_order_give_the_answers_of_a_fresh_search(site, rng):
         check_against_dijkstra(impact, blocked, places, chosen)
 
 
-@settings(max_examples=fuzz_examples(60), deadline=None)
-@given(little_sites())
-def test_a_set_said_to_split_nothing_leaves_every_region_whole(site):
-    """The shortcut that skips labelling is exact: when it says no region splits, the closed
-    grid's regions are the base's, less the closed cells (and it says so often enough to matter)."""
-    from scipy.ndimage import label
-
-    blocked, places, closures = site
-    impact = SiteImpact(blocked, places, closures)
-    ids = tuple(c.id for c in closures)
-    closed = _closed(blocked, closures)
-    if not impact._splits_nothing(ids, closed):
-        return
-    before, _ = label(~blocked)
-    after, _ = label(~closed)
-    free = ~closed
-    pairs = set(zip(before[free].tolist(), after[free].tolist()))
-    assert len({b for b, _ in pairs}) == len(pairs), "a base region came apart"
-
-
-def test_a_closure_in_open_floor_splits_nothing_and_one_across_a_corridor_does():
-    open_floor = np.zeros((30, 30), bool)
-    corridor = np.ones((30, 30), bool)
-    corridor[14:17, :] = False
-    middle = closure("c", 13, 13, 4, 4)
-    assert SiteImpact(open_floor, {}, [middle])._splits_nothing(("c",), _closed(open_floor, [middle]))
-    assert not SiteImpact(corridor, {}, [middle])._splits_nothing(("c",), _closed(corridor, [middle]))
-
-
 def _closed(blocked, closures):
     closed = blocked.copy()
     for c in closures:

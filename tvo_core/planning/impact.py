@@ -44,7 +44,6 @@ from .footprint import closed_near, grown_window
 from .planner import Point
 
 SAME = 1e-7  # lengths closer than this (cells) are the same route
-SPLIT_MARGIN = 4  # cells round a closure in which a detour is looked for (see _splits_nothing)
 WORKERS = 2  # distance fields run in threads (the kernel releases the GIL)
 Pair = tuple[str, str]
 Answer = tuple[float, np.ndarray]  # a length and one shortest route (flat cell ids)
@@ -360,13 +359,8 @@ class SiteImpact:
             rows, cols, mask = self._grown_cells(cid)
             cover[rows, cols] += mask
         blocked = self.base | (cover > 0)
-        inside = self._inside(ids)
-        if not any(blocked[y, x] for x, y in self.usable.values()) and self._splits_nothing(ids, blocked):
-            # Every free cell keeps its region: reachability is the base's, nothing is cut off.
-            touched = set().union(*(self._touching(cid) for cid in ids))
-            again = [(a, b, self._base[(a, b)]) for a, b in self.pairs if (a, b) in touched]
-            return Findings(tuple(self._longer(ids, again)), (), (), inside)
         labels, _ = _labels(~blocked)
+        inside = self._inside(ids)
 
         def label_of(lab: np.ndarray, name: str) -> int:
             x, y = self.usable[name]
@@ -402,41 +396,6 @@ class SiteImpact:
         longer = self._longer(ids, again)
         cut = self._cut_off(ids, around, labels, lifting)
         return Findings(tuple(longer), tuple(unreachable), tuple(cut), inside)
-
-    def _splits_nothing(self, ids: tuple[str, ...], blocked: np.ndarray) -> bool:
-        """Can closing ``ids`` split no region? True when, for each closure, the free cells beside
-        the cells it closes are connected within a few cells of it (a path through it can go
-        round), and the closures are too far apart for a path to meet two at once. Exact when
-        True: every path through a closure has such a detour. False only means: label to see."""
-        from scipy.ndimage import label
-
-        h, w = self.base.shape
-        boxes: list[tuple[int, int, int, int]] = []
-        for cid in ids:
-            rows, cols, mask = self._grown_cells(cid)
-            if not mask.size:
-                continue
-            r0, r1 = max(rows.start - SPLIT_MARGIN, 0), min(rows.stop + SPLIT_MARGIN, h)
-            c0, c1 = max(cols.start - SPLIT_MARGIN, 0), min(cols.stop + SPLIT_MARGIN, w)
-            if any(r0 < b1 and b0 < r1 and c0 < d1 and d0 < c1 for b0, b1, d0, d1 in boxes):
-                return False
-            boxes.append((r0, r1, c0, c1))
-            newly = np.zeros((r1 - r0, c1 - c0), bool)
-            newly[rows.start - r0 : rows.stop - r0, cols.start - c0 : cols.stop - c0] = mask
-            newly &= ~self.base[r0:r1, c0:c1]
-            free = ~blocked[r0:r1, c0:c1]
-            beside = np.zeros_like(newly)  # free cells across a side from a newly closed one
-            beside[1:, :] |= newly[:-1, :]
-            beside[:-1, :] |= newly[1:, :]
-            beside[:, 1:] |= newly[:, :-1]
-            beside[:, :-1] |= newly[:, 1:]
-            beside &= free
-            if not beside.any():
-                continue
-            parts, _ = label(free)
-            if len(np.unique(parts[beside])) > 1:
-                return False
-        return True
 
     def _touching(self, cid: str) -> set[Pair]:
         """The pairs some shortest route of which (nothing closed) comes near ``cid``'s cells."""
