@@ -5,7 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
-WALL, DONE, WANT = 1, 2, 4  # bits of a cell's state: one byte, one cache line fewer per step
+WALL, DONE, WANT = (
+    1,
+    2,
+    4,
+)  # WALL must stay 1 (see padded_state); bits of a cell's state: one byte, one cache line fewer per step
 
 
 def padded_state(blocked: np.ndarray) -> np.ndarray:
@@ -14,5 +18,5 @@ def padded_state(blocked: np.ndarray) -> np.ndarray:
     h, w = blocked.shape
     state = np.full((h + 2) * (w + 2), WALL, np.uint8)
     inner = state.reshape(h + 2, w + 2)[1 : h + 1, 1 : w + 1]
-    np.multiply(blocked != 0, WALL, out=inner, casting="unsafe")
+    np.not_equal(blocked, 0, out=inner.view(bool))  # WALL is 1: a blocked cell is True, as a byte
     return state

@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 import threading
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from datetime import datetime, tzinfo
 from itertools import combinations
@@ -44,6 +44,7 @@ from .footprint import closed_near, grown_window
 from .planner import Point
 
 SAME = 1e-7  # lengths closer than this (cells) are the same route
+LABEL_AHEAD = 1  # sets labelled ahead of the one worked out (each is 4 bytes a cell)
 WORKERS = 2  # distance fields run in threads (the kernel releases the GIL)
 Pair = tuple[str, str]
 Answer = tuple[float, np.ndarray]  # a length and one shortest route (flat cell ids)
@@ -65,6 +66,22 @@ class CutOff:
     places: tuple[str, ...]
     cells: int
     blocking: tuple[str, ...]  # closures whose lifting alone reconnects it; () only together
+
+
+@dataclass(frozen=True)
+class _Part:
+    """A part split off: the places in it, its size, one of its cells and one of the main part's."""
+
+    places: tuple[str, ...]
+    cells: int
+    cell: int
+    main_cell: int
+
+
+@dataclass(frozen=True, eq=False)
+class _Regions:
+    labels: np.ndarray
+    parts: list[_Part]
 
 
 @dataclass(frozen=True)
@@ -212,6 +229,7 @@ class SiteImpact:
         self._around: dict[str, np.ndarray] = {}  # closure -> its cells and their neighbours (flat)
         # A pair's answer with the closures of its relevant set (sorted ids) closed.
         self._known: dict[tuple[tuple[str, ...], Pair], Answer] = {}
+        self._ahead: dict[tuple[str, ...], Future[_Regions]] = {}  # regions being worked out (see over)
 
     # -- the base: one field per place ------------------------------------------------------------
 
@@ -266,8 +284,7 @@ class SiteImpact:
     def _shut_in(self, ids: tuple[str, ...]) -> tuple[str, ...]:
         if not ids:
             return ()
-        labels, _ = _labels(~self._closed(ids))
-        cut = self._cut_off(ids, self._newly_around(ids, self.base), labels, None)
+        cut = self._regions(ids).parts
         return tuple(p for c in cut for p in c.places) + tuple(p for p, _ in self._inside(ids))
 
     def _inside(self, ids: Sequence[str]) -> tuple[tuple[str, str], ...]:
@@ -354,12 +371,9 @@ class SiteImpact:
             return Findings()
         self._prepare()
         assert self._base is not None and self._near_cells is not None
-        cover = np.zeros(self.base.shape, np.int16)  # how many active closures close each cell
-        for cid in ids:
-            rows, cols, mask = self._grown_cells(cid)
-            cover[rows, cols] += mask
-        blocked = self.base | (cover > 0)
-        labels, _ = _labels(~blocked)
+        ahead = self._ahead.pop(ids, None)
+        regions = ahead.result() if ahead is not None else self._regions(ids)
+        labels = regions.labels
         inside = self._inside(ids)
 
         def label_of(lab: np.ndarray, name: str) -> int:
@@ -367,10 +381,16 @@ class SiteImpact:
             return int(lab[y, x])
 
         lifted: dict[str, Callable[[int, int], bool]] = {}
+        covers: list[np.ndarray] = []
 
         def lifting(cid: str) -> Callable[[int, int], bool]:
+            if not covers:  # how many active closures close each cell: only for blame
+                covers.append(np.zeros(self.base.shape, np.int16))
+                for other in ids:
+                    rows, cols, mask = self._grown_cells(other)
+                    covers[0][rows, cols] += mask
             if cid not in lifted:
-                lifted[cid] = self._lifting(cid, labels, cover)
+                lifted[cid] = self._lifting(cid, labels, covers[0])
             return lifted[cid]
 
         w = self.base.shape[1]
@@ -379,7 +399,6 @@ class SiteImpact:
             x, y = self.usable[name]
             return y * w + x
 
-        around = self._newly_around(ids, self.base)
         touched = set().union(*(self._touching(cid) for cid in ids))
         unreachable, again = [], []
         for a, b in self.pairs:
@@ -394,7 +413,10 @@ class SiteImpact:
             if (a, b) in touched:  # the exact skip: no closure near a shortest route, no change
                 again.append((a, b, base_len))
         longer = self._longer(ids, again)
-        cut = self._cut_off(ids, around, labels, lifting)
+        cut = [
+            CutOff(p.places, p.cells, tuple(cid for cid in ids if lifting(cid)(p.cell, p.main_cell)))
+            for p in regions.parts
+        ]
         return Findings(tuple(longer), tuple(unreachable), tuple(cut), inside)
 
     def _touching(self, cid: str) -> set[Pair]:
@@ -478,13 +500,13 @@ class SiteImpact:
         """The pair of ``a`` and ``b`` the way it is asked, if it is."""
         return (a, b) if (a, b) in self._pair_set else (b, a) if (b, a) in self._pair_set else None
 
-    def _cut_off(self, ids, around, labels, lifting) -> list[CutOff]:
-        """Parts of a base region that the closures split off from its largest part; blame
-        from ``lifting`` (None: not wanted, ``blocking`` stays empty)."""
+    def _split_off(self, ids: tuple[str, ...], labels: np.ndarray) -> list[_Part]:
+        """Parts of a base region that closing ``ids`` splits off from its largest part (with a
+        place, or at least ``min_area_cells``), as labelled in ``labels``."""
         flat = labels.ravel()
         # Every part of a region that closing split touches a newly closed cell (the region was
         # connected before), so the free cells beside them name all the parts there are.
-        beside = np.flatnonzero(around.ravel() & (flat > 0))
+        beside = np.flatnonzero(self._newly_around(ids, self.base).ravel() & (flat > 0))
         span = int(flat.max(initial=0)) + 1
         regions = self._base_labels.ravel()[beside].astype(np.int64)
         keys, first = np.unique(regions * span + flat[beside], return_index=True)
@@ -500,20 +522,33 @@ class SiteImpact:
             _, main_cell = parts[0]
             for part, cell in parts[1:]:
                 names = tuple(n for n, lab in place_label.items() if lab == part)
-                cells = sizes[part]
-                if not names and cells < max(1, self.min_area_cells):
-                    continue
-                blame = tuple(cid for cid in ids if lifting(cid)(cell, main_cell)) if lifting else ()
-                out.append(CutOff(names, cells, blame))
+                if names or sizes[part] >= max(1, self.min_area_cells):
+                    out.append(_Part(names, sizes[part], cell, main_cell))
         return out
 
     # -- over time --------------------------------------------------------------------------------
 
     def over(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[ImpactStretch]:
-        closures = list(self.closures.values())
-        return [
-            ImpactStretch(s.start, s.end, s.active, self.findings(s.active)) for s in timeline(closures, t0, t1, tz)
-        ]
+        segments = timeline(list(self.closures.values()), t0, t1, tz)
+        keys = [tuple(sorted(s.active)) for s in segments]
+        coming = [k for i, k in enumerate(keys) if k and k not in self._by_set and k not in keys[:i]]
+        # The regions of the next set are labelled in a thread while this one's routes are
+        # searched: labelling is serial work that would otherwise leave a core idle.
+        for cid in self.closures:
+            self._grown_cells(cid)  # worked out here, not in the labeller's thread
+        with ThreadPoolExecutor(1) as labeller:
+            for i, key in enumerate(coming):
+                for ahead in coming[i : i + LABEL_AHEAD + 1]:
+                    if ahead not in self._ahead:
+                        self._ahead[ahead] = labeller.submit(self._regions, ahead)
+                self.findings(key)
+            self._ahead.clear()
+        return [ImpactStretch(s.start, s.end, s.active, self.findings(s.active)) for s in segments]
+
+    def _regions(self, ids: tuple[str, ...]) -> _Regions:
+        """The 4-connected regions of the free space with ``ids`` closed, and the parts split off."""
+        labels = _labels(~self._closed(ids))[0]
+        return _Regions(labels, self._split_off(ids, labels))
 
 
 @dataclass(frozen=True)
