@@ -425,10 +425,17 @@ class SiteImpact:
             assert self._base is not None and self._near_cells is not None
             here = self._around_cells(cid)[self._near_cells]
             touched = set()
-            if here.any():
+            if here.any() and self.pairs:
+                names = sorted({n for pair in self.pairs for n in pair})
+                at = {n: i for i, n in enumerate(names)}
+                near = np.stack([self._near[n][here] for n in names])  # places x cells near cid
+                via = np.full((len(names), len(names)), np.inf)  # shortest a-b through those cells
+                for i in range(len(names)):
+                    via[i, i:] = (near[i] + near[i:]).min(axis=1)
                 for a, b in self.pairs:
+                    i, j = sorted((at[a], at[b]))
                     base_len = self._base.get((a, b), np.inf)
-                    if np.isfinite(base_len) and (self._near[a][here] + self._near[b][here]).min() <= base_len + SAME:
+                    if np.isfinite(base_len) and via[i, j] <= base_len + SAME:
                         touched.add((a, b))
             self._touched[cid] = touched
         return self._touched[cid]
