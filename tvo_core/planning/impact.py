@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from datetime import datetime, tzinfo
@@ -152,7 +152,7 @@ class _Job:
 Found = tuple[list[Answer], np.ndarray | None, dict[int, Answer]]
 
 
-def _answers(jobs: list[_Job]) -> list[Found]:
+def _answers(jobs: Iterable[_Job]) -> list[Found]:
     """For each job, the length and a shortest route to each target, the field at ``near``, and
     answers for those of ``also`` (by index) that the search settled before it stopped. Each
     worker keeps its state and field buffers from one job to the next (15 MB on the building:
@@ -187,10 +187,8 @@ def _answers(jobs: list[_Job]) -> list[Found]:
         }
         return found, None if job.near is None else dist[job.grid.padded(job.near)], extra
 
-    if len(jobs) <= 1:
-        return [one(job) for job in jobs]
     with ThreadPoolExecutor(WORKERS) as pool:
-        return list(pool.map(one, jobs))
+        return list(pool.map(one, jobs))  # submitted as ``jobs`` yields them
 
 
 class SiteImpact:
@@ -469,34 +467,35 @@ class SiteImpact:
     def _search(self, wanted: list[tuple[tuple[str, ...], Pair]]) -> None:
         """Answer each (relevant set, pair): per set, a field from the place in most of its pairs,
         for all its partners, until every pair is answered."""
-        jobs: list[_Job] = []
         plans: list[tuple[tuple[str, ...], str, list[str]]] = []
         by_set: dict[tuple[str, ...], set[Pair]] = {}
         for key, pair in wanted:
             by_set.setdefault(key, set()).add(pair)
-        for key, pairs in by_set.items():
-            grid = _Grid.of(self._closed(key))
-            left = set(pairs)
-            while left:
-                counts: dict[str, int] = {}
-                for a, b in left:
-                    counts[a] = counts.get(a, 0) + 1
-                    counts[b] = counts.get(b, 0) + 1
-                source = max(sorted(counts), key=lambda n: counts[n])
-                partners = sorted(b if a == source else a for a, b in left if source in (a, b))
-                # The other places this field may answer for too, for the pairs a later set asks.
-                also = [n for n in self.usable if n != source and n not in partners and self._pair_of(source, n)]
-                plans.append((key, source, partners + also))
-                jobs.append(
-                    _Job(
+
+        def jobs() -> Iterator[_Job]:
+            """Made as the workers take them: the next set's grid is built while fields run."""
+            for key, pairs in by_set.items():
+                grid = _Grid.of(self._closed(key))
+                left = set(pairs)
+                while left:
+                    counts: dict[str, int] = {}
+                    for a, b in left:
+                        counts[a] = counts.get(a, 0) + 1
+                        counts[b] = counts.get(b, 0) + 1
+                    source = max(sorted(counts), key=lambda n: counts[n])
+                    partners = sorted(b if a == source else a for a, b in left if source in (a, b))
+                    # The other places this field may answer for too, for the pairs a later set asks.
+                    also = [n for n in self.usable if n != source and n not in partners and self._pair_of(source, n)]
+                    plans.append((key, source, partners + also))
+                    yield _Job(
                         grid,
                         self.usable[source],
                         [self.usable[p] for p in partners],
                         also=[self.usable[n] for n in also],
                     )
-                )
-                left = {p for p in left if source not in p}
-        for (key, source, names), (found, _, extra) in zip(plans, _answers(jobs)):
+                    left = {p for p in left if source not in p}
+
+        for (key, source, names), (found, _, extra) in zip(plans, _answers(jobs())):
             answers = dict(enumerate(found)) | {len(found) + i: a for i, a in extra.items()}
             for i, answer in answers.items():
                 asked = self._pair_of(source, names[i])
