@@ -24,8 +24,8 @@ import numpy as np
 
 #: The most bytes one kind of entry may keep on disk; past it the least recently used go.
 MAX_BYTES = 512 << 20
-MAGIC = b"tvo-cache-1\n"
-_DIGEST = 20
+MAGIC = b"tvo-cache-2\n"
+_DIGEST = 32  # SHA-256: computed in hardware on most CPUs, twice as fast here as BLAKE2
 _HEAD = len(MAGIC) + 8 + 8 + 8 + _DIGEST  # magic, dtype, height, width, digest
 
 
@@ -40,7 +40,7 @@ def folder() -> Path | None:
 
 def key(*parts: bytes) -> str:
     """A name for what ``parts`` (in order) determine."""
-    digest = hashlib.blake2b(digest_size=_DIGEST)
+    digest = hashlib.sha256()
     for part in parts:
         digest.update(len(part).to_bytes(8, "little"))
         digest.update(part)
@@ -48,7 +48,7 @@ def key(*parts: bytes) -> str:
 
 
 def _digest(payload: bytes | memoryview) -> bytes:
-    return hashlib.blake2b(payload, digest_size=_DIGEST).digest()
+    return hashlib.sha256(payload).digest()
 
 
 def _path(kind: str, name: str) -> Path | None:
