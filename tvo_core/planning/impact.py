@@ -224,7 +224,7 @@ class SiteImpact:
         self._near: dict[str, np.ndarray] = {}  # place -> its base field on the cells near closures
         self._near_cells: np.ndarray | None = None
         self._touched: dict[str, set[Pair]] = {}  # closure -> the pairs it touches (see module)
-        self._around: dict[str, np.ndarray] = {}  # closure -> its cells and their neighbours (flat)
+        self._around: dict[str, tuple[int, int, np.ndarray]] = {}  # closure -> its near cells' box
         # A pair's answer with the closures of its relevant set (sorted ids) closed.
         self._known: dict[tuple[tuple[str, ...], Pair], Answer] = {}
         self._ahead: dict[tuple[str, ...], Future[_Regions]] = {}  # regions being worked out (see over)
@@ -421,7 +421,7 @@ class SiteImpact:
         """The pairs some shortest route of which (nothing closed) comes near ``cid``'s cells."""
         if cid not in self._touched:
             assert self._base is not None and self._near_cells is not None
-            here = self._around_cells(cid)[self._near_cells]
+            here = self._around_cells(cid, self._near_cells)
             touched = set()
             if here.any() and self.pairs:
                 names = sorted({n for pair in self.pairs for n in pair})
@@ -438,11 +438,19 @@ class SiteImpact:
             self._touched[cid] = touched
         return self._touched[cid]
 
-    def _around_cells(self, cid: str) -> np.ndarray:
-        """The cells ``cid`` closes (beyond the base) and their eight neighbours, flat."""
+    def _around_cells(self, cid: str, cells: np.ndarray) -> np.ndarray:
+        """Which of ``cells`` (flat ids) ``cid`` closes beyond the base, or is next to: looked up
+        in the box round the closure, so a hundred closures keep their own areas, not the map's."""
         if cid not in self._around:
-            self._around[cid] = self._newly_around([cid], self.base).ravel()
-        return self._around[cid]
+            rows, cols, mask = closed_near(self.base.shape, self.closures[cid].shape, self.grow, self.base)
+            self._around[cid] = (rows.start, cols.start, mask)
+        r0, c0, mask = self._around[cid]
+        y, x = np.divmod(cells, self.base.shape[1])
+        y, x = y - r0, x - c0
+        inside = (y >= 0) & (y < mask.shape[0]) & (x >= 0) & (x < mask.shape[1])
+        out = np.zeros(cells.shape, bool)
+        out[inside] = mask[y[inside], x[inside]]
+        return out
 
     def _longer(self, ids: tuple[str, ...], again: list[tuple[str, str, float]]) -> list[PairChange]:
         """The pairs that ``ids`` lengthen, of those it touches: each answered with its relevant
@@ -454,7 +462,7 @@ class SiteImpact:
             grown = {}
             for pair, key in relevant.items():
                 length, route = self._known[(key, pair)]
-                meets = [c for c in ids if c not in key and (not route.size or self._around_cells(c)[route].any())]
+                meets = [c for c in ids if c not in key and (not route.size or self._around_cells(c, route).any())]
                 if meets:
                     grown[pair] = tuple(c for c in ids if c in key or c in meets)
                 else:
