@@ -8,11 +8,12 @@ The site's places are its stations. For each stretch of time with one set of clo
   a place or at least ``min_area_cells``;
 - places inside an active closure.
 
-Work is shared, so it runs live. One distance field per place (all targets from one search, see
-:mod:`._field`) gives every base length. A closure touches a pair when some shortest route of it
-comes near the closure's cells: ``min over c of d(a, c) + d(c, b) = d(a, b)`` over the cells it
-closes and their neighbours (a diagonal step squeezes past a neighbour's corner); a closure that
-touches no shortest route leaves the length alone, which makes the skip exact. A pair is
+Work is shared, so it runs live. Distance fields from the places (all targets from one search,
+see :mod:`._field`; each stops once its partners are settled) give every base length and one
+shortest route per pair. A closure touches a pair when that route comes near the closure's
+cells (a cell it closes or one of their eight neighbours: a diagonal step squeezes past a
+neighbour's corner); a closure that misses it leaves the route open, and so the length alone,
+which makes the skip exact. A pair is
 searched with only the active closures that touch it closed (its relevant set), and the answer
 is kept for that set: any later set with the same relevant closures for the pair reuses it, as
 long as its route also misses the closures left out; a route that meets one adds it to the
@@ -139,22 +140,20 @@ class _Grid:
 
 @dataclass(frozen=True, eq=False)
 class _Job:
-    """One distance field: from ``source`` over ``grid``, until ``targets`` are settled (all of
-    them; everywhere when ``near`` is given), and the field read off at ``near`` (flat cells)."""
+    """One distance field: from ``source`` over ``grid``, until ``targets`` are settled."""
 
     grid: _Grid
     source: Point
     targets: list[Point]
-    near: np.ndarray | None = None
     also: list[Point] = field(default_factory=list)  # answered too if the search settled them
 
 
-Found = tuple[list[Answer], np.ndarray | None, dict[int, Answer]]
+Found = tuple[list[Answer], dict[int, Answer]]
 
 
 def _answers(jobs: Iterable[_Job]) -> list[Found]:
-    """For each job, the length and a shortest route to each target, the field at ``near``, and
-    answers for those of ``also`` (by index) that the search settled before it stopped. Each
+    """For each job, the length and a shortest route to each target, and answers for those of
+    ``also`` (by index) that the search settled before it stopped. Each
     worker keeps its state and field buffers from one job to the next (15 MB on the building:
     allocating and faulting them in cost a sixth of a field)."""
     settle, descend = _compiled.kernel("settle"), _compiled.kernel("descend")
@@ -168,7 +167,7 @@ def _answers(jobs: Iterable[_Job]) -> list[Found]:
         np.copyto(state, job.grid.state)
         dist.fill(np.inf)
         left = 0
-        if job.near is None and job.targets:
+        if job.targets:
             want = np.unique(job.grid.padded(np.array([y * w + x for x, y in job.targets], np.int64)))
             state[want] |= WANT
             left = len(want)
@@ -179,13 +178,13 @@ def _answers(jobs: Iterable[_Job]) -> list[Found]:
         # Stopped in the bucket of the farthest target: every cell below that bucket is settled
         # (all of them when it searched everything: no targets, or one it never reached).
         farthest = max((length for length, _ in found), default=math.inf)
-        settled = math.floor(farthest) if job.near is None and math.isfinite(farthest) else math.inf
+        settled = math.floor(farthest) if math.isfinite(farthest) else math.inf
         extra = {
             i: (float(distances[y, x]), descend(distances, job.grid.blocked, x, y))
             for i, (x, y) in enumerate(job.also)
             if distances[y, x] < settled
         }
-        return found, None if job.near is None else dist[job.grid.padded(job.near)], extra
+        return found, extra
 
     with ThreadPoolExecutor(WORKERS) as pool:
         return list(pool.map(one, jobs))  # submitted as ``jobs`` yields them
@@ -221,8 +220,7 @@ class SiteImpact:
         self._shut: dict[tuple[str, ...], tuple[str, ...]] = {}
         self._base_labels, _ = _labels(~base)
         self._base: dict[Pair, float] | None = None
-        self._near: dict[str, np.ndarray] = {}  # place -> its base field on the cells near closures
-        self._near_cells: np.ndarray | None = None
+        self._base_routes = (np.zeros(0, np.int64), np.zeros(0, np.int64))  # cells, their pair (see _prepare)
         self._touched: dict[str, set[Pair]] = {}  # closure -> the pairs it touches (see module)
         self._around: dict[str, tuple[int, int, np.ndarray]] = {}  # closure -> its near cells' box
         # A pair's answer with the closures of its relevant set (sorted ids) closed.
@@ -238,30 +236,23 @@ class SiteImpact:
         return self._grown[closure_id]
 
     def _prepare(self) -> None:
-        """Base lengths for every pair, and each place's base distance to every cell near any
-        closure (the closed cells grown by one: what the skip test reads)."""
+        """Base lengths and one shortest route for every pair, nothing closed: fields from the
+        places that cover the pairs, each stopping once its partners are settled."""
         if self._base is not None:
             return
-        self._near_cells = np.flatnonzero(self._newly_around(list(self.closures), self.base))
-        partners: dict[str, set[str]] = {}
-        for a, b in self.pairs:
-            partners.setdefault(a, set()).add(b)
-            partners.setdefault(b, set()).add(a)
-        sources = sorted(partners)
-        grid = _Grid.of(self.base)
-        jobs = [
-            _Job(grid, self.usable[s], [self.usable[o] for o in sorted(partners[s])], self._near_cells) for s in sources
-        ]
+        self._search([((), pair) for pair in self.pairs])
         self._base = {}
-        for name, (found, near, _) in zip(sources, _answers(jobs)):
-            assert near is not None
-            self._near[name] = near
-            for other, (length, route) in zip(sorted(partners[name]), found):
-                self._base[(name, other)] = length
-                if (name, other) in self._pair_set and np.isfinite(length):
-                    # One shortest route with nothing closed: a closure that misses it (and its
-                    # corners) leaves the pair's length alone, however many routes pass nearby.
-                    self._known[((), (name, other))] = (length, route)
+        owners, routes = [], []
+        for i, (a, b) in enumerate(self.pairs):
+            length, route = self._known[((), (a, b))]
+            self._base[(a, b)] = self._base[(b, a)] = length
+            if np.isfinite(length):
+                owners.append(np.full(route.size, i, np.int64))
+                routes.append(route)
+        # Every pair's one route with nothing closed, flat: a closure that misses a pair's route
+        # (and its corners) leaves the pair's length alone, however many routes pass nearby.
+        empty = np.zeros(0, np.int64)
+        self._base_routes = (np.concatenate(routes) if routes else empty, np.concatenate(owners) if owners else empty)
 
     # -- one active set ---------------------------------------------------------------------------
 
@@ -368,7 +359,7 @@ class SiteImpact:
         if not ids:
             return Findings()
         self._prepare()
-        assert self._base is not None and self._near_cells is not None
+        assert self._base is not None
         ahead = self._ahead.pop(ids, None)
         regions = ahead.result() if ahead is not None else self._regions(ids)
         labels = regions.labels
@@ -418,24 +409,11 @@ class SiteImpact:
         return Findings(tuple(longer), tuple(unreachable), tuple(cut), inside)
 
     def _touching(self, cid: str) -> set[Pair]:
-        """The pairs some shortest route of which (nothing closed) comes near ``cid``'s cells."""
+        """The pairs whose route with nothing closed comes near ``cid``'s cells (see _prepare)."""
         if cid not in self._touched:
-            assert self._base is not None and self._near_cells is not None
-            here = self._around_cells(cid, self._near_cells)
-            touched = set()
-            if here.any() and self.pairs:
-                names = sorted({n for pair in self.pairs for n in pair})
-                at = {n: i for i, n in enumerate(names)}
-                near = np.stack([self._near[n][here] for n in names])  # places x cells near cid
-                via = np.full((len(names), len(names)), np.inf)  # shortest a-b through those cells
-                for i in range(len(names)):
-                    via[i, i:] = (near[i] + near[i:]).min(axis=1)
-                for a, b in self.pairs:
-                    i, j = sorted((at[a], at[b]))
-                    base_len = self._base.get((a, b), np.inf)
-                    if np.isfinite(base_len) and via[i, j] <= base_len + SAME:
-                        touched.add((a, b))
-            self._touched[cid] = touched
+            self._prepare()
+            cells, owners = self._base_routes
+            self._touched[cid] = {self.pairs[i] for i in np.unique(owners[self._around_cells(cid, cells)]).tolist()}
         return self._touched[cid]
 
     def _around_cells(self, cid: str, cells: np.ndarray) -> np.ndarray:
@@ -503,7 +481,7 @@ class SiteImpact:
                     )
                     left = {p for p in left if source not in p}
 
-        for (key, source, names), (found, _, extra) in zip(plans, _answers(jobs())):
+        for (key, source, names), (found, extra) in zip(plans, _answers(jobs())):
             answers = dict(enumerate(found)) | {len(found) + i: a for i, a in extra.items()}
             for i, answer in answers.items():
                 asked = self._pair_of(source, names[i])
