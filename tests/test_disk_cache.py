@@ -146,3 +146,14 @@ def test_a_fresh_process_that_finds_the_map_cached_does_not_import_pillow(cache)
     ]
     (first_count, first_pil), (second_count, second_pil) = (r.stdout.split() for r in runs)
     assert first_count == second_count and first_pil == "True" and second_pil == "False"
+
+
+def test_threads_storing_the_same_entry_at_once_leave_it_whole(cache):
+    from concurrent.futures import ThreadPoolExecutor
+
+    array = np.arange(200_000, dtype=np.int8).reshape(400, 500)
+    with ThreadPoolExecutor(4) as pool:
+        assert all(pool.map(lambda _: disk_cache.store("k", "same", array), range(16)))
+    back = disk_cache.load("k", "same")
+    assert back is not None and np.array_equal(back, array)
+    assert [p.name for p in (cache / "k").iterdir()] == ["same"]  # no temporary file left behind

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -96,7 +97,7 @@ def store(kind: str, name: str, array: np.ndarray) -> bool:
     height, width = array.shape
     head = MAGIC + array.dtype.str.encode("ascii").ljust(8, b"\0")
     head += height.to_bytes(8, "little") + width.to_bytes(8, "little") + _digest(payload)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")  # one per writer
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         with open(temporary, "wb") as handle:
