@@ -9,19 +9,22 @@ An entry carries a hash of its own content and is checked against it when read: 
 wrongly could open a wall, so a damaged entry is worked out again, never used. The folder is
 ``$XDG_CACHE_HOME/tvo`` (``~/.cache/tvo``), or ``TVO_CACHE_DIR``; ``TVO_CACHE_DIR=off`` turns the
 cache off. It is a cache and nothing more: a folder that cannot be written, a file that does
-not read, a full disk, all mean "work it out again", never an error. Entries are written whole
-(a temporary file renamed into place), so processes sharing the folder never read half of one,
-and the least recently used go once a kind holds more than :data:`MAX_BYTES`.
+not read, a full disk, all mean "work it out again", never an error. Entries are written as every
+file tvo writes is (:func:`tvo_core.safe_write.atomic_write`), so processes sharing the folder
+never read half of one, and the least recently used go once a kind holds more than
+:data:`MAX_BYTES`.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
-import threading
 from pathlib import Path
 
 import numpy as np
+
+from .errors import TvoError
+from .safe_write import atomic_write
 
 #: The most bytes one kind of entry may keep on disk; past it the least recently used go.
 MAX_BYTES = 512 << 20
@@ -97,18 +100,9 @@ def store(kind: str, name: str, array: np.ndarray) -> bool:
     height, width = array.shape
     head = MAGIC + array.dtype.str.encode("ascii").ljust(8, b"\0")
     head += height.to_bytes(8, "little") + width.to_bytes(8, "little") + _digest(payload)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")  # one per writer
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with open(temporary, "wb") as handle:
-            handle.write(head)
-            handle.write(payload)
-        os.replace(temporary, path)
-    except OSError:
-        try:
-            temporary.unlink()
-        except OSError:
-            pass
+    try:  # whole or not at all, a temporary file per writer: the project's one way to replace a file
+        atomic_write(path, head + payload, check=False, backup=False)
+    except TvoError:
         return False
     _evict(path.parent)
     return True
