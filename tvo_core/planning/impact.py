@@ -40,9 +40,9 @@ import numpy as np
 from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
 from . import _compiled
-from ._field_state import WANT, padded_state
+from ._field_state import WALL, WANT
 from .footprint import closed_near, grown_window
-from .planner import Point
+from .planner import Point, pad
 
 SAME = 1e-7  # lengths closer than this (cells) are the same route
 LABEL_AHEAD = 1  # sets labelled ahead of the one worked out (each is 4 bytes a cell)
@@ -129,8 +129,8 @@ class _Grid:
 
     @classmethod
     def of(cls, blocked: np.ndarray) -> _Grid:
-        u8 = np.ascontiguousarray(blocked, dtype=np.uint8)
-        return cls(u8, padded_state(u8))
+        assert WALL == 1  # the planner's padding is the field's state (see _field_state)
+        return cls(np.ascontiguousarray(blocked, dtype=np.uint8), pad(blocked).ravel())
 
     def padded(self, flat: np.ndarray) -> np.ndarray:
         """Flat cell ids of the grid as ids of its padded state."""
