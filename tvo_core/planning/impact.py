@@ -148,18 +148,15 @@ class _Job:
     also: list[Point] = field(default_factory=list)  # answered too if the search settled them
 
 
-Found = tuple[list[Answer], dict[int, Answer]]
-
-
-def _answers(jobs: Iterable[_Job]) -> list[Found]:
-    """For each job, the length and a shortest route to each target, and answers for those of
-    ``also`` (by index) that the search settled before it stopped. Each
+def _answers(jobs: Iterable[_Job]) -> list[list[Answer | None]]:
+    """For each job, the length and a shortest route to each target, then to each of ``also``
+    (None for those the search had not settled when it stopped). Each
     worker keeps its state and field buffers from one job to the next (15 MB on the building:
     allocating and faulting them in cost a sixth of a field)."""
     settle, descend = _compiled.kernel("settle"), _compiled.kernel("descend")
     local = threading.local()
 
-    def one(job: _Job) -> Found:
+    def one(job: _Job) -> list[Answer | None]:
         h, w = job.grid.blocked.shape
         if getattr(local, "state", None) is None or local.state.size != job.grid.state.size:
             local.state, local.dist = np.empty_like(job.grid.state), np.empty(job.grid.state.size)
@@ -174,17 +171,16 @@ def _answers(jobs: Iterable[_Job]) -> list[Found]:
         x0, y0 = job.source
         settle(state, dist, w + 2, (y0 + 1) * (w + 2) + x0 + 1, left)
         distances = dist.reshape(h + 2, w + 2)[1 : h + 1, 1 : w + 1]
-        found = [(float(distances[y, x]), descend(distances, job.grid.blocked, x, y)) for x, y in job.targets]
+
+        def to(x: int, y: int) -> Answer:
+            return float(distances[y, x]), descend(distances, job.grid.blocked, x, y)
+
+        found = [to(x, y) for x, y in job.targets]
         # Stopped in the bucket of the farthest target: every cell below that bucket is settled
         # (all of them when it searched everything: no targets, or one it never reached).
         farthest = max((length for length, _ in found), default=math.inf)
         settled = math.floor(farthest) if math.isfinite(farthest) else math.inf
-        extra = {
-            i: (float(distances[y, x]), descend(distances, job.grid.blocked, x, y))
-            for i, (x, y) in enumerate(job.also)
-            if distances[y, x] < settled
-        }
-        return found, extra
+        return [*found, *(to(x, y) if distances[y, x] < settled else None for x, y in job.also)]
 
     with ThreadPoolExecutor(WORKERS) as pool:
         return list(pool.map(one, jobs))  # submitted as ``jobs`` yields them
@@ -222,7 +218,7 @@ class SiteImpact:
         self._base: dict[Pair, float] | None = None
         self._base_routes = (np.zeros(0, np.int64), np.zeros(0, np.int64))  # cells, their pair (see _prepare)
         self._touched: dict[str, set[Pair]] = {}  # closure -> the pairs it touches (see module)
-        self._around: dict[str, tuple[int, int, np.ndarray]] = {}  # closure -> its near cells' box
+        self._around: dict[str, tuple[slice, slice, np.ndarray]] = {}  # closure -> see _near_box
         # A pair's answer with the closures of its relevant set (sorted ids) closed.
         self._known: dict[tuple[tuple[str, ...], Pair], Answer] = {}
         self._ahead: dict[tuple[str, ...], Future[_Regions]] = {}  # regions being worked out (see over)
@@ -252,7 +248,7 @@ class SiteImpact:
         # Every pair's one route with nothing closed, flat: a closure that misses a pair's route
         # (and its corners) leaves the pair's length alone, however many routes pass nearby.
         empty = np.zeros(0, np.int64)
-        self._base_routes = (np.concatenate(routes) if routes else empty, np.concatenate(owners) if owners else empty)
+        self._base_routes = (np.concatenate([empty, *routes]), np.concatenate([empty, *owners]))
 
     # -- one active set ---------------------------------------------------------------------------
 
@@ -292,14 +288,20 @@ class SiteImpact:
             self._by_set[key] = self._work_out(key)
         return self._by_set[key]
 
-    def _newly_around(self, ids: Sequence[str], already: np.ndarray) -> np.ndarray:
-        """The cells that ``ids`` close beyond ``already`` (a blocked grid), and their eight
-        neighbours: worked out beside each closure, as growing a union grows each part of it."""
-        out = np.zeros(already.shape, bool)
+    def _newly_around(self, ids: Sequence[str]) -> np.ndarray:
+        """The cells that ``ids`` close beyond the base, and their eight neighbours: worked out
+        beside each closure, as growing a union grows each part of it."""
+        out = np.zeros(self.base.shape, bool)
         for cid in ids:
-            rows, cols, mask = closed_near(already.shape, self.closures[cid].shape, self.grow, already)
+            rows, cols, mask = self._near_box(cid)
             out[rows, cols] |= mask
         return out
+
+    def _near_box(self, cid: str) -> tuple[slice, slice, np.ndarray]:
+        """``cid``'s cells beyond the base and their neighbours, in the box round them (kept)."""
+        if cid not in self._around:
+            self._around[cid] = closed_near(self.base.shape, self.closures[cid].shape, self.grow, self.base)
+        return self._around[cid]
 
     def _closed(self, ids: Sequence[str]) -> np.ndarray:
         out = self.base.copy()
@@ -370,16 +372,17 @@ class SiteImpact:
             return int(lab[y, x])
 
         lifted: dict[str, Callable[[int, int], bool]] = {}
-        covers: list[np.ndarray] = []
+        cover: np.ndarray | None = None  # how many active closures close each cell: only for blame
 
         def lifting(cid: str) -> Callable[[int, int], bool]:
-            if not covers:  # how many active closures close each cell: only for blame
-                covers.append(np.zeros(self.base.shape, np.int16))
+            nonlocal cover
+            if cover is None:
+                cover = np.zeros(self.base.shape, np.int16)
                 for other in ids:
                     rows, cols, mask = self._grown_cells(other)
-                    covers[0][rows, cols] += mask
+                    cover[rows, cols] += mask
             if cid not in lifted:
-                lifted[cid] = self._lifting(cid, labels, covers[0])
+                lifted[cid] = self._lifting(cid, labels, cover)
             return lifted[cid]
 
         w = self.base.shape[1]
@@ -419,12 +422,9 @@ class SiteImpact:
     def _around_cells(self, cid: str, cells: np.ndarray) -> np.ndarray:
         """Which of ``cells`` (flat ids) ``cid`` closes beyond the base, or is next to: looked up
         in the box round the closure, so a hundred closures keep their own areas, not the map's."""
-        if cid not in self._around:
-            rows, cols, mask = closed_near(self.base.shape, self.closures[cid].shape, self.grow, self.base)
-            self._around[cid] = (rows.start, cols.start, mask)
-        r0, c0, mask = self._around[cid]
+        rows, cols, mask = self._near_box(cid)
         y, x = np.divmod(cells, self.base.shape[1])
-        y, x = y - r0, x - c0
+        y, x = y - rows.start, x - cols.start
         inside = (y >= 0) & (y < mask.shape[0]) & (x >= 0) & (x < mask.shape[1])
         out = np.zeros(cells.shape, bool)
         out[inside] = mask[y[inside], x[inside]]
@@ -481,11 +481,10 @@ class SiteImpact:
                     )
                     left = {p for p in left if source not in p}
 
-        for (key, source, names), (found, extra) in zip(plans, _answers(jobs())):
-            answers = dict(enumerate(found)) | {len(found) + i: a for i, a in extra.items()}
-            for i, answer in answers.items():
-                asked = self._pair_of(source, names[i])
-                if asked is not None:
+        for (key, source, names), answers in zip(plans, _answers(jobs())):
+            for name, answer in zip(names, answers):
+                asked = self._pair_of(source, name)
+                if answer is not None and asked is not None:
                     self._known.setdefault((key, asked), answer)
 
     def _pair_of(self, a: str, b: str) -> Pair | None:
@@ -498,7 +497,7 @@ class SiteImpact:
         flat = labels.ravel()
         # Every part of a region that closing split touches a newly closed cell (the region was
         # connected before), so the free cells beside them name all the parts there are.
-        beside = np.flatnonzero(self._newly_around(ids, self.base).ravel() & (flat > 0))
+        beside = np.flatnonzero(self._newly_around(ids).ravel() & (flat > 0))
         span = int(flat.max(initial=0)) + 1
         regions = self._base_labels.ravel()[beside].astype(np.int64)
         keys, first = np.unique(regions * span + flat[beside], return_index=True)
@@ -523,11 +522,12 @@ class SiteImpact:
     def over(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[ImpactStretch]:
         segments = timeline(list(self.closures.values()), t0, t1, tz)
         keys = [tuple(sorted(s.active)) for s in segments]
-        coming = [k for i, k in enumerate(keys) if k and k not in self._by_set and k not in keys[:i]]
+        coming = [k for k in dict.fromkeys(keys) if k and k not in self._by_set]
         # The regions of the next set are labelled in a thread while this one's routes are
         # searched: labelling is serial work that would otherwise leave a core idle.
-        for cid in self.closures:
-            self._grown_cells(cid)  # worked out here, not in the labeller's thread
+        for cid in self.closures:  # worked out here, not in the labeller's thread
+            self._grown_cells(cid)
+            self._near_box(cid)
         with ThreadPoolExecutor(1) as labeller:
             for i, key in enumerate(coming):
                 for ahead in coming[i : i + LABEL_AHEAD + 1]:
