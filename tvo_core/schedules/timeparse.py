@@ -110,6 +110,17 @@ def _utc(dt: datetime) -> datetime:
     return dt.astimezone(UTC)
 
 
+def _from_iso(text: str) -> datetime | None:
+    """ISO 8601 text (``Z`` for UTC too) as a datetime, or None when it is not that."""
+    text = text.strip()
+    if text.endswith("Z"):
+        text = text[:-1] + "+00:00"
+    try:
+        return datetime.fromisoformat(text)
+    except ValueError:
+        return None
+
+
 def parse_instant(value: object, tz: tzinfo) -> datetime:
     """An instant from YAML or the command line: ISO text, a datetime or a date."""
     if isinstance(value, datetime):
@@ -117,13 +128,10 @@ def parse_instant(value: object, tz: tzinfo) -> datetime:
     elif isinstance(value, date):
         dt = datetime.combine(value, time(0, 0))
     elif isinstance(value, str):
-        text = value.strip()
-        if text.endswith("Z"):
-            text = text[:-1] + "+00:00"
-        try:
-            dt = datetime.fromisoformat(text)
-        except ValueError:
-            raise TimeFormatError(f"time {value!r} is not ISO 8601 like 2026-12-14T09:00") from None
+        parsed = _from_iso(value)
+        if parsed is None:
+            raise TimeFormatError(f"time {value!r} is not ISO 8601 like 2026-12-14T09:00")
+        dt = parsed
     else:
         raise TimeFormatError(f"time {value!r} must be ISO 8601 like 2026-12-14T09:00")
     if not EARLIEST <= dt.replace(tzinfo=None) <= LATEST:
@@ -148,9 +156,6 @@ def parse_when(text: str, tz: tzinfo, now: datetime) -> datetime:
     if _CLOCK.match(stripped):
         today = now.astimezone(tz).date()
         return localize(datetime.combine(today, parse_clock(stripped)), tz)
-    try:
-        return parse_instant(stripped, tz)
-    except TimeFormatError as exc:
-        if "ISO 8601" not in str(exc):
-            raise
-        raise TimeFormatError(f"time {brief(stripped)} is neither HH:MM nor ISO 8601 like 2026-12-14T09:00") from None
+    if _from_iso(stripped) is None:
+        raise TimeFormatError(f"time {brief(stripped)} is neither HH:MM nor ISO 8601 like 2026-12-14T09:00")
+    return parse_instant(stripped, tz)
