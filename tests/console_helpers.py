@@ -32,7 +32,23 @@ def demo_app(hour: int = 11, minute: int = 0, *, schedule: Path | None = None) -
         schedule=schedule or SCHEDULES / "lunch.yaml", now=at(hour, minute), running=False, demo=schedule is None
     )
     app.animation_level = "none"
+    record_notifications(app)
     return app
+
+
+def record_notifications(app: TvoApp) -> list[str]:
+    """Keep every notification's message in ``app.notified``: a toast leaves the screen after a
+    few seconds of wall time, so counting those still shown fails on a busy machine."""
+    notified: list[str] = []
+    shown = app.notify
+
+    def notify(message: str, *args, **kwargs) -> None:
+        notified.append(str(message))
+        shown(message, *args, **kwargs)
+
+    app.notify = notify  # type: ignore[method-assign]
+    app.notified = notified  # type: ignore[attr-defined]
+    return notified
 
 
 async def settle(pilot) -> None:
@@ -44,8 +60,9 @@ async def settle(pilot) -> None:
     await pilot.pause()
 
 
-async def until(pilot, condition, timeout: float = 15.0) -> None:
-    """Wait, a frame at a time, until ``condition()`` holds (a worker under load may be slow)."""
+async def until(pilot, condition, timeout: float = 120.0) -> None:
+    """Wait, a frame at a time, until ``condition()`` holds (a worker under load may be slow: the
+    limit is only there so a broken build fails instead of hanging)."""
     import time
 
     deadline = time.monotonic() + timeout

@@ -3,8 +3,9 @@ once hung tvo, crashed it with a traceback, ran it out of memory, or were wrongl
 
 ``cases(folder)`` writes the files and returns ``(name, argv, expected)``: ``expected`` is the set
 of exit codes a clean answer may have, and optionally a phrase the error must contain.
-Run as a script, it runs every case in this one process (each under an alarm), and prints one
-JSON line per case: the exit code, whether a traceback escaped, the seconds taken.
+Run as a script (``hostile.py FOLDER MANY [PART PARTS]``), it runs its share of the cases in this
+one process, each under a CPU-time limit, and prints one JSON line per case: the exit code,
+whether a traceback escaped, the CPU seconds taken.
 """
 
 from __future__ import annotations
@@ -306,20 +307,33 @@ def cases(folder: Path, *, many: int = 2000) -> list[tuple[str, list[str], set[i
     return out
 
 
-def run_all(folder: Path, many: int) -> None:
+#: CPU seconds a case may take: counted on the process's own clock (``ITIMER_PROF``), so a busy
+#: machine, which slows the wall clock's view of a case, never fails one.
+CPU_LIMIT_S = 30
+
+
+class TooSlow(BaseException):
+    """Raised by the CPU timer: a BaseException, so no ``except Exception`` (or ``OSError``, as
+    ``TimeoutError`` would be) in the code under test can swallow it."""
+
+
+def run_all(folder: Path, many: int, part: int = 0, parts: int = 1) -> None:
+    """Run every ``parts``-th case from ``part`` on, in this one process, each under the CPU limit."""
     from tvo_core.cli.main import main
 
     resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30))
 
     def too_slow(signum: int, frame: object) -> None:
-        raise TimeoutError("took longer than its limit")
+        raise TooSlow(f"took more than {CPU_LIMIT_S} s of CPU")
 
-    signal.signal(signal.SIGALRM, too_slow)
-    for name, argv, expected, phrase in cases(folder, many=many):
+    signal.signal(signal.SIGPROF, too_slow)
+    for index, (name, argv, expected, phrase) in enumerate(cases(folder, many=many)):
+        if index % parts != part:
+            continue
         stdout, stderr = io.StringIO(), io.StringIO()
-        t0 = time.monotonic()
+        t0 = time.process_time()
         escaped = None
-        signal.alarm(30)
+        signal.setitimer(signal.ITIMER_PROF, CPU_LIMIT_S)
         try:
             with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
                 code = main(argv)
@@ -329,7 +343,7 @@ def run_all(folder: Path, many: int) -> None:
             code = None
             escaped = traceback.format_exc(limit=3)
         finally:
-            signal.alarm(0)
+            signal.setitimer(signal.ITIMER_PROF, 0)
         print(
             json.dumps(
                 {
@@ -339,7 +353,7 @@ def run_all(folder: Path, many: int) -> None:
                     "phrase": phrase,
                     "stderr": stderr.getvalue()[-400:],
                     "escaped": escaped,
-                    "seconds": round(time.monotonic() - t0, 2),
+                    "cpu_seconds": round(time.process_time() - t0, 2),
                 }
             ),
             flush=True,
@@ -347,4 +361,5 @@ def run_all(folder: Path, many: int) -> None:
 
 
 if __name__ == "__main__":
-    run_all(Path(sys.argv[1]), int(sys.argv[2]) if len(sys.argv) > 2 else 2000)
+    args = sys.argv[1:]
+    run_all(Path(args[0]), int(args[1]) if len(args) > 1 else 2000, *(int(a) for a in args[2:4]))

@@ -36,6 +36,8 @@ def test_map_info_json(tmp_path):
         "free": 30 * 20 - 15 - 20,
         "occupied": 15,
         "unknown": 20,
+        "nav2": "current",
+        "cells_read_otherwise": {"humble": 0},
     }
 
 

@@ -127,7 +127,7 @@ def test_export_keepout_and_effective_load_back(tmp_path):
     )
     assert out.returncode == 0, out.stderr
     mask = load_map(tmp_path / "out" / "keepout.yaml")
-    expected = np.zeros((10, 10), np.int8)
+    expected = np.full((10, 10), -1, np.int8)  # unknown: the keepout filter leaves the costmap alone there
     expected[0:10, 0:2] = 100
     assert np.array_equal(mask.data, expected)
     out = run_tvo(

@@ -580,12 +580,13 @@ async def test_space_says_what_it_will_do_and_the_operator_words_hold(tmp_path):
         assert not screen.clock.running
         # Back from 13:24 to 11:27: no toast about a window that closes at 13:30.
         app.clear_notifications()
+        app.notified.clear()
         await pilot.press("t")
         await pilot.pause()
         app.screen.query_one("Input").value = "11:27"
         await pilot.press("enter")
         await settle(pilot)
-        assert not [n for n in app._notifications if "open again" in n.message]
+        assert not [n for n in app.notified if "open again" in n]
         assert screen.session.active_ids == ()
         # An empty label is refused; 13:30-11:30 is said to cross midnight.
         screen.map_view.move_to((140, 600))
@@ -842,21 +843,18 @@ async def test_a_closure_with_several_windows_added_reordered_and_removed_in_the
 
 
 async def test_a_arrives_then_again_drives_the_same_trip_with_one_key():
-    import time
-
     app = demo_app(9)
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         screen = app.main_screen
 
+        def arrived(after=None):
+            frame = screen.robot_frame
+            return frame is not None and frame.status == "arrived" and (after is None or frame.at > after)
+
         async def arrival(after=None):
-            deadline = time.monotonic() + 30
-            while True:
-                frame = screen.robot_frame
-                if frame is not None and frame.status == "arrived" and (after is None or frame.at > after):
-                    return frame.at
-                assert time.monotonic() < deadline, "the robot arrives"
-                await pilot.pause(0.05)
+            await until(pilot, lambda: arrived(after))
+            return screen.robot_frame.at
 
         await pilot.press("plus", "plus", "plus", "space")  # 600x, run: the robot sets off
         first = await arrival()
@@ -864,7 +862,7 @@ async def test_a_arrives_then_again_drives_the_same_trip_with_one_key():
         assert "again" in {b.binding.action for b in screen.active_bindings.values() if b.enabled}
         await pilot.press("a")
         second = await arrival(after=first)  # the same trip, driven again from the start
-        assert second > first and len([n for n in app._notifications if "driven" in n.message]) == 2
+        assert second > first and len([n for n in app.notified if "driven" in n]) == 2
 
 
 @pytest.mark.parametrize("size", [(80, 24), (120, 40)])

@@ -36,13 +36,13 @@ async def test_the_console_shows_the_service_and_a_save_reaches_it(tmp_path):
             assert not screen.session.dirty
             applied = wait_for(lambda: [l for l in log_lines(out) if l["reason"] == "edit"], what="the edit")
             assert applied[-1]["active"] == ["spill"]
-            deadline = time.monotonic() + 10
+            deadline = time.monotonic() + 120  # a limit for a broken build, not a speed
             while "spill closed" not in str(panel.render()) and time.monotonic() < deadline:
                 panel.poll()
                 await pilot.pause(0.1)
             assert "applied spill closed" in str(panel.render())
             os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=10)
+            proc.wait(timeout=60)
             panel.poll()
             await pilot.pause()
             assert "tvo serve stopped; it last applied spill closed" in str(panel.render())
@@ -50,4 +50,4 @@ async def test_the_console_shows_the_service_and_a_save_reaches_it(tmp_path):
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate(timeout=10)
+        proc.communicate(timeout=60)

@@ -35,9 +35,9 @@ def counting_decodes(monkeypatch) -> list[int]:
     calls: list[int] = []
     real = mapio._decode_bytes
 
-    def decode(meta, data):
+    def decode(meta, data, rules):
         calls.append(1)
-        return real(meta, data)
+        return real(meta, data, rules)
 
     monkeypatch.setattr(mapio, "_decode_bytes", decode)
     return calls

@@ -34,7 +34,8 @@ REAL_COUNTS = {
     "nav2_depot/depot.yaml": (604, 307, 179_481, 5_947, 0),
     "f1tenth_levine_lobby/levinelobby.yaml": (692, 836, 98_912, 479_583, 17),
     "racecar_stata_basement/stata_basement.yaml": (1730, 1300, 310_278, 18_384, 1_920_338),
-    "uos_cic/cic.yaml": (980, 1477, 1_421_455, 24_858, 1_147),  # alpha averaged in, as Nav2 does
+    # RGBA: current Nav2 reads GraphicsMagick's grey of R, G, B (alpha is 255 throughout)
+    "uos_cic/cic.yaml": (980, 1477, 525_910, 25_266, 896_284),
     "strands_uol_mht/uol_mht.yaml": (2014, 1042, 1_884_555 + 2_392, 66_020, 145_621),
     "strands_aaf_sim/aaf_sim.yaml": (878, 2693, 1_635_379, 63_304, 665_771),
     "nav2_random_2000/100by100_15.yaml": (2000, 2000, 3_402_083, 597_917, 0),  # negate: black is free
@@ -49,6 +50,12 @@ def test_real_map_counts_match_sources(name):
     counts = grid.counts()
     assert (grid.width, grid.height) == (width, height)
     assert (counts["free"], counts["occupied"], counts["unknown"]) == (free, occupied, unknown)
+
+
+@needs_real_maps
+def test_uos_cic_by_humbles_rules_averages_alpha_in():
+    counts = load_map(MAPS_REAL / "uos_cic/cic.yaml", rules="humble").counts()
+    assert (counts["free"], counts["occupied"], counts["unknown"]) == (1_421_455, 24_858, 1_147)
 
 
 @needs_real_maps
@@ -106,16 +113,28 @@ def test_negate_swaps_black_and_white(tmp_path):
     assert load_map(path).data.tolist() == [[FREE, OCCUPIED]]
 
 
-def test_rgb_is_mean_of_channels(tmp_path):
+def test_rgb_by_humbles_rules_is_the_mean_of_the_channels(tmp_path):
     # mean(255, 255, 0) = 170 -> occ 0.333 -> unknown; mean(255, 255, 250) free
     path = write_map(tmp_path, [[[255, 255, 0], [255, 255, 250], [0, 0, 30]]], mode_pil="RGB")
-    assert load_map(path).data.tolist() == [[UNKNOWN, FREE, OCCUPIED]]
+    assert load_map(path, rules="humble").data.tolist() == [[UNKNOWN, FREE, OCCUPIED]]
 
 
-def test_rgba_trinary_averages_alpha_like_nav2(tmp_path):
+def test_rgb_by_the_current_rules_is_graphicsmagicks_luma(tmp_path):
+    # 0.299 * 255 + 0.587 * 255 = 226.4 -> grey 226 -> occ 0.114 -> free; (0, 0, 30) -> grey 3
+    path = write_map(tmp_path, [[[255, 255, 0], [255, 255, 250], [0, 0, 30]]], mode_pil="RGB")
+    assert load_map(path).data.tolist() == [[FREE, FREE, OCCUPIED]]
+
+
+def test_rgba_trinary_by_humbles_rules_averages_alpha_in(tmp_path):
     # (205, 205, 205, 255): mean 217.5 -> occ 0.147 -> free (the uos_cic trap)
     path = write_map(tmp_path, [[[205, 205, 205, 255], [205, 205, 205, 0]]], mode_pil="RGBA")
-    assert load_map(path).data.tolist() == [[FREE, UNKNOWN]]
+    assert load_map(path, rules="humble").data.tolist() == [[FREE, UNKNOWN]]
+
+
+def test_rgba_by_the_current_rules_is_grey_and_unknown_where_not_opaque(tmp_path):
+    # grey 205 -> occ 0.19608, not <= 0.196: unknown; alpha 254: unknown whatever the grey
+    path = write_map(tmp_path, [[[205, 205, 205, 255], [254, 254, 254, 254], [254, 254, 254, 255]]], mode_pil="RGBA")
+    assert load_map(path).data.tolist() == [[UNKNOWN, UNKNOWN, FREE]]
 
 
 def test_scale_mode_values_and_alpha(tmp_path):

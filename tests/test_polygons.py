@@ -14,10 +14,10 @@ from hypothesis import strategies as st
 from tvo_core.maps.geometry import Rect
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.polygon import Polygon, problem, shape_mask
+from tvo_core.nav2.vector_objects import read_vector_objects, vector_objects, write_vector_objects
 from tvo_core.planning.footprint import blocks, grown_mask, square_distance
 from tvo_core.planning.planner import plan
 from tvo_core.planning.with_closures import plan_with
-from tvo_core.ros.vector_objects import read_vector_objects, vector_objects, write_vector_objects
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.merge import closure_mask
 from tvo_core.schedules.schedule_file import ScheduleDocument, check_schedule, load_schedule
@@ -234,7 +234,8 @@ def test_vector_object_export_round_trips_to_the_same_cells(tmp_path):
     assert result["active"] == ["slant", "box-1"] and result["vector_objects"].endswith("out.vo.yaml")
     params = yaml.safe_load((tmp_path / "out.vo.yaml").read_text())["vector_object_server"]["ros__parameters"]
     assert params["shapes"] == ["closure_slant", "closure_box_1"]
-    assert params["closure_slant"]["type"] == "polygon" and len(params["closure_slant"]["points"]) == 8
+    assert params["closure_slant"]["type"] == "polygon" and params["closure_slant"]["value"] == 100
+    assert len(params["closure_slant"]["points"]) > 8, "the outline of the covered cells, on their corners"
     from tvo_core.maps.mapio import load_map
 
     grid = load_map(map_path)
@@ -251,7 +252,7 @@ def test_vector_object_export_round_trips_to_the_same_cells(tmp_path):
 
 def test_an_empty_export_is_a_valid_file(tmp_path):
     grid = OccupancyGrid(np.zeros((10, 10), np.int8), 0.1, (0.0, 0.0, 0.0))
-    assert vector_objects(grid, [])["vector_object_server"]["ros__parameters"]["shapes"] == []
+    assert "shapes" not in vector_objects(grid, [])["vector_object_server"]["ros__parameters"]
     path = write_vector_objects(grid, [], tmp_path / "none.vo.yaml")
     assert read_vector_objects(path, grid) == []
     # Exported again at the next change: replaced, as the mask is.

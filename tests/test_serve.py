@@ -54,10 +54,11 @@ def serving(*args: str) -> Iterator[subprocess.Popen]:
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate(timeout=10)
+        proc.communicate(timeout=60)
 
 
-def wait_for(condition: Callable[[], object], timeout: float = 15.0, what: str = "condition") -> object:
+def wait_for(condition: Callable[[], object], timeout: float = 120.0, what: str = "condition") -> object:
+    """Poll until ``condition()`` holds; the limit only stops a broken build from hanging."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         value = condition()
@@ -174,7 +175,7 @@ def test_edits_are_applied_refused_when_broken_and_applied_again(tmp_path):
         edit = wait_for(lambda: [l for l in log_lines(out) if l["reason"] == "edit"], what="the edit")
         assert edit[-1]["active"] == ["lift-repair"]
         keepout = load_map(out / "keepout.yaml")
-        assert keepout.data[10:30, 10:40].min() == 100 and keepout.data[40:, :].max() == 0
+        assert keepout.data[10:30, 10:40].min() == 100 and keepout.data[40:, :].max() == -1  # unknown: left alone
         # A broken edit: refused, the last good schedule stays in force, the reason is recorded.
         before = (out / "keepout.yaml").read_text()
         schedule.write_text(good.replace("between:", "betwixt:"))
@@ -190,7 +191,7 @@ def test_edits_are_applied_refused_when_broken_and_applied_again(tmp_path):
         wait_for(lambda: state(out).get("error") is None and state(out).get("active") == [], what="the state")
         assert proc.poll() is None
         proc.send_signal(signal.SIGTERM)
-        assert proc.wait(timeout=10) == 0, "SIGTERM stops cleanly"
+        assert proc.wait(timeout=60) == 0, "SIGTERM stops cleanly"
 
 
 def test_kill_9_and_restart_catches_up_and_never_logs_a_state_twice(tmp_path):
@@ -199,7 +200,7 @@ def test_kill_9_and_restart_catches_up_and_never_logs_a_state_twice(tmp_path):
     with serving(str(schedule), "--out", str(out), "--clock-start", "2026-12-14T11:20") as proc:
         wait_for(lambda: log_lines(out), what="the start")
         os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait(timeout=10)
+        proc.wait(timeout=60)
     assert [l["active"] for l in log_lines(out)] == [[]]
     # Down through 11:30: restarted at 11:40 it applies the lunch closure at once.
     with serving(str(schedule), "--out", str(out), "--clock-start", "2026-12-14T11:40"):
@@ -331,7 +332,7 @@ def test_a_hook_that_hangs_is_killed_at_its_timeout(tmp_path):
         assert line["hook"]["timed_out"] is True and line["hook"]["exit"] is None
         assert line["hook"]["seconds"] < 5
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=10) == 0, "ctrl+c stops cleanly"
+        assert proc.wait(timeout=60) == 0, "ctrl+c stops cleanly"
 
 
 def _free_port() -> int:
@@ -348,10 +349,11 @@ def test_http_serves_read_only_json(tmp_path):
         base = f"http://127.0.0.1:{port}"
 
         def get(path: str) -> dict:
-            with urllib.request.urlopen(base + path, timeout=5) as response:
+            with urllib.request.urlopen(base + path, timeout=30) as response:
                 return json.loads(response.read())
 
         wait_for(lambda: _reachable(base + "/healthz"), what="the http server")
+        wait_for(lambda: state(out).get("active"), what="state.json (written just after the state is applied)")
         assert get("/healthz")["ok"] is True
         current = get("/state")
         assert current["active"] == ["cafeteria"] and current["at"] == "2026-12-14T11:30:00+09:00"
@@ -360,7 +362,7 @@ def test_http_serves_read_only_json(tmp_path):
         assert intervals[0]["active"] == ["cafeteria"] and intervals[1]["active"] == []
         assert intervals[1]["start"] == "2026-12-14T13:30:00+09:00"
         with pytest.raises(urllib.error.HTTPError) as refused:
-            urllib.request.urlopen(urllib.request.Request(base + "/state", data=b"{}", method="POST"), timeout=5)
+            urllib.request.urlopen(urllib.request.Request(base + "/state", data=b"{}", method="POST"), timeout=30)
         assert refused.value.code == 405
         with pytest.raises(urllib.error.HTTPError) as bad:
             get("/timeline?hours=-3")
@@ -455,7 +457,6 @@ def test_an_output_folder_that_goes_away_is_logged_and_retried(tmp_path):
         blocked.rename(out)
         wait_for(
             lambda: any(l["reason"] in ("edit", "retry") and l["active"] == ["lift-repair"] for l in log_lines(out)),
-            timeout=30,
             what="the retry once the folder is back",
         )
         # The log line is written just before state.json: wait for the state too.
@@ -473,8 +474,8 @@ def test_a_folder_taken_away_between_the_maps_and_the_state_is_a_retry_not_an_ex
 
     from tvo_core.cli.clocks import ScaledClock
     from tvo_core.errors import WriteError
-    from tvo_core.ros import service as service_module
-    from tvo_core.ros.service import ServeOptions, Service
+    from tvo_core.serve import service as service_module
+    from tvo_core.serve.service import ServeOptions, Service
 
     schedule = site_copy(tmp_path)
     out = tmp_path / "out"

@@ -89,7 +89,7 @@ async def screenshots(url: str, debug_port: int, seconds: float):
                     yield base64.b64decode(shot["data"])
     finally:
         os.killpg(browser.pid, signal.SIGKILL)
-        browser.wait(timeout=10)
+        browser.wait(timeout=60)
         shutil.rmtree(profile, ignore_errors=True)
 
 
@@ -113,7 +113,7 @@ async def test_the_console_in_a_browser_draws_the_map_the_closure_and_the_route(
     finally:
         os.killpg(server.pid, signal.SIGTERM)
         try:
-            server.wait(timeout=10)
+            server.wait(timeout=60)
         except subprocess.TimeoutExpired:
             os.killpg(server.pid, signal.SIGKILL)
 

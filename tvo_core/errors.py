@@ -108,6 +108,10 @@ class WriteError(TvoError):
     """The system refused to write a file (no such folder, no permission, a full disk)."""
 
 
+class ExportError(TvoError):
+    """What Nav2 would be given cannot say exactly what tvo plans with (so nothing is written)."""
+
+
 class ConflictError(TvoError):
     """A file changed on disk since it was read; saving would lose someone's edits."""
 

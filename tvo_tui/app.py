@@ -12,7 +12,8 @@ from textual.binding import Binding
 from tvo_core.errors import TvoError
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.mapio import load_map
-from tvo_core.schedules.schedule_file import ScheduleDocument, declared_map
+from tvo_core.maps.nav2_rules import DEFAULT_RULES, Rules
+from tvo_core.schedules.schedule_file import ScheduleDocument, declared
 
 from .clock import SimClock
 from .commands import ConsoleCommands
@@ -72,24 +73,27 @@ def make_app(
     robot: str = "turtlebot",
     new_schedule: str | Path | None = None,
     timezone_name: str = "UTC",
+    nav2: Rules | None = None,
 ) -> TvoApp:
     """Open a schedule (and its map, or ``map_path``); raises TvoError subclasses on bad files.
 
     ``now`` is where the clock starts; ``running`` whether it ticks on its own. With a map and
     no schedule, closures go to a new schedule: ``new_schedule`` if given (created on save).
+    The map is read by the Nav2 rules ``nav2`` (None: the schedule's own ``nav2:``, else current).
     """
     if schedule is not None:
-        chosen = Path(map_path) if map_path is not None else declared_map(schedule)
+        said = declared(schedule)
+        chosen = Path(map_path) if map_path is not None else said.map_path
         if chosen is None:
             ScheduleDocument.open(schedule, now=now)  # a broken file reports its own problems first
             raise TvoError(f"{schedule}: the schedule names no map; open it with 'tvo MAP.yaml --schedule {schedule}'")
-        grid = load_map(chosen)
+        grid = load_map(chosen, rules=nav2 or said.nav2 or DEFAULT_RULES)
         # Opened once the map's size is known, so rects outside it are errors.
         doc = ScheduleDocument.open(schedule, grid=grid, now=now)
     else:
         if map_path is None:
             raise ValueError("make_app needs a schedule or a map")
-        grid = load_map(map_path)
+        grid = load_map(map_path, rules=nav2 or DEFAULT_RULES)
         target = Path(new_schedule).resolve() if new_schedule is not None else None
         relative = os.path.relpath(Path(map_path).resolve(), target.parent) if target else str(Path(map_path).resolve())
         doc = ScheduleDocument.new(timezone_name, map_path=relative)

@@ -10,7 +10,7 @@ import argparse
 from datetime import datetime, timezone
 from pathlib import Path
 
-from tvo_core.cli.options import add_robot
+from tvo_core.cli.options import add_nav2, add_robot
 from tvo_core.cli.output import EXIT_OK, Outcome
 from tvo_core.errors import TvoError
 
@@ -28,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="for a new schedule: the IANA zone its times are in (default: this machine's, else UTC)",
     )
     add_robot(console)
+    add_nav2(console)
     console.set_defaults(run=run, long_running=True)
 
 
@@ -115,6 +116,7 @@ def run(options: argparse.Namespace) -> Outcome:
         robot=options.robot,
         new_schedule=new_schedule,
         timezone_name=timezone_name or "UTC",
+        nav2=options.nav2,
     )
     app.run()
     return Outcome(code=EXIT_OK)

@@ -11,7 +11,7 @@ import argparse
 import shlex
 import sys
 
-from tvo_core.cli.options import add_robot
+from tvo_core.cli.options import add_nav2, add_robot
 from tvo_core.cli.output import EXIT_OK, Outcome
 from tvo_core.errors import TvoError, UsageError
 
@@ -26,6 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     web.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
     web.add_argument("--port", type=int, default=8000, help="port (default 8000)")
     add_robot(web)
+    add_nav2(web)
     web.set_defaults(run=run, long_running=True)
 
 
@@ -34,7 +35,12 @@ def console_command(options: argparse.Namespace) -> str:
     argv = [sys.executable, "-m", "tvo_tui.launcher", "console"]
     if options.file:
         argv.append(options.file)
-    for flag, value in (("--schedule", options.schedule), ("--at", options.at), ("--robot", options.robot)):
+    for flag, value in (
+        ("--schedule", options.schedule),
+        ("--at", options.at),
+        ("--robot", options.robot),
+        ("--nav2", options.nav2),
+    ):
         if value:
             argv += [flag, value]
     return shlex.join(argv)

@@ -29,7 +29,19 @@ from .output import EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Outcome, emit
 #: The core's commands: each is the module of its name in ``.commands``, whose ``register``
 #: adds it. Only the command being run is imported (``tvo --help`` imports them all): a plan
 #: in a fresh process need not load the service's HTTP server.
-COMMANDS = ("map", "plan", "check", "timeline", "forecast", "impact", "export", "simulate", "serve", "reproduce")
+COMMANDS = (
+    "map",
+    "plan",
+    "check",
+    "timeline",
+    "forecast",
+    "impact",
+    "export",
+    "simulate",
+    "serve",
+    "nav2",
+    "reproduce",
+)
 DEFAULT_COMMAND = "console"
 ONE_SHOT_GC_THRESHOLD = 200_000  # allocations between young collections (Python: 700)
 Register = Callable[[argparse._SubParsersAction], None]

@@ -5,10 +5,15 @@ from __future__ import annotations
 import argparse
 import sys
 from datetime import datetime, tzinfo
+from typing import TYPE_CHECKING
 
 from ..errors import UsageError
 from ..robot.model import PRESETS
 from .output import EXIT_BAD_INPUT
+
+if TYPE_CHECKING:
+    from ..maps.grid import OccupancyGrid
+    from ..maps.nav2_rules import Rules
 
 DEFAULT_ROBOT = "turtlebot"
 
@@ -76,3 +81,66 @@ def span(t_from: str | None, t_to: str | None, tz: tzinfo, now: datetime | None)
 
 def add_json(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print JSON")
+
+
+def add_nav2(parser: argparse.ArgumentParser) -> None:
+    from ..maps.nav2_rules import RELEASES, RULES
+
+    parser.add_argument(
+        "--nav2",
+        choices=RULES,
+        help="read the map by the rules of the Nav2 the robots run: "
+        + "; ".join(f"{r}: {RELEASES[r]}" for r in RULES)
+        + " (default: the schedule's nav2:, else current)",
+    )
+
+
+def site_map(map_path: object, args: argparse.Namespace, schedule_path: object = None) -> OccupancyGrid:
+    """Load the site's map by the Nav2 rules in force: ``--nav2``, else the schedule's ``nav2:``,
+    else the current rules."""
+    from ..maps.mapio import load_map
+
+    return load_map(str(map_path), rules=map_rules(args, schedule_path))
+
+
+def map_rules(args: argparse.Namespace, schedule_path: object = None) -> Rules:
+    from ..maps.nav2_rules import DEFAULT_RULES
+
+    chosen = getattr(args, "nav2", None)
+    if chosen is None and schedule_path is not None:
+        from ..schedules.schedule_file import declared
+
+        chosen = declared(str(schedule_path)).nav2
+    return chosen or DEFAULT_RULES
+
+
+GROW_HELP = (
+    "grow the closures in the keepout mask and vector objects by a robot's body, so that a Nav2 robot keeps "
+    "all of it out and not just its centre (Nav2's filters run after inflation): a preset ("
+    + ", ".join(sorted(PRESETS))
+    + ": its radius plus the 1 cm margin tvo plans with) or M metres (default: as drawn)"
+)
+
+
+def add_grow(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--grow", metavar="ROBOT|M", help=GROW_HELP)
+
+
+def grow_metres(text: str | None) -> float:
+    """``--grow``: a robot preset's planning radius, or metres (``0.3`` or ``0.3m``)."""
+    import math
+
+    if text is None:
+        return 0.0
+    if text in PRESETS:
+        return PRESETS[text].planning_radius
+    number = text.strip().removesuffix("m")
+    try:
+        metres = float(number)
+    except ValueError:
+        metres = math.nan
+    if not (math.isfinite(metres) and 0 <= metres <= 100):
+        raise UsageError(
+            f"--grow {text!r}: expected a robot ({', '.join(sorted(PRESETS))}) or metres from 0 to 100, e.g. 0.3"
+        )
+    return metres

@@ -1,9 +1,8 @@
 """ROS ``map_server`` maps: the YAML, its image, and writing them back.
 
 Reading follows Nav2's ``nav2_map_server/src/map_io.cpp`` so that tvo sees exactly the cells a
-ROS robot sees: the shade is the mean of the colour channels (with alpha averaged in for
-``trinary`` maps that have it), ``occ = 1 - shade`` (``shade`` when ``negate``), and the
-thresholds are strict. Images are decoded by Pillow (PGM P2/P5, PNG grey, RGB, RGBA, ...); we
+ROS robot sees, by the rules of the Nav2 release the site runs (:mod:`.nav2_rules`: ``current``
+by default, ``humble`` when asked). Images are decoded by Pillow (PGM P2/P5, PNG grey, RGB, RGBA, ...); we
 only check their size before any pixel is allocated. The cells decoded are kept in the user's
 cache (:mod:`tvo_core.disk_cache`) under a hash of the image's bytes and of the fields that
 read them, so the next process that loads the same map neither imports Pillow nor decodes.
@@ -25,7 +24,8 @@ import yaml
 from .. import disk_cache
 from ..errors import MapError, ReadError, brief
 from ..reading import MAX_IMAGE_BYTES, MAX_MAP_YAML_BYTES, read_regular
-from .grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from .grid import UNKNOWN, OccupancyGrid
+from .nav2_rules import DEFAULT_RULES, RULES, Rules, current_table, grey_of_16bit, grey_of_rgb, humble_table
 
 if TYPE_CHECKING:
     from PIL import Image
@@ -167,35 +167,6 @@ def read_map_yaml(yaml_path: str | os.PathLike) -> MapMeta:
     )
 
 
-def _classify(occ: np.ndarray, meta: MapMeta) -> np.ndarray:
-    """Nav2's per-pixel rule, applied to a table of ``occ`` values; returns int8 cell values."""
-    out = np.full(occ.shape, UNKNOWN, dtype=np.int8)
-    if meta.mode == "trinary":
-        out[occ < meta.free_thresh] = FREE
-        out[meta.occupied_thresh < occ] = OCCUPIED
-    else:  # scale
-        span = meta.occupied_thresh - meta.free_thresh
-        mid = np.rint((occ - meta.free_thresh) / span * 100.0)
-        out[:] = np.clip(mid, -128, 127).astype(np.int8)
-        out[occ < meta.free_thresh] = FREE
-        out[meta.occupied_thresh < occ] = OCCUPIED
-    return out
-
-
-def _table(sums: int, channels: int, maxval: int, meta: MapMeta) -> np.ndarray:
-    """Cell value for every possible channel sum (0..sums), so decoding is one gather."""
-    total = np.arange(sums + 1, dtype=np.float64)
-    shade = (total / channels) / maxval
-    if meta.mode == "raw":
-        percent = np.floor(shade * 255.0 + 0.5)  # std::round: half away from zero (all >= 0)
-        out = np.full(total.shape, UNKNOWN, dtype=np.int8)
-        keep = (percent >= 0) & (percent <= 100)
-        out[keep] = percent[keep].astype(np.int8)
-        return out
-    occ = shade if meta.negate else 1.0 - shade
-    return _classify(occ, meta)
-
-
 #: A PGM header (magic, comments, width, height, maxval) longer than this is refused: Pillow reads
 #: header comments a byte at a time, and no real map needs more.
 MAX_PGM_HEADER = 64 << 10
@@ -264,41 +235,66 @@ def _open_image(meta: MapMeta, data: bytes) -> Image.Image:
 BAND_PIXELS = 1 << 20
 
 
-def _band_cells(pixels: np.ndarray, mode: str, meta: MapMeta, tables: dict) -> np.ndarray:
-    """Cell values for one band of rows of an image in ``mode``."""
+def _band_cells(pixels: np.ndarray, mode: str, meta: MapMeta, rules: Rules, tables: dict) -> np.ndarray:
+    """Cell values for one band of rows of an image in Pillow's ``mode``, by ``rules``."""
+    if rules == "current":
+        return _band_current(pixels, mode, meta, tables)
+    return _band_humble(pixels, mode, meta, tables)
+
+
+def _band_current(pixels: np.ndarray, mode: str, meta: MapMeta, tables: dict) -> np.ndarray:
+    if "current" not in tables:
+        tables["current"] = current_table(meta.mode, meta.negate, meta.occupied_thresh, meta.free_thresh)
+    alpha = None
+    if mode == "L":
+        grey = pixels
+    elif mode in ("I;16", "I;16B", "I;16L", "I"):
+        grey = grey_of_16bit(pixels)
+    elif mode == "LA":
+        grey, alpha = pixels[..., 0], pixels[..., 1]
+    else:
+        grey = grey_of_rgb(pixels[..., :3])
+        alpha = pixels[..., 3] if mode == "RGBA" else None
+    cells = tables["current"][grey]
+    if alpha is not None and meta.mode != "raw":
+        cells[alpha < 255] = UNKNOWN
+    return cells
+
+
+def _band_humble(pixels: np.ndarray, mode: str, meta: MapMeta, tables: dict) -> np.ndarray:
     trinary = meta.mode == "trinary"
 
-    def table(sums: int, channels: int, maxval: int) -> np.ndarray:
-        key = (sums, channels, maxval)
+    def table(channels: int, maxval: int) -> np.ndarray:
+        key = (channels, maxval)
         if key not in tables:
-            tables[key] = _table(sums, channels, maxval, meta)
+            tables[key] = humble_table(channels, maxval, meta.mode, meta.negate, meta.occupied_thresh, meta.free_thresh)
         return tables[key]
 
     if mode in ("L", "I;16", "I;16B", "I;16L", "I"):
         if mode == "L":
-            return table(255, 1, 255)[pixels]
-        return table(65535, 1, 65535)[np.clip(pixels, 0, 65535).astype(np.uint16)]
+            return table(1, 255)[pixels]
+        return table(1, 65535)[np.clip(pixels, 0, 65535).astype(np.uint16)]
     if mode == "LA":
         grey = pixels[..., 0].astype(np.uint16)
         alpha = pixels[..., 1]
         if trinary:
             # GraphicsMagick gives R = G = B = L; alpha joins the mean as a fourth channel.
-            return table(1020, 4, 255)[grey * 3 + alpha]
-        cells = table(255, 1, 255)[pixels[..., 0]]
+            return table(4, 255)[grey * 3 + alpha]
+        cells = table(1, 255)[pixels[..., 0]]
         if meta.mode == "scale":
             cells[alpha != 255] = UNKNOWN
         return cells
     rgb_sum = pixels[..., :3].sum(axis=2, dtype=np.uint16)
     if mode == "RGBA" and trinary:
         rgb_sum += pixels[..., 3]
-        return table(1020, 4, 255)[rgb_sum]
-    cells = table(765, 3, 255)[rgb_sum]
+        return table(4, 255)[rgb_sum]
+    cells = table(3, 255)[rgb_sum]
     if mode == "RGBA" and meta.mode == "scale":
         cells[pixels[..., 3] != 255] = UNKNOWN
     return cells
 
 
-def _decode(image: Image.Image, meta: MapMeta) -> np.ndarray:
+def _decode(image: Image.Image, meta: MapMeta, rules: Rules) -> np.ndarray:
     """Turn the image into int8 cells, a band of rows at a time."""
     mode = image.mode
     if mode == "P":
@@ -318,42 +314,45 @@ def _decode(image: Image.Image, meta: MapMeta) -> np.ndarray:
     for y0 in range(0, height, rows):
         y1 = min(height, y0 + rows)
         band = np.asarray(image.crop((0, y0, width, y1)))
-        out[y0:y1] = _band_cells(band, mode, meta, tables)
+        out[y0:y1] = _band_cells(band, mode, meta, rules, tables)
     return out
 
 
-def load_map(yaml_path: str | os.PathLike) -> OccupancyGrid:
-    """Load a ROS map (YAML + image) as an :class:`OccupancyGrid`; raises :class:`MapError`."""
+def load_map(yaml_path: str | os.PathLike, *, rules: Rules = DEFAULT_RULES) -> OccupancyGrid:
+    """Load a ROS map (YAML + image) as an :class:`OccupancyGrid`, its cells read by the ``rules``
+    of the Nav2 the site runs (:mod:`.nav2_rules`); raises :class:`MapError`."""
     meta = read_map_yaml(yaml_path)
-    return load_map_meta(meta)
+    return load_map_meta(meta, rules=rules)
 
 
 #: The cache's kind for decoded maps; the version changes whenever decoding does.
-CELLS_KIND, CELLS_VERSION = "map-cells", b"cells-1"
+CELLS_KIND, CELLS_VERSION = "map-cells", b"cells-2"
 
 
-def _cells_key(meta: MapMeta, data: bytes) -> str:
-    """What the cells depend on: the image's bytes, the fields that read them, Pillow's version."""
+def _cells_key(meta: MapMeta, data: bytes, rules: Rules) -> str:
+    """What the cells depend on: the image's bytes, the fields and rules that read them, Pillow's version."""
     import PIL  # the package alone: its version, without the cost of PIL.Image
 
-    how = repr((meta.mode, meta.negate, meta.occupied_thresh, meta.free_thresh, PIL.__version__))
+    how = repr((meta.mode, meta.negate, meta.occupied_thresh, meta.free_thresh, rules, PIL.__version__))
     return disk_cache.key(CELLS_VERSION, how.encode(), data)
 
 
-def load_map_meta(meta: MapMeta) -> OccupancyGrid:
+def load_map_meta(meta: MapMeta, *, rules: Rules = DEFAULT_RULES) -> OccupancyGrid:
+    if rules not in RULES:
+        raise MapError(meta.yaml_path, f"unknown Nav2 map rules {rules!r} (expected {' or '.join(RULES)})")
     data = _read_image(meta)
-    name = _cells_key(meta, data)
+    name = _cells_key(meta, data, rules)
     cells = disk_cache.load(CELLS_KIND, name)
     if cells is None or cells.dtype != np.int8:
-        cells = _decode_bytes(meta, data)
+        cells = _decode_bytes(meta, data, rules)
         disk_cache.store(CELLS_KIND, name, cells)
     return OccupancyGrid(cells, meta.resolution, meta.origin, str(meta.yaml_path))
 
 
-def _decode_bytes(meta: MapMeta, data: bytes) -> np.ndarray:
+def _decode_bytes(meta: MapMeta, data: bytes, rules: Rules) -> np.ndarray:
     image = _open_image(meta, data)
     try:
-        cells = _decode(image, meta)
+        cells = _decode(image, meta, rules)
     except MapError:
         raise
     except (OSError, ValueError, SyntaxError, EOFError) as exc:

@@ -13,7 +13,7 @@ import io
 import math
 import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from datetime import datetime, tzinfo
 from pathlib import Path
 from typing import Any
@@ -26,6 +26,7 @@ from ruamel.yaml.scalarstring import DoubleQuotedScalarString
 from ..errors import Problem, ReadError, ScheduleError, TimeFormatError, TvoError, WindowError, brief
 from ..maps.geometry import Rect
 from ..maps.grid import OccupancyGrid
+from ..maps.nav2_rules import RELEASES, RULES, Rules
 from ..maps.polygon import MAX_VERTICES, Polygon, Shape, problem
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from ..safe_write import Fingerprint, atomic_write, fingerprint_bytes
@@ -33,7 +34,7 @@ from .closure import Closure
 from .timeparse import UTC, format_duration, localize, parse_between, parse_duration, parse_instant, zone
 from .windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow, Window, check_cron, days_to_cron
 
-TOP_KEYS = {"version", "timezone", "map", "closures", "places", "site", "notes"}
+TOP_KEYS = {"version", "timezone", "map", "nav2", "closures", "places", "site", "notes"}
 CLOSURE_KEYS = {"id", "label", "rect", "polygon", "windows", "enabled", "note"}
 WINDOW_KINDS = ("cron", "between", "start", "always")
 WINDOW_KEYS = {
@@ -57,6 +58,8 @@ class Schedule:
     map_path: Path | None = None
     places: dict[str, tuple[int, int]] = field(default_factory=dict)
     warnings: tuple[Problem, ...] = ()
+    #: The Nav2 map rules the site runs (``nav2:``), or None: the default (:mod:`..maps.nav2_rules`).
+    nav2: str | None = None
 
     def closure(self, closure_id: str) -> Closure:
         for closure in self.closures:
@@ -68,10 +71,10 @@ class Schedule:
         return dict(self.places)
 
     def with_closures(self, closures: tuple[Closure, ...]) -> "Schedule":
-        return Schedule(self.timezone, self.tz, tuple(closures), self.path, self.map_path, self.places, self.warnings)
+        return replace(self, closures=tuple(closures))
 
     def with_places(self, places: dict[str, tuple[int, int]]) -> "Schedule":
-        return Schedule(self.timezone, self.tz, self.closures, self.path, self.map_path, dict(places), self.warnings)
+        return replace(self, places=dict(places))
 
 
 def _yaml() -> YAML:
@@ -153,9 +156,19 @@ class _Checker:
                 if not map_path.is_absolute():
                     map_path = self.path.parent / map_path
 
+        nav2 = doc.get("nav2")
+        if "nav2" in doc and nav2 not in RULES:
+            self.error(
+                _line_of(doc, "nav2"),
+                f"nav2 {brief(nav2)} is not a set of Nav2 map rules (expected {' or '.join(RULES)}: "
+                + "; ".join(f"{r} for {RELEASES[r]}" for r in RULES)
+                + ")",
+            )
+            nav2 = None
+
         places = self.places(doc)
         closures = self.closures(doc, tz)
-        return Schedule(str(tz_name), tz, tuple(closures), self.path, map_path, places)
+        return Schedule(str(tz_name), tz, tuple(closures), self.path, map_path, places, nav2=nav2)
 
     def places(self, doc: CommentedMap) -> dict[str, tuple[int, int]]:
         out: dict[str, tuple[int, int]] = {}
@@ -506,15 +519,7 @@ def check_text(
         schedule = None
     problems = sorted(checker.problems, key=lambda p: p.line or 0)
     if schedule is not None:
-        schedule = Schedule(
-            schedule.timezone,
-            schedule.tz,
-            schedule.closures,
-            schedule.path,
-            schedule.map_path,
-            schedule.places,
-            tuple(p for p in problems if p.severity == "warning"),
-        )
+        schedule = replace(schedule, warnings=tuple(p for p in problems if p.severity == "warning"))
     if any(p.severity == "error" for p in problems):
         return None, doc, problems
     return schedule, doc, problems
@@ -545,18 +550,35 @@ def check_schedule(
     return schedule, problems
 
 
-def declared_map(path: str | os.PathLike) -> Path | None:
-    """The map a schedule file names, even if the rest of the file is invalid."""
+@dataclass(frozen=True)
+class Declared:
+    """What a schedule file says of its site before it is checked: its map and Nav2's rules."""
+
+    map_path: Path | None = None
+    nav2: Rules | None = None
+
+
+def declared(path: str | os.PathLike) -> Declared:
+    """The map and Nav2 rules a schedule file names, even if the rest of the file is invalid
+    (the map is loaded by those rules before the closures can be checked against it)."""
     path = Path(path)
     try:
         doc, problems = _parse_text(path, read_regular(path, MAX_SCHEDULE_BYTES), hand_over=True)
     except ReadError:
-        return None
-    value = doc.get("map") if isinstance(doc, CommentedMap) and not problems else None
-    if not isinstance(value, str) or not value.strip():
-        return None
-    found = Path(value.strip())
-    return found if found.is_absolute() else path.parent / found
+        return Declared()
+    if not isinstance(doc, CommentedMap) or problems:
+        return Declared()
+    value, rules = doc.get("map"), doc.get("nav2")
+    found = None
+    if isinstance(value, str) and value.strip():
+        found = Path(value.strip())
+        found = found if found.is_absolute() else path.parent / found
+    return Declared(found, rules if rules in RULES else None)
+
+
+def declared_map(path: str | os.PathLike) -> Path | None:
+    """The map a schedule file names, even if the rest of the file is invalid."""
+    return declared(path).map_path
 
 
 def load_schedule(

@@ -9,7 +9,7 @@ from rich.text import Text
 from textual.reactive import reactive
 from textual.widget import Widget
 
-from tvo_core.ros.service import ServiceState, find_service
+from tvo_core.serve.status import ServiceState, find_service
 
 POLL_S = 2.0  # how often it looks for the service's state.json
 

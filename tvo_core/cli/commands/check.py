@@ -11,11 +11,12 @@ from ...errors import Problem, TvoError, UsageError
 from ...maps.geometry import Rect
 from ...maps.grid import OccupancyGrid
 from ...maps.mapio import load_map
+from ...maps.nav2_rules import DEFAULT_RULES, Rules
 from ...robot.model import PRESETS
 from ...schedules.closure import Closure
-from ...schedules.schedule_file import Schedule, check_schedule, declared_map
+from ...schedules.schedule_file import Schedule, check_schedule, declared
 from ..clocks import WallClock
-from ..options import add_json
+from ..options import add_json, add_nav2
 from ..output import EXIT_BAD_INPUT, EXIT_OK, Outcome
 
 
@@ -31,22 +32,24 @@ def register(sub: argparse._SubParsersAction) -> None:
     body = check.add_mutually_exclusive_group()
     body.add_argument("--robot", choices=sorted(PRESETS), help="with --impact: for this robot's body")
     body.add_argument("--radius", type=float, metavar="M", help="with --impact: for a disc of M metres")
+    add_nav2(check)
     add_json(check)
     check.set_defaults(run=run)
 
 
 def schedule_and_map(
-    schedule_path: str, map_path: str | None, now: datetime | None
+    schedule_path: str, map_path: str | None, now: datetime | None, rules: Rules | None = None
 ) -> tuple[Schedule | None, OccupancyGrid | None, list[Problem]]:
-    """Load the map the user named (or the schedule's own) and check the schedule against it."""
+    """Load the map the user named (or the schedule's own), by the Nav2 rules asked for (or the
+    schedule's own, or the current ones), and check the schedule against it."""
     grid = None
     problems = []
+    said = declared(schedule_path)
     if map_path is None:
-        declared = declared_map(schedule_path)
-        map_path = str(declared) if declared is not None else None
+        map_path = str(said.map_path) if said.map_path is not None else None
     if map_path is not None:
         try:
-            grid = load_map(map_path)
+            grid = load_map(map_path, rules=rules or said.nav2 or DEFAULT_RULES)
         except TvoError as exc:
             problems.append(Problem(str(Path(schedule_path)), None, f"its map cannot be loaded: {exc}"))
     schedule, found = check_schedule(schedule_path, grid=grid, now=now)
@@ -97,7 +100,7 @@ def impact_problems(schedule: Schedule, grid: OccupancyGrid, radius_m: float, no
 
 
 def run(args: argparse.Namespace) -> Outcome:
-    schedule, grid, problems = schedule_and_map(args.schedule, args.map, args.now)
+    schedule, grid, problems = schedule_and_map(args.schedule, args.map, args.now, args.nav2)
     if args.impact and schedule is not None and not any(p.severity == "error" for p in problems):
         if grid is None:
             raise UsageError(f"--impact needs the map: {args.schedule} names none, give --map MAP.yaml")

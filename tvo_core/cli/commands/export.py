@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from ...maps.mapio import load_map
-from ...ros.export import export_at
-from ...ros.vector_objects import write_vector_objects
+from ...errors import UsageError
+from ...nav2.masks import export_at
+from ...nav2.vector_objects import vector_objects_text, write_text
 from ...schedules.schedule_file import load_schedule
-from ..options import TIME_HELP, add_json, output_prefix, when
+from ...schedules.timeline import active
+from ..options import TIME_HELP, add_grow, add_json, add_nav2, grow_metres, output_prefix, site_map, when
 from ..output import Outcome
 
 
@@ -28,32 +29,45 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="nav2-vo: also write PREFIX.vo.yaml, the active closures as polygons in metres for Nav2's "
         "vector_object_server (beside the keepout mask)",
     )
+    add_grow(export)
+    add_nav2(export)
     add_json(export)
     export.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> Outcome:
     prefix = output_prefix(args.output)
-    grid = load_map(args.map)
+    grow_m = grow_metres(args.grow)
+    if grow_m and args.effective:
+        raise UsageError(
+            "--grow is for the keepout mask and vector objects; in the merged map (--effective) Nav2's inflation "
+            "layer inflates the closures as it inflates walls"
+        )
+    grid = site_map(args.map, args, args.schedule)
     schedule = load_schedule(args.schedule, grid=grid, now=args.now)
     at = when(args.at, schedule.tz, args.now)
-    meta, image, ids = export_at(grid, schedule.closures, at, schedule.tz, prefix, effective=args.effective)
+    vo_text = None
+    if args.format == "nav2-vo":  # made first: if Nav2 cannot be told exactly, nothing is written
+        vo_text = vector_objects_text(grid, active(schedule.closures, at, schedule.tz), grow_m=grow_m)
+    meta, image, ids = export_at(
+        grid, schedule.closures, at, schedule.tz, prefix, effective=args.effective, grow_m=grow_m
+    )
     payload = {
         "yaml": str(meta),
         "image": str(image),
         "at": at.isoformat(),
         "active": list(ids),
         "kind": "effective" if args.effective else "keepout",
+        "grow_m": grow_m,
     }
-    vo = None
-    if args.format == "nav2-vo":
-        now_active = [c for c in schedule.closures if c.id in ids]
-        vo = write_vector_objects(grid, now_active, f"{prefix}.vo.yaml")
+    vo = write_text(vo_text, f"{prefix}.vo.yaml") if vo_text is not None else None
+    if vo is not None:
         payload["vector_objects"] = str(vo)
 
     def text() -> str:
         kind = "merged map" if args.effective else "keepout mask"
         also = f" and Vector Object parameters {vo}" if vo is not None else ""
-        return f"wrote {kind} {meta} and {image}{also} (active at {at.isoformat()}: {', '.join(ids) or 'none'})"
+        grown = f", closures grown by {grow_m:g} m" if grow_m else ""
+        return f"wrote {kind} {meta} and {image}{also} (active at {at.isoformat()}: {', '.join(ids) or 'none'}{grown})"
 
     return Outcome(payload, text)

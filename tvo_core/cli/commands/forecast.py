@@ -9,7 +9,7 @@ from typing import Any
 from ...errors import UsageError
 from ...planning.points import parse_point
 from ...schedules.timeparse import iso
-from ..options import TIME_HELP, add_json, span
+from ..options import TIME_HELP, add_json, add_nav2, span
 from ..output import Outcome
 from .impact import site
 from .plan import POINT_HELP
@@ -28,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     body = fc.add_mutually_exclusive_group()
     body.add_argument("--robot", choices=sorted(PRESETS), help="for this robot's body (radius plus a 1 cm margin)")
     body.add_argument("--radius", type=float, metavar="M", help="for a disc of M metres (default 0: a point)")
+    add_nav2(fc)
     add_json(fc)
     fc.set_defaults(run=run)
 

@@ -8,10 +8,9 @@ from typing import Any
 
 from ...errors import UsageError
 from ...maps.grid import OccupancyGrid
-from ...maps.mapio import load_map
 from ...schedules.schedule_file import Schedule, declared_map, load_schedule
 from ...schedules.timeparse import iso
-from ..options import TIME_HELP, add_json, span
+from ..options import TIME_HELP, add_json, add_nav2, site_map, span
 from ..output import Outcome
 
 
@@ -36,6 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="M2",
         help="report cut-off space without a place from this area (default 1 m²)",
     )
+    add_nav2(impact)
     add_json(impact)
     impact.set_defaults(run=run)
 
@@ -65,7 +65,7 @@ def site(args: argparse.Namespace) -> tuple[Schedule, OccupancyGrid, float]:
     map_path = args.map or declared_map(args.schedule)
     if map_path is None:
         raise UsageError(f"{args.schedule} names no map: give --map MAP.yaml")
-    grid = load_map(map_path)
+    grid = site_map(map_path, args, args.schedule)
     return load_schedule(args.schedule, grid=grid, now=args.now), grid, radius_m
 
 

@@ -5,10 +5,13 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+import numpy as np
+
 from ...errors import UsageError
 from ...maps.mapio import load_map
+from ...maps.nav2_rules import RELEASES, RULES
 from ...planning.points import parse_point
-from ..options import Parser, add_json, add_robot, output_prefix
+from ..options import Parser, add_json, add_nav2, add_robot, map_rules, output_prefix, site_map
 from ..output import Outcome
 
 
@@ -17,6 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     actions = map_cmd.add_subparsers(dest="map_command", metavar="ACTION", parser_class=Parser, required=True)
     info = actions.add_parser("info", help="size, resolution, origin and cell counts of a map")
     info.add_argument("map", metavar="MAP.yaml")
+    add_nav2(info)
     add_json(info)
     info.set_defaults(run=run_info)
 
@@ -33,13 +37,17 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="MAP.yaml",
         help="score the built map against this map (default: the ground truth MAP itself)",
     )
+    add_nav2(build)
     add_json(build)
     build.set_defaults(run=run_build)
 
 
 def run_info(args: argparse.Namespace) -> Outcome:
-    grid = load_map(args.map)
+    rules = map_rules(args)
+    grid = load_map(args.map, rules=rules)
     counts = grid.counts()
+    other = next(r for r in RULES if r != rules)
+    differ = int(np.count_nonzero(load_map(args.map, rules=other).data != grid.data))
     payload: dict[str, Any] = {
         "width": grid.width,
         "height": grid.height,
@@ -48,6 +56,8 @@ def run_info(args: argparse.Namespace) -> Outcome:
         "free": counts["free"],
         "occupied": counts["occupied"],
         "unknown": counts["unknown"],
+        "nav2": rules,
+        "cells_read_otherwise": {other: differ},
     }
     if counts["partial"]:
         payload["partial"] = counts["partial"]
@@ -65,6 +75,14 @@ def run_info(args: argparse.Namespace) -> Outcome:
         ]
         if counts["partial"]:
             lines.append(f"  1..99       {counts['partial']:,} (traversable)")
+        lines.append(f"  read as     Nav2 {rules} ({RELEASES[rules]})")
+        if differ:
+            lines.append(
+                f"  warning: Nav2 {other} ({RELEASES[other]}) reads {differ:,} of these cells otherwise; "
+                f"pass --nav2 {other} (or nav2: {other} in the schedule) if the robots run it"
+            )
+        if grid.origin[2]:
+            lines.append("  note: Nav2's costmaps ignore the origin's yaw; masks and vector objects follow them")
         return "\n".join(lines)
 
     return Outcome(payload, text)
@@ -78,8 +96,8 @@ def run_build(args: argparse.Namespace) -> Outcome:
     prefix = output_prefix(args.output)
     if args.seed < 0:
         raise UsageError(f"--seed must be zero or more, got {args.seed}")
-    truth = load_map(args.map)
-    reference = load_map(args.truth) if args.truth else truth
+    truth = site_map(args.map, args)
+    reference = site_map(args.truth, args) if args.truth else truth
     waypoints = [parse_point(w, truth, {}, "--waypoints") for w in args.waypoints]
     if len(waypoints) < 2:
         raise UsageError("--waypoints needs at least two points")

@@ -8,10 +8,9 @@ import time
 from typing import Any
 
 from ...errors import UsageError
-from ...maps.mapio import load_map
 from ...planning.points import parse_point
 from ...robot.model import PRESETS
-from ..options import TIME_HELP, add_json, when
+from ..options import TIME_HELP, add_json, add_nav2, site_map, when
 from ..output import Outcome
 
 POINT_HELP = "X,Y in pixels, Xm,Ym in world metres (write --start=-1m,2m for negatives), or a place name"
@@ -38,6 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     plan.add_argument("--allow-unknown", action="store_true", help="let the path cross unknown cells")
     plan.add_argument("--schedule", metavar="FILE", help="apply the closures of this schedule")
     plan.add_argument("--at", metavar="TIME", help=f"with --schedule: the time to plan at, {TIME_HELP} (default: now)")
+    add_nav2(plan)
     add_json(plan)
     plan.set_defaults(run=run)
 
@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> Outcome:
         raise UsageError(f"--radius must be a number of metres, zero or more, got {args.radius}")
     if args.at and not args.schedule:
         raise UsageError("--at needs --schedule")
-    grid = load_map(args.map)
+    grid = site_map(args.map, args, args.schedule)
     places: dict[str, tuple[int, int]] = {}
     schedule = None
     if args.schedule:

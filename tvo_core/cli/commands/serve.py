@@ -8,23 +8,17 @@ import math
 import os
 import signal
 import sys
-import threading
-from datetime import timedelta
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
-from typing import Any
-from urllib.parse import parse_qs, urlparse
 
 from ...errors import UsageError
-from ...ros.service import Applied, Clock, ServeOptions, Service, Watcher
 from ...schedules.schedule_file import load_schedule
-from ...schedules.timeline import timeline
 from ...schedules.timeparse import iso, parse_when
+from ...serve.http import serve_http
+from ...serve.service import Applied, Clock, ServeOptions, Service
+from ...serve.watch import Watcher
 from ..clocks import ScaledClock, WallClock
-from ..options import add_json
+from ..options import add_grow, add_json, add_nav2, grow_metres
 from ..output import EXIT_OK, Outcome
-
-MAX_TIMELINE_HOURS = 24 * 31
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -51,6 +45,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     serve.add_argument("--clock-start", metavar="ISO", help="run a simulated clock from this instant (trials, tests)")
     serve.add_argument("--clock-speed", type=float, default=1.0, metavar="X", help="simulated clock speed (default 1)")
     serve.add_argument("--until", metavar="ISO", help="stop cleanly when the clock reaches this instant")
+    add_grow(serve)
+    add_nav2(serve)
     add_json(serve)
     serve.set_defaults(run=run, long_running=True)
 
@@ -109,6 +105,8 @@ def run(args: argparse.Namespace) -> Outcome:
         args.hook_timeout,
         until,
         args.hook_retry,
+        args.nav2,
+        grow_metres(args.grow),
     )
 
     def log(text: str) -> None:
@@ -142,7 +140,7 @@ def run(args: argparse.Namespace) -> Outcome:
         signal.signal(sig, lambda *_: service.stop())
     # Listen before the first application, so a port in use fails before anything is applied;
     # /healthz answers 503 until a state has been applied.
-    server = _serve_http(service, address) if address is not None else None
+    server = serve_http(service, address) if address is not None else None
     where = f"; read-only JSON at http://{address[0]}:{address[1]}/state" if address else ""
     log(f"applying {schedule_path} to {out}{where}")
     try:
@@ -152,61 +150,3 @@ def run(args: argparse.Namespace) -> Outcome:
             server.shutdown()
     log("stopped")
     return Outcome(code=EXIT_OK)
-
-
-def _serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServer:
-    class Handler(BaseHTTPRequestHandler):
-        def _send(self, status: int, payload: Any) -> None:
-            body = json.dumps(payload, indent=2).encode("utf-8") + b"\n"
-            self.send_response(status)
-            self.send_header("Content-Type", "application/json")
-            self.send_header("Content-Length", str(len(body)))
-            self.end_headers()
-            self.wfile.write(body)
-
-        def do_GET(self) -> None:  # noqa: N802 - http.server's name
-            url = urlparse(self.path)
-            if url.path == "/state":
-                self._send(200, service.state())
-            elif url.path == "/healthz":
-                ok = service.ready and not service.stopping.is_set()
-                self._send(200 if ok else 503, {"ok": ok, "error": service.state()["error"]})
-            elif url.path == "/timeline":
-                self._timeline(parse_qs(url.query))
-            else:
-                self._send(404, {"error": "not found: try /state, /healthz or /timeline?hours=24"})
-
-        def _timeline(self, query: dict[str, list[str]]) -> None:
-            try:
-                hours = float(query.get("hours", ["24"])[0])
-            except ValueError:
-                hours = math.nan
-            if not (0 < hours <= MAX_TIMELINE_HOURS):
-                self._send(400, {"error": f"hours must be a number above 0 and at most {MAX_TIMELINE_HOURS}"})
-                return
-            loaded = service.loaded
-            tz, start = loaded.schedule.tz, service.clock.now()
-            segments = timeline(loaded.schedule.closures, start, start + timedelta(hours=hours), tz)
-            self._send(
-                200,
-                {
-                    "intervals": [
-                        {"start": iso(s.start, tz), "end": iso(s.end, tz), "active": list(s.active)} for s in segments
-                    ]
-                },
-            )
-
-        def _refuse(self) -> None:
-            self._send(405, {"error": "read-only: only GET"})
-
-        do_POST = do_PUT = do_DELETE = do_PATCH = _refuse  # noqa: N815
-
-        def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - quiet; the service logs its own
-            pass
-
-    try:
-        server = ThreadingHTTPServer(address, Handler)
-    except OSError as exc:
-        raise UsageError(f"--http {address[0]}:{address[1]}: cannot listen: {exc.strerror or exc}") from None
-    threading.Thread(target=server.serve_forever, name="tvo-http", daemon=True).start()
-    return server

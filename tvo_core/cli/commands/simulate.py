@@ -6,12 +6,11 @@ import argparse
 from typing import Any
 
 from ...errors import UsageError
-from ...maps.mapio import load_map
 from ...planning.points import parse_point
 from ...robot.model import PRESETS
 from ...schedules.schedule_file import load_schedule
 from ...schedules.timeparse import iso
-from ..options import TIME_HELP, add_json, add_robot, when
+from ..options import TIME_HELP, add_json, add_nav2, add_robot, site_map, when
 from ..output import EXIT_NEGATIVE, EXIT_OK, Outcome
 
 
@@ -24,6 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     sim.add_argument("--goal", required=True, help="as --start")
     add_robot(sim)
     sim.add_argument("--rate", type=float, default=20.0, metavar="HZ", help="control rate (default 20)")
+    add_nav2(sim)
     add_json(sim)
     sim.add_argument("--trace", action="store_true", help="with --json: every control step's pose")
     sim.set_defaults(run=run)
@@ -34,7 +34,7 @@ def run(args: argparse.Namespace) -> Outcome:
 
     if not (1.0 <= args.rate <= 1000.0):
         raise UsageError(f"--rate must be between 1 and 1000 Hz, got {args.rate}")
-    grid = load_map(args.map)
+    grid = site_map(args.map, args, args.schedule)
     schedule = load_schedule(args.schedule, grid=grid, now=args.now)
     places = schedule.place_cells()
     start = parse_point(args.start, grid, places, "--start")

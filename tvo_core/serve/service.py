@@ -22,8 +22,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import signal
-import subprocess
 import threading
 import time
 from collections.abc import Callable
@@ -35,24 +33,22 @@ from typing import Any, Protocol
 from ..errors import ReadError, TvoError, WriteError
 from ..maps.grid import OccupancyGrid
 from ..maps.mapio import load_map
+from ..maps.nav2_rules import DEFAULT_RULES, Rules
+from ..nav2.masks import effective_map, keepout_mask
+from ..nav2.publish import publish
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
-from ..safe_write import atomic_write, pid_alive
+from ..safe_write import atomic_write
 from ..schedules.closure import Closure
-from ..schedules.schedule_file import Schedule, check_text, declared_map
+from ..schedules.schedule_file import Schedule, check_text, declared
 from ..schedules.timeline import active, next_change, timeline
 from ..schedules.timeparse import iso
-from .export import effective_map, keepout_mask
-from .publish import publish
+from .hook import HookResult, run_hook, system_reason
 
 #: How far back the service looks for the instant the current state began (for ``at``): an hour
 #: first, then further, so a minutely schedule costs as little as a daily one.
 LOOKBACKS = (timedelta(hours=1), timedelta(days=1), timedelta(days=8))
 #: Hook retries wait ``hook_retry_s``, then twice as long each time, at most this long.
 MAX_BACKOFF_S = 300.0
-STDERR_TAIL = 2000
-#: How often watchfiles' loop looks for collected changes (and Python signals): the cost of
-#: waiting (a few wake-ups a second) against how soon an edit is seen (within about this long).
-STEP_MS = 200
 
 
 class Clock(Protocol):
@@ -63,26 +59,6 @@ class Clock(Protocol):
     def wait(self, until: datetime | None, wake: threading.Event, timeout_s: float | None = None) -> None:
         """Return at ``until`` (None: never), when ``wake`` is set, or after ``timeout_s`` real seconds."""
         ...
-
-
-@dataclass(frozen=True)
-class HookResult:
-    exit: int | None  # None: it did not finish (timed out, or could not start)
-    seconds: float
-    stderr: str
-    timed_out: bool = False
-
-    @property
-    def ok(self) -> bool:
-        return self.exit == 0
-
-    def as_json(self) -> dict[str, Any]:
-        return {
-            "exit": self.exit,
-            "seconds": round(self.seconds, 3),
-            "stderr": self.stderr,
-            "timed_out": self.timed_out,
-        }
 
 
 @dataclass(frozen=True)
@@ -106,42 +82,14 @@ class ServeOptions:
     hook_timeout_s: float = 30.0
     until: datetime | None = None
     hook_retry_s: float = 2.0
+    #: The Nav2 map rules (None: the schedule's ``nav2:``, else the current ones).
+    nav2: Rules | None = None
+    #: Closures grown by this many metres in the keepout mask (a robot's body kept out).
+    grow_m: float = 0.0
 
 
 def file_sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
-
-
-def _reason(exc: Exception) -> object:
-    """What the system said (``No such file or directory``), or the error itself (ours say it all)."""
-    return getattr(exc, "strerror", None) or exc
-
-
-def run_hook(hook: Path, env: dict[str, str], timeout_s: float) -> HookResult:
-    """Run ``hook`` without a shell, in its own process group (killed whole on timeout)."""
-    t0 = time.monotonic()
-    try:
-        proc = subprocess.Popen(
-            [str(hook)],
-            env={**os.environ, **env},
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE,
-            start_new_session=True,
-        )
-    except OSError as exc:
-        return HookResult(None, time.monotonic() - t0, f"cannot run the hook: {_reason(exc)}")
-    try:
-        _, err = proc.communicate(timeout=timeout_s)
-    except subprocess.TimeoutExpired:
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        _, err = proc.communicate()
-        tail = err.decode("utf-8", "replace")[-STDERR_TAIL:]
-        return HookResult(None, time.monotonic() - t0, tail, timed_out=True)
-    return HookResult(proc.returncode, time.monotonic() - t0, err.decode("utf-8", "replace")[-STDERR_TAIL:])
 
 
 @dataclass
@@ -149,6 +97,7 @@ class _Loaded:
     schedule: Schedule
     grid: OccupancyGrid
     sha256: str
+    rules: Rules = DEFAULT_RULES
 
 
 class Service:
@@ -196,22 +145,24 @@ class Service:
             data, why = self._bytes()
             if data is None:
                 return None, why
-        map_path = self.options.map_path or declared_map(path)
+        said = declared(path)
+        map_path = self.options.map_path or said.map_path
+        rules = self.options.nav2 or said.nav2 or DEFAULT_RULES
         if map_path is None:
             return None, f"{path}: the schedule names no map; pass --map"
         try:
-            grid = self.loaded.grid if self._same_map(map_path) else load_map(map_path)
+            grid = self.loaded.grid if self._same_map(map_path, rules) else load_map(map_path, rules=rules)
         except TvoError as exc:
             return None, str(exc)
         schedule, _, problems = check_text(path, data, grid=grid)
         if schedule is None:
             errors = [str(p) for p in problems if p.severity == "error"]
             return None, "; ".join(errors) or f"{path}: not a valid schedule"
-        return _Loaded(schedule, grid, file_sha256(data)), None
+        return _Loaded(schedule, grid, file_sha256(data), rules), None
 
-    def _same_map(self, map_path: Path) -> bool:
+    def _same_map(self, map_path: Path, rules: Rules) -> bool:
         loaded = getattr(self, "loaded", None)
-        return loaded is not None and loaded.grid.source == str(map_path)
+        return loaded is not None and loaded.grid.source == str(map_path) and loaded.rules == rules
 
     def _load_or_raise(self) -> _Loaded:
         loaded, why = self._read()
@@ -243,7 +194,7 @@ class Service:
         grid = self.loaded.grid
         on = [c for c in self.closures if c.id in ids]
         out = self.options.out
-        keepout = publish(keepout_mask(grid, on), out, "keepout").yaml
+        keepout = publish(keepout_mask(grid, on, grow_m=self.options.grow_m), out, "keepout").yaml
         effective = publish(effective_map(grid, on), out, "effective").yaml if self.options.effective else None
         return keepout, effective
 
@@ -275,7 +226,7 @@ class Service:
             self._write_state()  # the maps are on disk before the hook runs: the robots may read them now
         except (OSError, WriteError) as exc:  # the maps or the state beside them (a folder gone)
             backoff = self._backoff(attempt)
-            why = f"cannot write the maps into {self.options.out}: {_reason(exc)}"
+            why = f"cannot write the maps into {self.options.out}: {system_reason(exc)}"
             self.log(f"{why}; retrying in {backoff:.0f} s")
             applied = Applied(at, ids, reason, following)
             with self.lock:
@@ -320,7 +271,7 @@ class Service:
                 handle.flush()
                 os.fsync(handle.fileno())
         except OSError as exc:  # the folder taken away since the maps went in: say so, stay up
-            self.log(f"cannot append to {self.options.out / 'applied.jsonl'}: {_reason(exc)}: {json.dumps(line)}")
+            self.log(f"cannot append to {self.options.out / 'applied.jsonl'}: {system_reason(exc)}: {json.dumps(line)}")
 
     def state(self) -> dict[str, Any]:
         """What ``state.json`` and ``GET /state`` say."""
@@ -353,7 +304,7 @@ class Service:
         try:
             self._write_state()
         except (OSError, WriteError) as exc:
-            self.log(f"cannot write {self.options.out / 'state.json'}: {_reason(exc)}")
+            self.log(f"cannot write {self.options.out / 'state.json'}: {system_reason(exc)}")
 
     # -- restart ----------------------------------------------------------------------------------
 
@@ -450,65 +401,3 @@ class Service:
     def stop(self) -> None:
         self.stopping.set()
         self.wake.set()
-
-
-@dataclass
-class Watcher:
-    """Wakes the service when the schedule file changes (inotify through watchfiles, no polling).
-
-    A daemon thread that blocks in watchfiles' Rust side, the GIL released, until the folder
-    changes: no stop event to poll, so it costs nothing while nothing happens, and it ends with
-    the process."""
-
-    path: Path
-    wake: threading.Event
-
-    def start(self) -> threading.Thread:
-        thread = threading.Thread(target=self._watch, name="tvo-watch", daemon=True)
-        thread.start()
-        return thread
-
-    def _watch(self) -> None:
-        from watchfiles import watch
-
-        target = self.path.resolve()
-        # Watch the folder (not recursively): editors and git replace a file by renaming another over it.
-        for _ in watch(
-            target.parent,
-            watch_filter=lambda _change, p: Path(p) == target,
-            recursive=False,
-            debounce=50,
-            step=STEP_MS,
-            rust_timeout=0,
-            yield_on_timeout=False,
-        ):
-            self.wake.set()
-
-
-@dataclass(frozen=True)
-class ServiceState:
-    """What a ``tvo serve`` applying a schedule last wrote, and whether it still runs."""
-
-    path: Path  # its state.json
-    state: dict[str, Any]
-    running: bool
-
-
-def find_service(schedule: Path) -> ServiceState | None:
-    """The ``tvo serve`` applying ``schedule``: its ``state.json`` beside the file or one folder
-    down (``--out`` is usually there), the most recently written if several; None if none."""
-    target = schedule.resolve()
-    folder = target.parent
-    found: list[tuple[int, Path, dict[str, Any]]] = []
-    for path in [folder / "state.json", *folder.glob("*/state.json")]:
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-            stamp = path.stat().st_mtime_ns
-        except (OSError, ValueError):
-            continue
-        if isinstance(data, dict) and (data.get("schedule") or {}).get("path") == str(target):
-            found.append((stamp, path, data))
-    if not found:
-        return None
-    _, path, data = max(found, key=lambda item: item[0])
-    return ServiceState(path, data, pid_alive(data.get("pid")))

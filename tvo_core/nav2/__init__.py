@@ -1,0 +1,1 @@
+"""What Nav2 reads: keepout masks, Vector Object parameters, merged maps and node parameters."""

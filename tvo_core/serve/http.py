@@ -1,0 +1,77 @@
+"""The service's read-only JSON over HTTP: ``/state``, ``/healthz``, ``/timeline``."""
+
+from __future__ import annotations
+
+import json
+import math
+import threading
+from datetime import timedelta
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from typing import Any
+from urllib.parse import parse_qs, urlparse
+
+from ..errors import UsageError
+from ..schedules.timeline import timeline
+from ..schedules.timeparse import iso
+from .service import Service
+
+#: The longest ``/timeline?hours=`` answered: a month.
+MAX_TIMELINE_HOURS = 24 * 31
+
+
+def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServer:
+    class Handler(BaseHTTPRequestHandler):
+        def _send(self, status: int, payload: Any) -> None:
+            body = json.dumps(payload, indent=2).encode("utf-8") + b"\n"
+            self.send_response(status)
+            self.send_header("Content-Type", "application/json")
+            self.send_header("Content-Length", str(len(body)))
+            self.end_headers()
+            self.wfile.write(body)
+
+        def do_GET(self) -> None:  # noqa: N802 - http.server's name
+            url = urlparse(self.path)
+            if url.path == "/state":
+                self._send(200, service.state())
+            elif url.path == "/healthz":
+                ok = service.ready and not service.stopping.is_set()
+                self._send(200 if ok else 503, {"ok": ok, "error": service.state()["error"]})
+            elif url.path == "/timeline":
+                self._timeline(parse_qs(url.query))
+            else:
+                self._send(404, {"error": "not found: try /state, /healthz or /timeline?hours=24"})
+
+        def _timeline(self, query: dict[str, list[str]]) -> None:
+            try:
+                hours = float(query.get("hours", ["24"])[0])
+            except ValueError:
+                hours = math.nan
+            if not (0 < hours <= MAX_TIMELINE_HOURS):
+                self._send(400, {"error": f"hours must be a number above 0 and at most {MAX_TIMELINE_HOURS}"})
+                return
+            loaded = service.loaded
+            tz, start = loaded.schedule.tz, service.clock.now()
+            segments = timeline(loaded.schedule.closures, start, start + timedelta(hours=hours), tz)
+            self._send(
+                200,
+                {
+                    "intervals": [
+                        {"start": iso(s.start, tz), "end": iso(s.end, tz), "active": list(s.active)} for s in segments
+                    ]
+                },
+            )
+
+        def _refuse(self) -> None:
+            self._send(405, {"error": "read-only: only GET"})
+
+        do_POST = do_PUT = do_DELETE = do_PATCH = _refuse  # noqa: N815
+
+        def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - quiet; the service logs its own
+            pass
+
+    try:
+        server = ThreadingHTTPServer(address, Handler)
+    except OSError as exc:
+        raise UsageError(f"--http {address[0]}:{address[1]}: cannot listen: {exc.strerror or exc}") from None
+    threading.Thread(target=server.serve_forever, name="tvo-http", daemon=True).start()
+    return server
