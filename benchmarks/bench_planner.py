@@ -27,7 +27,7 @@ from benchmarks.peers import far_pair  # noqa: E402
 from tests.references import MOVES, SQ2, csr_graph, grid_edges, scipy_solve  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.planning.planner import Planner, plan  # noqa: E402
-from tvo_core.schedules.merge import effective_blocked  # noqa: E402
+from tvo_core.planning.with_closures import closed  # noqa: E402
 from tvo_core.schedules.schedule_file import load_schedule  # noqa: E402
 
 
@@ -102,7 +102,7 @@ def pathfinding_solve(blocked, start, goal) -> float:
 def cases(quick: bool):
     schedule = load_schedule(ROOT / "schedules" / "lunch.yaml")
     building = load_map(schedule.map_path)
-    blocked = effective_blocked(building.blocked(), schedule.closures)
+    blocked = closed(building.blocked(), schedule.closures)
     yield "building 1279x1327, lunch closure (S->G detour)", blocked, schedule.places["S"], schedule.places["G"]
     rng = np.random.default_rng(30)
     random = rng.random((1327, 1279)) < 0.30

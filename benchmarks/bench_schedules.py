@@ -34,8 +34,8 @@ from benchmarks._common import ROOT, best_of, table  # noqa: E402
 from tests.references import T0, TZ, folded_json, paper_merge, random_closures  # noqa: E402
 from tvo_core.cli.main import main as tvo  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
+from tvo_core.planning.with_closures import closed  # noqa: E402
 from tvo_core.schedules.closure import Closure  # noqa: E402
-from tvo_core.schedules.merge import effective_blocked  # noqa: E402
 from tvo_core.schedules.schedule_file import closure_to_yaml  # noqa: E402
 from tvo_core.schedules.timeline import active, timeline  # noqa: E402
 from tvo_core.schedules.windows import AlwaysWindow, _croniter_starts  # noqa: E402
@@ -113,7 +113,7 @@ def main() -> None:
     rng = np.random.default_rng(1)
     base = load_map(ROOT / "maps" / "building.yaml").blocked()
     hundred = [Closure(f"a{i}", c.shape, windows=(AlwaysWindow(),)) for i, c in enumerate(random_closures(100, rng))]
-    merge_ms, merged = best_of(lambda: effective_blocked(base, hundred), 20)
+    merge_ms, merged = best_of(lambda: closed(base, hundred), 20)
     paper_ms, reference = best_of(lambda: paper_merge(base, [c.shape for c in hundred]), 3)
     assert np.array_equal(merged, reference)
     two_hundred = random_closures(200, rng)

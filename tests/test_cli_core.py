@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from PIL import Image
 
-from .helpers import MAPS_REAL, fuzz_examples, needs_real_maps, run_tvo
+from .helpers import MAPS_REAL, ROOT, fuzz_examples, needs_real_maps, run_tvo
 
 
 def small_map(tmp_path):
@@ -118,3 +118,16 @@ def test_json_is_laid_out_exactly_as_the_indent_and_fold_reference(payload):
     from .references import folded_json
 
     assert to_json(payload) == folded_json(payload)
+
+
+def test_a_reader_that_goes_away_ends_the_output_quietly(tmp_path):
+    """``tvo timeline ... | head -1``: a broken pipe is no error (exit 0, nothing on stderr)."""
+    import subprocess
+    import sys
+
+    command = (
+        f"set -o pipefail; {sys.executable} -m tvo_tui.launcher timeline {ROOT / 'schedules' / 'lunch.yaml'} "
+        "--from 2026-01-01T00:00 --to 2031-01-01T00:00 | head -1"
+    )
+    out = subprocess.run(["bash", "-c", command], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0 and out.stderr == "" and out.stdout.count("\n") == 1

@@ -9,9 +9,8 @@ import pytest
 
 from tvo_core.errors import NoPathError
 from tvo_core.maps.geometry import Rect
-from tvo_core.planning.with_closures import plan_at
+from tvo_core.planning.with_closures import closed, plan_at
 from tvo_core.schedules.closure import Closure
-from tvo_core.schedules.merge import effective_blocked
 from tvo_core.schedules.timeline import active, next_change, timeline
 from tvo_core.schedules.timeparse import parse_clock, zone
 from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, OneOffWindow
@@ -38,9 +37,9 @@ def test_lifting_a_closure_never_erases_a_wall_under_it():
     """)
     before = base.copy()
     wall_closure = Closure("over-wall", Rect(1, 0, 5, 3), windows=(AlwaysWindow(),))
-    merged = effective_blocked(base, [wall_closure])
+    merged = closed(base, [wall_closure])
     assert merged[0:3, 1:5].all()
-    lifted = effective_blocked(base, [])
+    lifted = closed(base, [])
     assert np.array_equal(lifted, before), "the wall is still there once the closure is lifted"
     assert np.array_equal(base, before), "the base map is never written to"
 
@@ -49,11 +48,11 @@ def test_lifting_one_of_two_overlapping_closures_keeps_the_other():
     base = np.zeros((4, 8), bool)
     a = Closure("a", Rect(0, 0, 5, 4), windows=(AlwaysWindow(),))
     b = Closure("b", Rect(3, 0, 8, 4), windows=(AlwaysWindow(),))
-    both = effective_blocked(base, [a, b])
+    both = closed(base, [a, b])
     assert both.all()
-    only_b = effective_blocked(base, [b])  # lift a: the overlap [3, 5) stays closed because b covers it
+    only_b = closed(base, [b])  # lift a: the overlap [3, 5) stays closed because b covers it
     assert not only_b[:, 0:3].any() and only_b[:, 3:8].all()
-    only_a = effective_blocked(base, [a])
+    only_a = closed(base, [a])
     assert only_a[:, 0:5].all() and not only_a[:, 5:8].any()
     assert not base.any()  # the base map is never written to
 
@@ -61,7 +60,7 @@ def test_lifting_one_of_two_overlapping_closures_keeps_the_other():
 def test_rect_is_top_left_inclusive_bottom_right_exclusive():
     base = np.zeros((400, 100), bool)
     paper = Closure("paper", Rect(15, 328, 75, 345), windows=(AlwaysWindow(),))
-    merged = effective_blocked(base, [paper])
+    merged = closed(base, [paper])
     assert merged.sum() == 60 * 17
     assert merged[328, 15] and merged[344, 74] and not merged[345, 74] and not merged[344, 75]
 

@@ -159,3 +159,20 @@ def test_the_presenter_says_what_the_widgets_show(tmp_path):
         ("'a' is closed from 12:00", "Window opened"),
         ("'b' is open again from 12:00", "Window closed"),
     ]
+
+
+def test_the_robots_events_the_console_announces_are_ones_the_core_emits():
+    """A kind the mission never emits ('stuck') once stood where 'timeout' was meant: the robot
+    gave up and the console said nothing. Kinds are a Literal now; each announced one is real."""
+    import typing
+
+    from tvo_core.robot.simulate import Event, EventKind
+    from tvo_tui.presenting import ROBOT_NEWS, ROBOT_WARNINGS, robot_news
+
+    kinds = set(typing.get_args(EventKind))
+    assert set(ROBOT_NEWS) <= kinds and set(ROBOT_WARNINGS) <= set(ROBOT_NEWS)
+
+    class Frame:
+        events = (Event(10.0, "timeout", "not arrived after 30 min"), Event(11.0, "depart", "from S"))
+
+    assert robot_news([Frame()]) == [("not arrived after 30 min", "Robot: timeout", "warning")]  # type: ignore[list-item]

@@ -16,7 +16,7 @@ import pytest
 from tvo_core.data import MAPS, SCHEDULES
 from tvo_core.maps.mapio import load_map
 from tvo_core.planning.planner import Planner
-from tvo_core.schedules.merge import effective_blocked
+from tvo_core.planning.with_closures import closed
 from tvo_core.schedules.schedule_file import load_schedule
 from tvo_core.schedules.timeline import timeline
 from tvo_core.sensing.laser import UHG_08LX, scan
@@ -45,7 +45,7 @@ def test_planner_matches_scipy_on_the_building_with_and_without_the_lunch_closur
     ]
     base = grid.blocked()
     _lengths_agree(base, pairs)
-    _lengths_agree(effective_blocked(base, schedule.closures), pairs)
+    _lengths_agree(closed(base, schedule.closures), pairs)
 
 
 def test_planner_matches_scipy_on_random_grids():
@@ -114,4 +114,4 @@ def test_merge_matches_the_papers_algorithm_2_loops():
     base[::7, ::5] = True
     closures = random_closures(12, np.random.default_rng(5))
     small = [c for c in closures if c.shape.x2 <= 300 and c.shape.y2 <= 300] or closures[:1]
-    assert np.array_equal(effective_blocked(base, small), paper_merge(base, [c.shape for c in small]))
+    assert np.array_equal(closed(base, small), paper_merge(base, [c.shape for c in small]))

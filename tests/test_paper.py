@@ -10,7 +10,7 @@ import pytest
 from tvo_core.data import MAPS, SCHEDULES, demo_schedule
 from tvo_core.maps.mapio import load_map
 from tvo_core.paper import reproduce
-from tvo_core.schedules.merge import effective_blocked
+from tvo_core.planning.with_closures import closed
 from tvo_core.schedules.schedule_file import load_schedule
 
 from .helpers import ROOT, run_tvo
@@ -58,7 +58,7 @@ def test_the_cafeteria_closure_spans_its_passage_and_covers_real_walls():
     under = grid.data[rect.slices()]
     assert (under == 100).any(), "the box overlaps the passage's walls"
     base = grid.blocked()
-    merged = effective_blocked(base, schedule.closures)
+    merged = closed(base, schedule.closures)
     assert merged[rect.slices()].all()
     assert np.array_equal(base, grid.blocked()), "lifting it leaves the walls"
 
@@ -107,5 +107,5 @@ def test_algorithm_2_as_printed_fills_one_row_and_ours_fills_the_rectangle():
     rect = Rect(576, 1161, 596, 1214)  # Experiment 2's obstacle
     base = np.zeros((1327, 1279), bool)
     assert as_printed(base, rect).sum() == 20, "one row of 20 cells: the passage stays open"
-    ours = effective_blocked(base, [Closure("cafeteria", rect)])
+    ours = closed(base, [Closure("cafeteria", rect)])
     assert ours.sum() == 20 * 53 and np.array_equal(ours, paper_merge(base, [rect]))

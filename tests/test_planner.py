@@ -306,11 +306,11 @@ def test_jps_and_astar_agree_on_a_real_sized_map():
     from tvo_core.data import SCHEDULES
     from tvo_core.maps.mapio import load_map
     from tvo_core.planning.planner import Planner
-    from tvo_core.schedules.merge import effective_blocked
+    from tvo_core.planning.with_closures import closed
     from tvo_core.schedules.schedule_file import load_schedule
 
     schedule = load_schedule(SCHEDULES / "lunch.yaml")
-    blocked = effective_blocked(load_map(schedule.map_path).blocked(), schedule.closures)
+    blocked = closed(load_map(schedule.map_path).blocked(), schedule.closures)
     s, g = schedule.places["S"], schedule.places["G"]
     jps = Planner(blocked).plan(s, g)
     astar = Planner(blocked, algorithm="astar").plan(s, g)

@@ -14,12 +14,12 @@ from hypothesis import strategies as st
 from tvo_core.maps.geometry import Rect
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.polygon import Polygon, problem, shape_mask
+from tvo_core.nav2.masks import closure_cells
 from tvo_core.nav2.vector_objects import read_vector_objects, vector_objects, write_vector_objects
 from tvo_core.planning.footprint import blocks, grown_mask, square_distance
 from tvo_core.planning.planner import plan
 from tvo_core.planning.with_closures import plan_with
 from tvo_core.schedules.closure import Closure
-from tvo_core.schedules.merge import closure_mask
 from tvo_core.schedules.schedule_file import ScheduleDocument, check_schedule, load_schedule
 from tvo_core.schedules.windows import AlwaysWindow
 
@@ -241,7 +241,7 @@ def test_vector_object_export_round_trips_to_the_same_cells(tmp_path):
     grid = load_map(map_path)
     polygons = read_vector_objects(tmp_path / "out.vo.yaml", grid)
     schedule = load_schedule(path, grid=grid)
-    want = closure_mask(grid.shape, [schedule.closure("slant"), schedule.closure("box-1")])
+    want = closure_cells(grid, [schedule.closure("slant"), schedule.closure("box-1")])
     got = np.zeros(grid.shape, bool)
     for polygon in polygons:
         got |= shape_mask(polygon, grid.width, grid.height)

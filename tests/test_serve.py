@@ -28,7 +28,7 @@ import pytest
 from tvo_core.errors import MapError
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.mapio import load_map, load_map_meta, read_map_yaml, save_map
-from tvo_core.schedules.merge import closure_mask
+from tvo_core.nav2.masks import closure_cells
 from tvo_core.schedules.schedule_file import load_schedule
 
 from .console_helpers import site_copy
@@ -145,7 +145,7 @@ def test_a_day_at_high_speed_applies_lunch_at_1130_and_lifts_it_at_1330(tmp_path
     # What the robots were handed each time is exactly the closure's cells, read back by the loader.
     site = load_schedule(schedule)
     grid = load_map(tmp_path / "maps" / "building.yaml")
-    lunch = closure_mask(grid.shape, site.closures)
+    lunch = closure_cells(grid, site.closures)
     for run, expect_closed in zip(runs, (False, True, False)):
         mask = load_map(run / "keepout.yaml").data == 100
         assert np.array_equal(mask, lunch if expect_closed else np.zeros_like(lunch))

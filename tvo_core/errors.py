@@ -96,6 +96,11 @@ class WindowError(TvoError):
     """A window's cron expression or days are invalid."""
 
 
+class HorizonError(WindowError):
+    """A question about a window would walk more than its limit of starts (a minutely cron asked
+    about a decade): answered as far as tvo looks, or refused, never walked for minutes."""
+
+
 class UsageError(TvoError):
     """A command-line argument is malformed."""
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.polygon import Shape
-from tvo_core.robot.simulate import Frame
+from tvo_core.robot.simulate import EventKind, Frame
 
 from .editing import Change, EditSession
 from .formatting import shape_text, when_text, windows_text
@@ -21,7 +21,10 @@ from .views import Lane, Overlay, Row, Status
 
 LIST_ROWS = 40  # closures the list shows around the selection
 MAX_LANES = 200  # the timeline has room for a few lanes; beyond this many nobody could read them
-ROBOT_NEWS = ("replan", "blocked", "escape", "arrived", "resume", "stuck", "stopped")
+#: The robot's events worth a toast, and those said as a warning (typed: a kind the core never
+#: emits is a type error here).
+ROBOT_NEWS: tuple[EventKind, ...] = ("replan", "blocked", "escape", "arrived", "resume", "timeout", "stopped")
+ROBOT_WARNINGS: tuple[EventKind, ...] = ("blocked", "timeout", "stopped")
 Note = tuple[str, str, str]  # text, title, severity
 
 
@@ -132,7 +135,7 @@ def robot_news(frames: Sequence[Frame]) -> list[Note]:
     for frame in frames:
         for event in frame.events:
             if event.kind in ROBOT_NEWS:
-                warn = event.kind in ("blocked", "stuck", "stopped")
+                warn = event.kind in ROBOT_WARNINGS
                 out.append((event.detail, f"Robot: {event.kind}", "warning" if warn else "information"))
     return out
 

@@ -166,13 +166,13 @@ def main(argv: Sequence[str] | None = None, *, now: datetime | None = None, extr
     except TvoError as exc:
         print(f"tvo: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:  # before OSError, its base class, which would catch it first
+        # The reader went away (``tvo ... | head``): stop quietly, as Unix tools do.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
     except OSError as exc:  # a file or folder the system refused: say which and why, no traceback
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"tvo: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         return 130
-    except BrokenPipeError:
-        # The reader went away (``tvo ... | head``): stop quietly, as Unix tools do.
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return EXIT_OK

@@ -186,6 +186,11 @@ def _answers(jobs: Iterable[_Job]) -> list[list[Answer | None]]:
         return list(pool.map(one, jobs))  # submitted as ``jobs`` yields them
 
 
+def square_metre_cells(resolution: float) -> int:
+    """The cells of one square metre: a part smaller than that is no room anyone is shut in."""
+    return round(1 / resolution**2)
+
+
 class SiteImpact:
     """The impact of closures on ``places`` over ``base`` (the map already inflated for the
     robot's body); closures grow by ``grow`` cells, as everywhere else."""
@@ -200,6 +205,8 @@ class SiteImpact:
         pairs: Sequence[tuple[str, str]] | None = None,
         min_area_cells: int = 0,
     ) -> None:
+        """``min_area_cells``: cut-off parts smaller than this (and holding no place) are not
+        reported: :func:`square_metre_cells` for the usual square metre."""
         self.base = base
         self.closures = {c.id: c for c in closures}
         h, w = base.shape

@@ -29,7 +29,12 @@ def _inside(closures: Iterable[Closure], point: Point, grow: float) -> list[Clos
 
 
 def closed(base: np.ndarray, closures: Sequence[Closure], grow: float = 0.0) -> np.ndarray:
-    """``base`` with ``closures`` closed, each grown by ``grow`` cells (the robot's radius)."""
+    """``base`` with ``closures`` closed, each grown by ``grow`` cells (the robot's radius): the
+    robot's map at an instant, built afresh (``base`` itself when nothing is closed).
+
+    ``base`` is never written to: lifting a closure cannot erase a wall under it (the paper's
+    removal step sets the cells back to free, which would), and lifting one of two overlapping
+    closures keeps the cells the other covers, because each grid is built anew."""
     if not closures:
         return base
     return base | grown_mask(base.shape, [c.shape for c in closures], grow)

@@ -26,6 +26,7 @@ import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta, tzinfo
+from typing import Literal
 
 import numpy as np
 
@@ -47,10 +48,15 @@ ESCAPE_SECTORS = 16
 ESCAPE_WEIGHT = 2.0
 
 
+#: What a mission reports, as types: a kind the core never emits cannot be handled by mistake.
+EventKind = Literal["depart", "closures", "replan", "escape", "blocked", "resume", "arrived", "timeout", "stopped"]
+Status = Literal["driving", "waiting", "arrived", "stopped"]
+
+
 @dataclass(frozen=True)
 class Event:
     t_s: float
-    kind: str  # depart, closures, replan, escape, blocked, resume, arrived, timeout, stopped
+    kind: EventKind
     detail: str
 
 
@@ -64,7 +70,7 @@ class Frame:
     y: float
     theta: float  # radians, counter-clockwise from +x with y up (the ROS map frame)
     speed: float
-    status: str  # driving, waiting, arrived, stopped
+    status: Status
     active: tuple[str, ...]
     path: np.ndarray  # (N, 2) cells of the plan being followed
     distance_m: float
@@ -267,7 +273,7 @@ class _Drive:
         self.route: Route | None = None
         self.leg = 0  # the waypoint being driven to
         self.queue: list[tuple[str, np.ndarray]] = []  # ("turn" | "drive" | "brake", per-step values)
-        self.status = "driving"
+        self.status: Status = "driving"
         self.escaping = False
         self.replan_pending = False
         self.replans = 0

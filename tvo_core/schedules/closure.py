@@ -5,9 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta, tzinfo
 
+from ..errors import HorizonError
 from ..maps.polygon import Shape
 from .timeparse import UTC
-from .windows import HorizonError, Interval, Window, merge_intervals
+from .windows import Interval, Window, merge_intervals
 
 
 @dataclass(frozen=True)

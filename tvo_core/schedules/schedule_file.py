@@ -32,7 +32,17 @@ from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from ..safe_write import Fingerprint, atomic_write, fingerprint_bytes
 from .closure import Closure
 from .timeparse import UTC, format_duration, localize, parse_between, parse_duration, parse_instant, zone
-from .windows import AlwaysWindow, BetweenWindow, CronWindow, OneOffWindow, Window, check_cron, days_to_cron
+from .windows import (
+    DAY_NAMES,
+    DAY_PRESETS,
+    AlwaysWindow,
+    BetweenWindow,
+    CronWindow,
+    OneOffWindow,
+    Window,
+    check_cron,
+    days_to_cron,
+)
 
 TOP_KEYS = {"version", "timezone", "map", "nav2", "closures", "places", "site", "notes"}
 CLOSURE_KEYS = {"id", "label", "rect", "polygon", "windows", "enabled", "note"}
@@ -618,9 +628,8 @@ def window_to_yaml(window: Window, tz: tzinfo) -> CommentedMap:
     elif isinstance(window, BetweenWindow):
         # Quoted, so YAML 1.1 readers never mistake it for a base-60 number.
         out["between"] = DoubleQuotedScalarString(f"{window.start:%H:%M}-{window.end:%H:%M}")
-        days = {"*": None, "mon-fri": "weekdays", "sat,sun": "weekends"}.get(window.days, window.days)
-        if days:
-            out["days"] = days
+        if window.days != DAY_PRESETS["daily"]:  # every day is the default: written as nothing
+            out["days"] = DAY_NAMES.get(window.days, window.days)
     elif isinstance(window, OneOffWindow):
         out["start"] = instant_text(window.start, tz)
         out["duration"] = format_duration(window.end - window.start)

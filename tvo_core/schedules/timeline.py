@@ -9,9 +9,10 @@ from dataclasses import dataclass
 from datetime import datetime, timedelta, tzinfo
 from typing import Iterable, Sequence
 
+from ..errors import HorizonError
 from .closure import Closure
 from .timeparse import UTC
-from .windows import HorizonError, merge_intervals
+from .windows import merge_intervals
 
 WindowCache = dict[tuple[object, datetime, datetime], list[tuple[datetime, datetime]]]
 

@@ -17,17 +17,17 @@ from typing import Iterator, Union
 
 from croniter import CroniterError, croniter
 
-from ..errors import WindowError
+from ..errors import HorizonError, WindowError
 from .timeparse import UTC, format_duration, localize
 
 Interval = tuple[datetime, datetime]
 
-DAY_ALIASES = {
-    "daily": "*",
-    "every day": "*",
-    "weekdays": "mon-fri",
-    "weekends": "sat,sun",
-}
+#: The day sets with a name, as the cron day-of-week field they stand for; the one table every
+#: reader, writer and the console use.
+DAY_PRESETS = {"daily": "*", "weekdays": "mon-fri", "weekends": "sat,sun"}
+DAY_ALIASES = {**DAY_PRESETS, "every day": "*"}
+#: The name of a preset's cron field (``mon-fri`` is said and written ``weekdays``).
+DAY_NAMES = {cron: name for name, cron in DAY_PRESETS.items()}
 
 
 def days_to_cron(days: object) -> str:
@@ -70,10 +70,6 @@ _ALIASES = {"@yearly", "@annually", "@monthly", "@weekly", "@daily", "@midnight"
 MAX_OVERLAP = 1000
 #: No query walks more window starts than this; past it the question is too big to answer.
 MAX_STARTS = 50_000
-
-
-class HorizonError(WindowError):
-    """A question about a window would walk more than MAX_STARTS of its starts."""
 
 
 def check_cron(expr: object, duration: timedelta | None = None) -> str:
@@ -232,7 +228,7 @@ class BetweenWindow:
         return out
 
     def describe(self, tz: tzinfo) -> str:
-        days = {"*": "daily", "mon-fri": "weekdays", "sat,sun": "weekends"}.get(self.days, self.days)
+        days = DAY_NAMES.get(self.days, self.days)
         return f"{self.start:%H:%M}-{self.end:%H:%M} {days}"
 
 

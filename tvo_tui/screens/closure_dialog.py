@@ -19,6 +19,7 @@ from tvo_core.maps.polygon import Shape
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.timeparse import format_duration, parse_between, parse_duration
 from tvo_core.schedules.windows import (
+    DAY_PRESETS,
     AlwaysWindow,
     BetweenWindow,
     CronWindow,
@@ -43,7 +44,7 @@ KINDS = [
     ("Cron expression with a duration", "cron"),
 ]
 #: The days a between window keeps for each preset; "days" takes them from its own field.
-PRESET_DAYS = {"daily": "*", "weekdays": "mon-fri", "weekends": "sat,sun"}
+PRESET_DAYS = DAY_PRESETS
 FIELDS = {
     "daily": ("between",),
     "weekdays": ("between",),

@@ -19,7 +19,7 @@ from textual.reactive import reactive
 from textual.widget import Widget
 
 from tvo_core.planning.footprint import BodyGrid
-from tvo_core.planning.impact import Effect, SiteImpact, effects_of
+from tvo_core.planning.impact import Effect, SiteImpact, effects_of, square_metre_cells
 from tvo_core.schedules.closure import Closure
 
 SHOWN = 6  # lines of effects; the rest are counted
@@ -90,7 +90,7 @@ class ImpactPanel(Widget):
             site.places,
             (*others, candidate),
             grow=body.radius_cells,
-            min_area_cells=round(1 / body.grid.resolution**2),
+            min_area_cells=square_metre_cells(body.grid.resolution),
         )
         effects = tuple(effects_of(impact, candidate.id, site.start, site.end, site.tz))
         self.post_message(self.Ready(key, effects))

@@ -70,7 +70,7 @@ def impact_problems(schedule: Schedule, grid: OccupancyGrid, radius_m: float, no
     from datetime import timedelta
 
     from ...planning.footprint import BodyGrid
-    from ...planning.impact import SiteImpact
+    from ...planning.impact import SiteImpact, square_metre_cells
     from .impact import findings_by_closure, stretch_json
 
     body = BodyGrid(grid, radius_m)
@@ -79,7 +79,7 @@ def impact_problems(schedule: Schedule, grid: OccupancyGrid, radius_m: float, no
         schedule.places,
         schedule.closures,
         grow=body.radius_cells,
-        min_area_cells=round(1 / grid.resolution**2),
+        min_area_cells=square_metre_cells(grid.resolution),
     )
     lines = {c.id: c.line for c in schedule.closures}
     seen: set[tuple[int | None, str]] = set()
