@@ -64,7 +64,8 @@ def busy_site(folder: Path) -> Path:
 
     from tests.references import random_closures
     from tvo_core.data import demo_schedule
-    from tvo_core.schedules.schedule_file import closure_to_yaml, load_schedule
+    from tvo_core.schedules.checking import load_schedule
+    from tvo_core.schedules.writing import closure_to_yaml
 
     schedule = load_schedule(demo_schedule())
     ends = [schedule.places["S"], schedule.places["G"]]

@@ -28,7 +28,7 @@ from tests.references import MOVES, SQ2, csr_graph, grid_edges, scipy_solve  # n
 from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.planning.planner import Planner, plan  # noqa: E402
 from tvo_core.planning.with_closures import closed  # noqa: E402
-from tvo_core.schedules.schedule_file import load_schedule  # noqa: E402
+from tvo_core.schedules.checking import load_schedule  # noqa: E402
 
 
 def python_astar(blocked: np.ndarray, start, goal) -> float:

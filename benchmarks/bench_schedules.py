@@ -36,9 +36,9 @@ from tvo_core.cli.main import main as tvo  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.planning.with_closures import closed  # noqa: E402
 from tvo_core.schedules.closure import Closure  # noqa: E402
-from tvo_core.schedules.schedule_file import closure_to_yaml  # noqa: E402
 from tvo_core.schedules.timeline import active, timeline  # noqa: E402
 from tvo_core.schedules.windows import AlwaysWindow, _croniter_starts  # noqa: E402
+from tvo_core.schedules.writing import closure_to_yaml  # noqa: E402
 
 
 def year_of_timeline(closures: list[Closure], naive: bool) -> tuple[float, int]:

@@ -34,7 +34,7 @@ import sys, time, pathlib
 from datetime import datetime, timezone
 from tvo_core.maps.mapio import load_map
 from tvo_core.nav2.masks import export_at
-from tvo_core.schedules.schedule_file import load_schedule
+from tvo_core.schedules.checking import load_schedule
 from tvo_core.schedules.timeline import active
 path, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
 schedule, stamp, last = None, None, None

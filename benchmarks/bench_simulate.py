@@ -19,7 +19,7 @@ from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.planning.planner import plan  # noqa: E402
 from tvo_core.robot.model import PRESETS  # noqa: E402
 from tvo_core.robot.simulate import simulate  # noqa: E402
-from tvo_core.schedules.schedule_file import load_schedule  # noqa: E402
+from tvo_core.schedules.checking import load_schedule  # noqa: E402
 from tvo_core.schedules.timeparse import parse_instant  # noqa: E402
 
 

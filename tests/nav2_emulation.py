@@ -143,15 +143,15 @@ def load_current(img: Magick, mode: str, negate: bool, occupied_thresh: float, f
     return np.where((result < OCC_GRID_FREE) | (result > OCC_GRID_OCCUPIED), np.int8(OCC_GRID_UNKNOWN), result)
 
 
-def load_map_server(yaml_path: Path, rules: str) -> np.ndarray:
-    """What map_server publishes for a map YAML, in image row order (tvo's ``data[y, x]``)."""
+def load_map_server(yaml_path: Path, rules: str, img: Magick | None = None) -> np.ndarray:
+    """What map_server publishes for a map YAML, in image row order (tvo's ``data[y, x]``);
+    ``img``: the image already read (:func:`read_magick`), to read a big one once for both rules."""
     import yaml
 
     doc = yaml.safe_load(yaml_path.read_text())
-    image = yaml_path.parent / doc["image"]
     mode = doc.get("mode", "trinary")
     args = (mode, bool(int(doc["negate"])), float(doc["occupied_thresh"]), float(doc["free_thresh"]))
-    img = read_magick(image)
+    img = img if img is not None else read_magick(yaml_path.parent / doc["image"])
     return load_current(img, *args) if rules == "current" else load_humble(img, *args)
 
 

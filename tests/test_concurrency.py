@@ -6,7 +6,7 @@ import subprocess
 import sys
 import textwrap
 
-from tvo_core.schedules.schedule_file import load_schedule
+from tvo_core.schedules.checking import load_schedule
 
 from .console_helpers import site_copy
 
@@ -15,7 +15,7 @@ WRITER = textwrap.dedent("""\
     from tvo_core.errors import ConflictError
     from tvo_core.maps.geometry import Rect
     from tvo_core.schedules.closure import Closure
-    from tvo_core.schedules.schedule_file import ScheduleDocument
+    from tvo_core.schedules.document import ScheduleDocument
     from tvo_core.schedules.windows import AlwaysWindow
     path, name, count = sys.argv[1], sys.argv[2], int(sys.argv[3])
     if name == "slow":  # a slow disk: time passes between "is it as I read it?" and the rename

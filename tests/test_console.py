@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tvo_core.data import SCHEDULES
-from tvo_core.schedules.schedule_file import load_schedule
+from tvo_core.schedules.checking import load_schedule
 from tvo_tui.app import make_app
 from tvo_tui.screens.closure_dialog import ClosureDialog
 from tvo_tui.screens.help import HelpScreen
@@ -286,7 +286,7 @@ def test_console_command_line_refuses_bad_files_clearly(tmp_path):
 
 async def test_a_map_with_a_new_schedule_saves_it_where_asked(tmp_path):
     from tvo_core.data import MAPS
-    from tvo_core.schedules.schedule_file import load_schedule
+    from tvo_core.schedules.checking import load_schedule
     from tvo_tui.app import make_app
 
     target = tmp_path / "site.yaml"

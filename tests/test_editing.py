@@ -11,8 +11,9 @@ from datetime import UTC, datetime
 
 from tvo_core.data import SCHEDULES
 from tvo_core.maps.geometry import Rect
+from tvo_core.schedules.checking import load_schedule
 from tvo_core.schedules.closure import Closure
-from tvo_core.schedules.schedule_file import ScheduleDocument, load_schedule
+from tvo_core.schedules.document import ScheduleDocument
 from tvo_core.schedules.timeparse import parse_clock, zone
 from tvo_core.schedules.windows import AlwaysWindow, BetweenWindow, OneOffWindow
 from tvo_tui.clock import SimClock

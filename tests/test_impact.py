@@ -16,8 +16,8 @@ from tvo_core.maps.geometry import Rect
 from tvo_core.maps.mapio import load_map
 from tvo_core.planning._field import distance_field
 from tvo_core.planning.impact import SiteImpact
+from tvo_core.schedules.checking import load_schedule
 from tvo_core.schedules.closure import Closure
-from tvo_core.schedules.schedule_file import load_schedule
 from tvo_core.schedules.windows import AlwaysWindow
 
 from .helpers import blocked_from, brute_dijkstra, find, fuzz_examples, run_tvo

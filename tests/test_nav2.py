@@ -67,9 +67,10 @@ def test_the_real_maps_are_all_there():
 @pytest.mark.parametrize("name", REAL_MAPS)
 def test_every_real_map_reads_as_nav2_reads_it(name):
     path = MAPS_REAL / name
+    image = nav2.read_magick(path.parent / yaml.safe_load(path.read_text())["image"])
     for rules in RULES:
         ours = load_map(path, rules=rules).data
-        theirs = nav2.load_map_server(path, rules)
+        theirs = nav2.load_map_server(path, rules, image)
         assert np.array_equal(ours, theirs), f"{rules}: {int((ours != theirs).sum())} cells differ"
 
 
@@ -196,8 +197,8 @@ def _gm_grey(binary: Path, image: Path, tmp_path: Path) -> tuple[np.ndarray, np.
 
 def test_graphicsmagick_itself_makes_the_grey_tvo_computes(tmp_path):
     """The real library (Debian's GraphicsMagick, Q16, as Ubuntu's ROS packages link): every
-    8-bit RGB colour's grey in one 4096 x 4096 image, alpha channels, palettes and the real PNG
-    maps (a PGM is grey already: GraphicsMagick leaves it as it is)."""
+    8-bit RGB colour's grey in one 4096 x 4096 image, alpha channels, palettes and the real RGB
+    and RGBA maps (a grey image GraphicsMagick leaves as it is)."""
     binary = _gm_oracle(tmp_path)
     values = np.arange(256, dtype=np.uint8)
     rgb = np.empty((1 << 24, 3), np.uint8)
@@ -220,7 +221,8 @@ def test_graphicsmagick_itself_makes_the_grey_tvo_computes(tmp_path):
     grey, alpha = _gm_grey(binary, tmp_path / "pal.png", tmp_path)
     magick = nav2.read_magick(tmp_path / "pal.png")
     assert np.array_equal(nav2.gm_grayscale_char(magick), grey) and np.array_equal(magick.alpha // 257, alpha)
-    for image in sorted(MAPS_REAL.glob("*/*.png")) if MAPS_REAL.is_dir() else []:  # RGB, RGBA and grey PNG
+    colour_maps = ("racecar_stata_basement/stata_basement.png", "uos_cic/cic.png")  # RGB, RGBA
+    for image in [MAPS_REAL / name for name in colour_maps] if MAPS_REAL.is_dir() else []:
         grey, alpha = _gm_grey(binary, image, tmp_path)
         magick = nav2.read_magick(image)
         assert np.array_equal(nav2.gm_grayscale_char(magick), grey), image.name
@@ -400,7 +402,7 @@ def test_export_grow_closes_every_cell_within_the_robots_radius(tmp_path):
     assert plain.returncode == grown.returncode == 0, grown.stderr
     assert json.loads(grown.stdout)["grow_m"] == pytest.approx(PRESETS["turtlebot"].planning_radius)
     grid = load_map(ROOT / "maps" / "building.yaml")
-    from tvo_core.schedules.schedule_file import load_schedule
+    from tvo_core.schedules.checking import load_schedule
 
     cafeteria = load_schedule(ROOT / "schedules" / "lunch.yaml", grid=grid).closure("cafeteria")
     radius = PRESETS["turtlebot"].planning_radius / grid.resolution
@@ -430,7 +432,7 @@ def test_serve_publishes_grown_masks_by_the_schedules_nav2_rules(tmp_path):
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     grid = load_map(tmp_path / "maps" / "building.yaml")
-    from tvo_core.schedules.schedule_file import load_schedule
+    from tvo_core.schedules.checking import load_schedule
 
     cafeteria = load_schedule(schedule, grid=grid).closure("cafeteria")
     mask = load_map(out / "keepout.yaml").data

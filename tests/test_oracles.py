@@ -17,7 +17,7 @@ from tvo_core.data import MAPS, SCHEDULES
 from tvo_core.maps.mapio import load_map
 from tvo_core.planning.planner import Planner
 from tvo_core.planning.with_closures import closed
-from tvo_core.schedules.schedule_file import load_schedule
+from tvo_core.schedules.checking import load_schedule
 from tvo_core.schedules.timeline import timeline
 from tvo_core.sensing.laser import UHG_08LX, scan
 from tvo_core.sensing.mapping import LogOddsMap

@@ -11,7 +11,7 @@ from tvo_core.data import MAPS, SCHEDULES, demo_schedule
 from tvo_core.maps.mapio import load_map
 from tvo_core.paper import reproduce
 from tvo_core.planning.with_closures import closed
-from tvo_core.schedules.schedule_file import load_schedule
+from tvo_core.schedules.checking import load_schedule
 
 from .helpers import ROOT, run_tvo
 

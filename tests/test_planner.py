@@ -307,7 +307,7 @@ def test_jps_and_astar_agree_on_a_real_sized_map():
     from tvo_core.maps.mapio import load_map
     from tvo_core.planning.planner import Planner
     from tvo_core.planning.with_closures import closed
-    from tvo_core.schedules.schedule_file import load_schedule
+    from tvo_core.schedules.checking import load_schedule
 
     schedule = load_schedule(SCHEDULES / "lunch.yaml")
     blocked = closed(load_map(schedule.map_path).blocked(), schedule.closures)

@@ -19,8 +19,9 @@ from tvo_core.nav2.vector_objects import read_vector_objects, vector_objects, wr
 from tvo_core.planning.footprint import blocks, grown_mask, square_distance
 from tvo_core.planning.planner import plan
 from tvo_core.planning.with_closures import plan_with
+from tvo_core.schedules.checking import check_schedule, load_schedule
 from tvo_core.schedules.closure import Closure
-from tvo_core.schedules.schedule_file import ScheduleDocument, check_schedule, load_schedule
+from tvo_core.schedules.document import ScheduleDocument
 from tvo_core.schedules.windows import AlwaysWindow
 
 from .helpers import fuzz_examples, run_tvo

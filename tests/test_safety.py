@@ -26,8 +26,8 @@ from tvo_core.planning.sight import visible
 from tvo_core.planning.with_closures import closed
 from tvo_core.robot.model import CLEARANCE_MARGIN, PRESETS, RobotModel
 from tvo_core.robot.simulate import Frame, simulate
+from tvo_core.schedules.checking import load_schedule
 from tvo_core.schedules.closure import Closure
-from tvo_core.schedules.schedule_file import load_schedule
 from tvo_core.schedules.timeparse import zone
 from tvo_core.schedules.windows import AlwaysWindow, OneOffWindow
 

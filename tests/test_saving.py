@@ -11,7 +11,8 @@ import stat
 import pytest
 
 from tvo_core.errors import ReadOnlyError
-from tvo_core.schedules.schedule_file import ScheduleDocument, load_schedule
+from tvo_core.schedules.checking import load_schedule
+from tvo_core.schedules.document import ScheduleDocument
 
 from .console_helpers import site_copy
 from .helpers import ROOT, run_tvo

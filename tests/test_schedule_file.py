@@ -17,8 +17,9 @@ from hypothesis import strategies as st
 
 from tvo_core.errors import ConflictError, ScheduleError
 from tvo_core.maps.geometry import Rect
+from tvo_core.schedules.checking import check_schedule, check_text, load_schedule
 from tvo_core.schedules.closure import Closure
-from tvo_core.schedules.schedule_file import ScheduleDocument, check_schedule, check_text, load_schedule
+from tvo_core.schedules.document import ScheduleDocument
 from tvo_core.schedules.timeparse import UTC, parse_clock
 from tvo_core.schedules.windows import BetweenWindow
 

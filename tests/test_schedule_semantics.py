@@ -138,7 +138,7 @@ def test_naive_instants_are_in_the_schedule_zone_offsets_are_kept():
 def test_a_one_off_duration_is_elapsed_time_across_dst(tmp_path):
     """90 minutes from 01:30 on a spring-forward night are 90 real minutes (ending at 04:00 local),
     and 30 minutes from the first 01:30 of a fall-back night are 30 (ending at the first 02:00)."""
-    from tvo_core.schedules.schedule_file import load_schedule
+    from tvo_core.schedules.checking import load_schedule
 
     for start, duration, minutes in (("2026-03-08T01:30", "90m", 90), ("2026-11-01T01:30", "30m", 30)):
         path = tmp_path / "dst.yaml"

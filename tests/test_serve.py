@@ -29,7 +29,7 @@ from tvo_core.errors import MapError
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.mapio import load_map, load_map_meta, read_map_yaml, save_map
 from tvo_core.nav2.masks import closure_cells
-from tvo_core.schedules.schedule_file import load_schedule
+from tvo_core.schedules.checking import load_schedule
 
 from .console_helpers import site_copy
 from .helpers import ROOT

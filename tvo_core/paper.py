@@ -18,7 +18,8 @@ from .errors import TvoError
 from .maps.mapio import load_map
 from .planning.places import places_passed
 from .planning.with_closures import plan_at
-from .schedules.schedule_file import Schedule, load_schedule
+from .schedules.checking import load_schedule
+from .schedules.schedule import Schedule
 from .schedules.timeparse import parse_instant
 from .schedules.windows import OneOffWindow
 

@@ -13,7 +13,8 @@ from tvo_core.errors import TvoError
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.mapio import load_map
 from tvo_core.maps.nav2_rules import DEFAULT_RULES, Rules
-from tvo_core.schedules.schedule_file import ScheduleDocument, declared
+from tvo_core.schedules.checking import declared
+from tvo_core.schedules.document import ScheduleDocument
 
 from .clock import SimClock
 from .commands import ConsoleCommands

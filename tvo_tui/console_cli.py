@@ -101,7 +101,7 @@ def run(options: argparse.Namespace) -> Outcome:
         raise TvoError("--timezone is for a new schedule; an existing one keeps its 'timezone:'")
     running = options.at is None
     if options.at:
-        from tvo_core.schedules.schedule_file import check_schedule
+        from tvo_core.schedules.checking import check_schedule
 
         found, _ = check_schedule(schedule) if schedule else (None, [])
         now = parse_when(options.at, found.tz if found else UTC, now)

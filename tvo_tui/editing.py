@@ -17,7 +17,7 @@ import numpy as np
 from tvo_core.maps.polygon import Shape
 from tvo_core.planning.gaps import Gap, seal
 from tvo_core.schedules.closure import Closure
-from tvo_core.schedules.schedule_file import ScheduleDocument
+from tvo_core.schedules.document import ScheduleDocument
 from tvo_core.schedules.timeline import Ledger
 
 from .clock import SimClock

@@ -108,7 +108,7 @@ def map_rules(args: argparse.Namespace, schedule_path: object = None) -> Rules:
 
     chosen = getattr(args, "nav2", None)
     if chosen is None and schedule_path is not None:
-        from ..schedules.schedule_file import declared
+        from ..schedules.checking import declared
 
         chosen = declared(str(schedule_path)).nav2
     return chosen or DEFAULT_RULES

@@ -38,8 +38,9 @@ from ..nav2.masks import effective_map, keepout_mask
 from ..nav2.publish import publish
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from ..safe_write import atomic_write
+from ..schedules.checking import check_text, declared
 from ..schedules.closure import Closure
-from ..schedules.schedule_file import Schedule, check_text, declared
+from ..schedules.schedule import Schedule
 from ..schedules.timeline import active, next_change, timeline
 from ..schedules.timeparse import iso
 from .hook import HookResult, run_hook, system_reason

@@ -22,7 +22,7 @@ from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.planning.footprint import BodyGrid
 from tvo_core.planning.planner import Path as Route
 from tvo_core.robot.model import PRESETS
-from tvo_core.schedules.schedule_file import ScheduleDocument
+from tvo_core.schedules.document import ScheduleDocument
 
 from .. import keys
 from ..clock import SimClock
@@ -58,7 +58,7 @@ PLACE_HINT = (
 
 
 def check_place_name(text: str) -> str | None:
-    from tvo_core.schedules.schedule_file import ID_PATTERN
+    from tvo_core.schedules.schedule import ID_PATTERN
 
     return None if ID_PATTERN.match(text.strip()) else "a name of letters, digits, '-', '_' or '.'"
 

@@ -13,8 +13,9 @@ from ...maps.grid import OccupancyGrid
 from ...maps.mapio import load_map
 from ...maps.nav2_rules import DEFAULT_RULES, Rules
 from ...robot.model import PRESETS
+from ...schedules.checking import check_schedule, declared
 from ...schedules.closure import Closure
-from ...schedules.schedule_file import Schedule, check_schedule, declared
+from ...schedules.schedule import Schedule
 from ..clocks import WallClock
 from ..options import add_json, add_nav2
 from ..output import EXIT_BAD_INPUT, EXIT_OK, Outcome

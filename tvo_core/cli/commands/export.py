@@ -7,7 +7,7 @@ import argparse
 from ...errors import UsageError
 from ...nav2.masks import export_at
 from ...nav2.vector_objects import vector_objects_text, write_text
-from ...schedules.schedule_file import load_schedule
+from ...schedules.checking import load_schedule
 from ...schedules.timeline import active
 from ..options import TIME_HELP, add_grow, add_json, add_nav2, grow_metres, output_prefix, site_map, when
 from ..output import Outcome

@@ -8,7 +8,8 @@ from typing import Any
 
 from ...errors import UsageError
 from ...maps.grid import OccupancyGrid
-from ...schedules.schedule_file import Schedule, declared_map, load_schedule
+from ...schedules.checking import declared_map, load_schedule
+from ...schedules.schedule import Schedule
 from ...schedules.timeparse import iso
 from ..options import TIME_HELP, add_json, add_nav2, site_map, span
 from ..output import Outcome

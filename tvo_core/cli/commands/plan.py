@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> Outcome:
     places: dict[str, tuple[int, int]] = {}
     schedule = None
     if args.schedule:
-        from ...schedules.schedule_file import load_schedule
+        from ...schedules.checking import load_schedule
 
         schedule = load_schedule(args.schedule, grid=grid)
         places = schedule.place_cells()

@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 from ...errors import UsageError
-from ...schedules.schedule_file import load_schedule
+from ...schedules.checking import load_schedule
 from ...schedules.timeparse import iso, parse_when
 from ...serve.http import serve_http
 from ...serve.service import Applied, Clock, ServeOptions, Service

@@ -8,7 +8,7 @@ from typing import Any
 from ...errors import UsageError
 from ...planning.points import parse_point
 from ...robot.model import PRESETS
-from ...schedules.schedule_file import load_schedule
+from ...schedules.checking import load_schedule
 from ...schedules.timeparse import iso
 from ..options import TIME_HELP, add_json, add_nav2, add_robot, site_map, when
 from ..output import EXIT_NEGATIVE, EXIT_OK, Outcome

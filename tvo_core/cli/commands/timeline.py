@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ...schedules.schedule_file import load_schedule
+from ...schedules.checking import load_schedule
 from ...schedules.timeline import timeline
 from ...schedules.timeparse import iso
 from ..options import TIME_HELP, add_json, span

@@ -1,0 +1,483 @@
+"""Checking a schedule file: every problem collected with its line (``tvo check`` lists them all
+rather than stopping at the first), and a valid :class:`~.schedule.Schedule` when there is none.
+
+Over 400 lines because the checker is one walk over the tree, a method per kind of node, each
+reporting with its node's line; split up, each part would need the walk's state passed round."""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, replace
+from datetime import datetime, tzinfo
+from pathlib import Path
+from typing import Any
+
+from ruamel.yaml.comments import CommentedMap, CommentedSeq
+
+from ..errors import Problem, ReadError, ScheduleError, TimeFormatError, WindowError, brief
+from ..maps.geometry import Rect
+from ..maps.grid import OccupancyGrid
+from ..maps.nav2_rules import RELEASES, RULES, Rules
+from ..maps.polygon import MAX_VERTICES, Polygon, Shape, problem
+from ..reading import MAX_SCHEDULE_BYTES, read_regular
+from .closure import Closure
+from .parsing import line_of, parse_text, read_schedule_bytes
+from .schedule import DEFAULT_ZONE, ID_PATTERN, Schedule
+from .timeparse import UTC, parse_between, parse_duration, parse_instant, zone
+from .windows import (
+    AlwaysWindow,
+    BetweenWindow,
+    CronWindow,
+    OneOffWindow,
+    Window,
+    check_cron,
+    days_to_cron,
+)
+
+TOP_KEYS = {"version", "timezone", "map", "nav2", "closures", "places", "site", "notes"}
+CLOSURE_KEYS = {"id", "label", "rect", "polygon", "windows", "enabled", "note"}
+WINDOW_KINDS = ("cron", "between", "start", "always")
+WINDOW_KEYS = {
+    "cron": {"cron", "duration"},
+    "between": {"between", "days"},
+    "start": {"start", "duration", "end"},
+    "always": {"always"},
+}
+
+
+class _Checker:
+    """Walks the parsed YAML, building the model and collecting every problem with its line."""
+
+    def __init__(
+        self, path: Path, map_size: tuple[int, int] | None, grid: OccupancyGrid | None, now: datetime | None
+    ) -> None:
+        self.path = path
+        self.map_size = map_size
+        self.grid = grid  # for vertices in metres
+        self.now = now
+        self.problems: list[Problem] = []
+
+    def error(self, line: int | None, message: str) -> None:
+        self.problems.append(Problem(str(self.path), line, message, "error"))
+
+    def warn(self, line: int | None, message: str) -> None:
+        self.problems.append(Problem(str(self.path), line, message, "warning"))
+
+    # -- top level ----------------------------------------------------------------------------
+
+    def schedule(self, doc: Any) -> Schedule | None:
+        if not isinstance(doc, CommentedMap) or not ({"closures", "version"} & set(doc)):
+            self.error(
+                line_of(doc) if doc is not None else None,
+                "not a tvo schedule (expected a mapping with version, timezone and closures)",
+            )
+            return None
+        for key in doc:
+            if key not in TOP_KEYS:
+                self.error(line_of(doc, key), f"unknown key {key!r} (expected one of {', '.join(sorted(TOP_KEYS))})")
+        version = doc.get("version")
+        if "version" not in doc:
+            self.warn(line_of(doc), "no 'version'; assuming version: 1")
+        elif version != 1 or isinstance(version, bool):
+            self.error(line_of(doc, "version"), f"version {version!r} is not supported (this tvo reads version: 1)")
+
+        tz_name = doc.get("timezone", DEFAULT_ZONE)
+        tz: tzinfo = UTC
+        if "timezone" not in doc:
+            self.warn(line_of(doc), f"no 'timezone'; times are read as {DEFAULT_ZONE}")
+        try:
+            tz = zone(tz_name)
+        except TimeFormatError as exc:
+            self.error(line_of(doc, "timezone"), str(exc))
+            tz_name = DEFAULT_ZONE
+
+        map_path = None
+        if "map" in doc:
+            value = doc["map"]
+            if not isinstance(value, str) or not value.strip():
+                self.error(line_of(doc, "map"), f"map {value!r} must be a path to a map YAML")
+            else:
+                map_path = Path(value.strip())
+                if not map_path.is_absolute():
+                    map_path = self.path.parent / map_path
+
+        nav2 = doc.get("nav2")
+        if "nav2" in doc and nav2 not in RULES:
+            self.error(
+                line_of(doc, "nav2"),
+                f"nav2 {brief(nav2)} is not a set of Nav2 map rules (expected {' or '.join(RULES)}: "
+                + "; ".join(f"{r} for {RELEASES[r]}" for r in RULES)
+                + ")",
+            )
+            nav2 = None
+
+        places = self.places(doc)
+        closures = self.closures(doc, tz)
+        return Schedule(str(tz_name), tz, tuple(closures), self.path, map_path, places, nav2=nav2)
+
+    def places(self, doc: CommentedMap) -> dict[str, tuple[int, int]]:
+        out: dict[str, tuple[int, int]] = {}
+        raw = doc.get("places")
+        if raw is None:
+            return out
+        if not isinstance(raw, CommentedMap):
+            self.error(line_of(doc, "places"), "places must map names to [x, y] pixels")
+            return out
+        for name, value in raw.items():
+            line = line_of(raw, name)
+            if not _is_int_list(value, 2):
+                self.error(line, f"place {name!r} must be [x, y] in whole pixels, got {brief(value)}")
+                continue
+            x, y = int(value[0]), int(value[1])
+            if self.map_size and not (0 <= x < self.map_size[0] and 0 <= y < self.map_size[1]):
+                self.error(
+                    line,
+                    f"place {name!r} ({x}, {y}) is outside the map ({self.map_size[0]} x {self.map_size[1]} pixels)",
+                )
+            out[str(name)] = (x, y)
+        return out
+
+    def closures(self, doc: CommentedMap, tz: tzinfo) -> list[Closure]:
+        raw = doc.get("closures")
+        if raw is None:
+            if "closures" not in doc:
+                self.error(line_of(doc), "missing 'closures' (a list, may be empty: closures: [])")
+            return []
+        if not isinstance(raw, CommentedSeq):
+            self.error(line_of(doc, "closures"), "closures must be a list of closures")
+            return []
+        seen: dict[str, int | None] = {}
+        out = []
+        for index, item in enumerate(raw):
+            line = line_of(raw, index)
+            ident = item.get("id") if isinstance(item, CommentedMap) else None
+            duplicate = False
+            if isinstance(ident, str):
+                duplicate = ident in seen
+                if duplicate:
+                    self.error(line_of(item, "id"), f"duplicate id {ident!r} (first used on line {seen[ident]})")
+                else:
+                    seen[ident] = line_of(item, "id")
+            closure = self.closure(item, line, tz)
+            if closure is not None and not duplicate:
+                out.append(closure)
+        return out
+
+    def closure(self, item: Any, line: int | None, tz: tzinfo) -> Closure | None:
+        if not isinstance(item, CommentedMap):
+            self.error(line, "a closure must be a mapping with id, rect (or polygon) and windows")
+            return None
+        ok = True
+        for key in item:
+            if key not in CLOSURE_KEYS:
+                self.error(
+                    line_of(item, key),
+                    f"unknown key {key!r} in a closure (expected {', '.join(sorted(CLOSURE_KEYS))})",
+                )
+                ok = False
+        ident = item.get("id")
+        if "id" not in item:
+            self.error(line, "closure has no 'id'")
+            ok = False
+        elif not isinstance(ident, str) or not ID_PATTERN.match(ident):
+            self.error(line_of(item, "id"), f"id {brief(ident)} must be a name of letters, digits, '-', '_' or '.'")
+            ok = False
+        label = item.get("label", "")
+        if not isinstance(label, str):
+            self.error(line_of(item, "label"), "label must be text")
+            ok = False
+        note = item.get("note", "")
+        if not isinstance(note, str):
+            self.error(line_of(item, "note"), "note must be text")
+            ok = False
+        enabled = item.get("enabled", True)
+        if not isinstance(enabled, bool):
+            self.error(line_of(item, "enabled"), f"enabled must be true or false, got {brief(enabled)}")
+            ok = False
+        shape = self.shape(item, line)
+        windows = self.windows(item, tz)
+        if shape is None or windows is None or not ok:
+            return None
+        closure = Closure(str(ident), shape, str(label), tuple(windows), enabled, str(note), line)
+        if not windows:
+            self.warn(line, f"closure {ident!r} has no windows, so it never applies")
+        return closure
+
+    def shape(self, item: CommentedMap, line: int | None) -> Shape | None:
+        if "rect" in item and "polygon" in item:
+            self.error(line_of(item, "polygon"), "a closure has one shape: 'rect' or 'polygon', not both")
+            return None
+        if "polygon" in item:
+            return self.polygon(item)
+        if "rect" not in item:
+            self.error(line, "closure has no shape: 'rect: [x1, y1, x2, y2]' or 'polygon: [[x, y], ...]' (map pixels)")
+            return None
+        return self.rect(item)
+
+    def polygon(self, item: CommentedMap) -> Polygon | None:
+        value, where = item["polygon"], line_of(item, "polygon")
+        usage = 'polygon must be a list of [x, y] vertices (pixels, or metres like "12.5m")'
+        if not isinstance(value, list) or not all(isinstance(v, list) and len(v) == 2 for v in value):
+            self.error(where, f"{usage}, got {brief(value)}")
+            return None
+        if len(value) > MAX_VERTICES:
+            self.error(where, f"a polygon may have at most {MAX_VERTICES:,} vertices, got {len(value):,}")
+            return None
+        vertices = []
+        for index, (vx, vy) in enumerate(value):
+            at = line_of(value, index) or where
+            vertex = self.vertex(vx, vy, at, index + 1)
+            if vertex is None:
+                return None
+            vertices.append(vertex)
+        polygon = Polygon(tuple(vertices))
+        why = problem(polygon)
+        if why is not None:
+            self.error(where, f"polygon: {why}")
+            return None
+        if self.map_size:
+            width, height = self.map_size
+            block, mask = polygon.cells(width, height)
+            inside = int(mask.sum()) if not block.is_empty() else 0
+            if inside == 0:
+                self.error(where, f"{polygon} is outside the map ({width} x {height} pixels)")
+                return None
+            if inside < polygon.area:
+                self.warn(
+                    where, f"{polygon} lies partly outside the map: {polygon.area - inside} of its cells are cut off"
+                )
+        return polygon
+
+    def vertex(self, vx: Any, vy: Any, line: int | None, number: int) -> tuple[float, float] | None:
+        """One vertex: two pixel numbers, or two metre strings ("12.5m") read in the map's frame."""
+        metres = [isinstance(v, str) and v.strip().lower().endswith("m") for v in (vx, vy)]
+        if all(metres):
+            try:
+                wx, wy = (float(v.strip()[:-1]) for v in (vx, vy))
+            except ValueError:
+                wx = wy = math.nan
+            if not (math.isfinite(wx) and math.isfinite(wy)):
+                self.error(line, f'vertex {number} [{brief(vx)}, {brief(vy)}]: metres must be numbers like "12.5m"')
+                return None
+            if self.grid is None:
+                self.error(line, f"vertex {number} is in metres, which needs the map: add 'map:' or give --map")
+                return None
+            return self.grid.world_to_pixel(wx, wy)
+        numbers = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (vx, vy))
+        if not numbers or not all(math.isfinite(v) for v in (vx, vy)):
+            self.error(
+                line, f'vertex {number} [{brief(vx)}, {brief(vy)}] must be two pixel numbers or two metres ("3m")'
+            )
+            return None
+        return float(vx), float(vy)
+
+    def rect(self, item: CommentedMap) -> Rect | None:
+        value = item["rect"]
+        where = line_of(item, "rect")
+        if not _is_int_list(value, 4):
+            self.error(where, f"rect must be [x1, y1, x2, y2], four whole pixel numbers, got {brief(value)}")
+            return None
+        rect = Rect(*(int(v) for v in value))
+        if rect.x2 < rect.x1 or rect.y2 < rect.y1:
+            self.error(where, f"rect {rect} is inverted: x2 must be greater than x1 and y2 than y1")
+            return None
+        if rect.is_empty():
+            self.error(where, f"rect {rect} is empty (it covers no cell; x2 and y2 are exclusive)")
+            return None
+        if self.map_size and not rect.inside(*self.map_size):
+            self.error(where, f"rect {rect} is outside the map ({self.map_size[0]} x {self.map_size[1]} pixels)")
+            return None
+        return rect
+
+    def windows(self, item: CommentedMap, tz: tzinfo) -> list[Window] | None:
+        raw = item.get("windows")
+        if raw is None:
+            return []
+        if not isinstance(raw, CommentedSeq):
+            self.error(line_of(item, "windows"), "windows must be a list")
+            return None
+        out: list[Window] = []
+        ok = True
+        for index, entry in enumerate(raw):
+            window = self.window(entry, line_of(raw, index), tz)
+            if window is None:
+                ok = False
+            else:
+                out.append(window)
+        return out if ok else None
+
+    def window(self, entry: Any, line: int | None, tz: tzinfo) -> Window | None:
+        if not isinstance(entry, CommentedMap):
+            self.error(line, "a window must be a mapping: cron, between, start or always")
+            return None
+        kinds = [k for k in WINDOW_KINDS if k in entry]
+        if len(kinds) != 1:
+            found = ", ".join(kinds) or "none of them"
+            self.error(line, f"a window needs exactly one of cron, between, start, always (found {found})")
+            return None
+        kind = kinds[0]
+        for key in entry:
+            if key not in WINDOW_KEYS[kind]:
+                self.error(
+                    line_of(entry, key),
+                    f"unknown key {key!r} in a {kind} window (expected {', '.join(sorted(WINDOW_KEYS[kind]))})",
+                )
+                return None
+        try:
+            if kind == "cron":
+                if "duration" not in entry:
+                    check_cron(entry["cron"])
+                    self.error(line_of(entry, "cron"), "a cron window needs a duration (e.g. duration: 2h)")
+                    return None
+                duration = self._duration(entry)
+                return CronWindow(check_cron(entry["cron"], duration), duration)
+            if kind == "between":
+                start, end = parse_between(entry["between"])
+                days = days_to_cron(entry.get("days"))
+                return BetweenWindow(start, end, days)
+            if kind == "always":
+                if entry["always"] is not True:
+                    self.error(line_of(entry, "always"), "always must be true (remove the window to lift it)")
+                    return None
+                return AlwaysWindow()
+            return self._one_off(entry, tz)
+        except (TimeFormatError, WindowError) as exc:
+            key = _offending_key(entry, exc)
+            self.error(line_of(entry, key) if key else line, str(exc))
+            return None
+
+    def _duration(self, entry: CommentedMap):
+        try:
+            return parse_duration(entry["duration"])
+        except TimeFormatError as exc:
+            raise TimeFormatError(str(exc)) from None
+
+    def _one_off(self, entry: CommentedMap, tz: tzinfo) -> Window | None:
+        start = parse_instant(entry["start"], tz)
+        if ("duration" in entry) == ("end" in entry):
+            self.error(line_of(entry, "start"), "a one-off window needs either a duration or an end (not both)")
+            return None
+        if "duration" in entry:
+            try:
+                end = start.astimezone(UTC) + self._duration(entry)  # elapsed time, across DST too
+            except OverflowError:
+                self.error(line_of(entry, "duration"), "the window would end after the year 9999")
+                return None
+        else:
+            end = parse_instant(entry["end"], tz)
+            if end <= start:
+                self.error(line_of(entry, "end"), f"end {entry['end']} is not after start {entry['start']}")
+                return None
+        if self.now is not None and end <= self.now:
+            self.warn(
+                line_of(entry, "start"), f"one-off window ended in the past ({end.astimezone(tz):%Y-%m-%d %H:%M})"
+            )
+        return OneOffWindow(start.astimezone(UTC), end.astimezone(UTC))
+
+
+def _offending_key(entry: CommentedMap, exc: Exception) -> str | None:
+    text = str(exc)
+    for key in ("duration", "days", "between", "cron", "start", "end"):
+        if key in entry and text.startswith(("duration" if key == "duration" else key)):
+            return key
+    for key in ("cron", "between", "start"):
+        if key in entry:
+            return key
+    return None
+
+
+def _is_int_list(value: Any, n: int) -> bool:
+    return (
+        isinstance(value, (list, tuple))
+        and len(value) == n
+        and all(isinstance(v, int) and not isinstance(v, bool) for v in value)
+    )
+
+
+def check_text(
+    path: Path,
+    data: bytes,
+    *,
+    map_size: tuple[int, int] | None = None,
+    grid: OccupancyGrid | None = None,
+    now: datetime | None = None,
+) -> tuple[Schedule | None, Any, list[Problem]]:
+    """Parse and validate; returns (schedule or None, the YAML tree, problems)."""
+    doc, problems = parse_text(path, data)
+    if problems:
+        return None, None, problems
+    checker = _Checker(path, map_size or ((grid.width, grid.height) if grid is not None else None), grid, now)
+    try:
+        schedule = checker.schedule(doc)
+    except RecursionError:
+        checker.error(None, "the YAML nests too deeply to be a schedule")
+        schedule = None
+    problems = sorted(checker.problems, key=lambda p: p.line or 0)
+    if schedule is not None:
+        schedule = replace(schedule, warnings=tuple(p for p in problems if p.severity == "warning"))
+    if any(p.severity == "error" for p in problems):
+        return None, doc, problems
+    return schedule, doc, problems
+
+
+def check_schedule(
+    path: str | os.PathLike,
+    *,
+    map_size: tuple[int, int] | None = None,
+    grid: OccupancyGrid | None = None,
+    now: datetime | None = None,
+) -> tuple[Schedule | None, list[Problem]]:
+    """Validate a schedule file; every problem comes back, errors and warnings."""
+    path = Path(path)
+    try:
+        data = read_schedule_bytes(path)
+    except ScheduleError as exc:
+        return None, exc.problems
+    schedule, _, problems = check_text(path, data, map_size=map_size, grid=grid, now=now)
+    return schedule, problems
+
+
+@dataclass(frozen=True)
+class Declared:
+    """What a schedule file says of its site before it is checked: its map and Nav2's rules."""
+
+    map_path: Path | None = None
+    nav2: Rules | None = None
+
+
+def declared(path: str | os.PathLike) -> Declared:
+    """The map and Nav2 rules a schedule file names, even if the rest of the file is invalid
+    (the map is loaded by those rules before the closures can be checked against it)."""
+    path = Path(path)
+    try:
+        doc, problems = parse_text(path, read_regular(path, MAX_SCHEDULE_BYTES), hand_over=True)
+    except ReadError:
+        return Declared()
+    if not isinstance(doc, CommentedMap) or problems:
+        return Declared()
+    value, rules = doc.get("map"), doc.get("nav2")
+    found = None
+    if isinstance(value, str) and value.strip():
+        found = Path(value.strip())
+        found = found if found.is_absolute() else path.parent / found
+    return Declared(found, rules if rules in RULES else None)
+
+
+def declared_map(path: str | os.PathLike) -> Path | None:
+    """The map a schedule file names, even if the rest of the file is invalid."""
+    return declared(path).map_path
+
+
+def load_schedule(
+    path: str | os.PathLike,
+    *,
+    map_size: tuple[int, int] | None = None,
+    grid: OccupancyGrid | None = None,
+    now: datetime | None = None,
+) -> Schedule:
+    """A valid schedule, or :class:`ScheduleError` listing every error."""
+    schedule, problems = check_schedule(path, map_size=map_size, grid=grid, now=now)
+    if schedule is None:
+        raise ScheduleError([p for p in problems if p.severity == "error"])
+    return schedule

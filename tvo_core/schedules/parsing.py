@@ -1,0 +1,93 @@
+"""Reading a schedule file's YAML with ruamel.yaml in round-trip mode: every node keeps its line
+(so every problem can name one), and a document edited from the tree keeps the operator's
+comments, key order and layout."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ruamel.yaml import YAML
+from ruamel.yaml.comments import CommentedMap, CommentedSeq
+from ruamel.yaml.error import MarkedYAMLError
+
+from ..errors import Problem, ReadError, ScheduleError
+from ..reading import MAX_SCHEDULE_BYTES, read_regular
+
+
+def round_trip_yaml() -> YAML:
+    yaml = YAML(typ="rt")
+    yaml.preserve_quotes = True
+    yaml.width = 100
+    yaml.indent(mapping=2, sequence=4, offset=2)
+    return yaml
+
+
+def line_of(node: Any, key: Any = None) -> int | None:
+    """1-based line of a mapping key (or sequence item), or of the node itself."""
+    lc = getattr(node, "lc", None)
+    if lc is None:
+        return None
+    try:
+        if key is not None:
+            if isinstance(node, CommentedSeq):
+                return lc.item(key)[0] + 1
+            return lc.key(key)[0] + 1
+        return lc.line + 1
+    except (KeyError, IndexError, TypeError, AttributeError):
+        return (lc.line + 1) if lc.line is not None else None
+
+
+def plain(value: Any) -> Any:
+    if isinstance(value, CommentedSeq):
+        return [plain(v) for v in value]
+    if isinstance(value, CommentedMap):
+        return {k: plain(v) for k, v in value.items()}
+    return value
+
+
+_handed_over: tuple[tuple[str, bytes], tuple[Any, list[Problem]]] | None = None
+
+
+def parse_text(path: Path, data: bytes, *, hand_over: bool = False) -> tuple[Any, list[Problem]]:
+    """Parse once where a schedule is first asked for its map and then checked (``tvo check``,
+    the console): ruamel is slow on big files. ``declared_map`` parses with ``hand_over``, which
+    leaves the tree for the next parse of the same bytes; that parse takes it and clears it, so
+    a tree that a document then edits is never handed to anyone else."""
+    global _handed_over
+    key = (str(path), data)
+    if _handed_over is not None and _handed_over[0] == key:
+        result = _handed_over[1]
+        _handed_over = None
+        return result
+    result = _parse_uncached(path, data)
+    _handed_over = (key, result) if hand_over else None
+    return result
+
+
+def _parse_uncached(path: Path, data: bytes) -> tuple[Any, list[Problem]]:
+    try:
+        text = data.decode("utf-8-sig")  # a byte-order mark is not part of the YAML
+    except UnicodeDecodeError as exc:
+        return None, [Problem(str(path), None, f"not UTF-8 text (byte {exc.start})")]
+    if "\x00" in text:
+        return None, [Problem(str(path), None, "not a text file (it contains NUL bytes)")]
+    try:
+        doc = round_trip_yaml().load(text)
+    except MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = mark.line + 1 if mark is not None else None
+        reason = exc.problem or exc.context or "YAML does not parse"
+        return None, [Problem(str(path), line, f"YAML does not parse: {reason}")]
+    except Exception as exc:  # noqa: BLE001 - ruamel raises IndexError etc. on some garbled input
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        return None, [Problem(str(path), None, f"YAML does not parse: {first}")]
+    return doc, []
+
+
+def read_schedule_bytes(path: Path) -> bytes:
+    """The schedule's bytes: a regular file of at most MAX_SCHEDULE_BYTES, else ScheduleError."""
+    try:
+        return read_regular(path, MAX_SCHEDULE_BYTES)
+    except ReadError as exc:
+        raise ScheduleError([Problem(str(path), None, exc.reason)]) from None
