@@ -45,14 +45,10 @@ class Magick:
 def read_magick(path: Path) -> Magick:
     from PIL import Image
 
-    with Image.open(path) as image:
-        mode = image.mode
-        if mode == "P":
-            image = image.convert("RGBA" if "transparency" in image.info else "RGB")
-        elif mode == "PA":
-            image = image.convert("RGBA")
-        elif mode == "1":
-            image = image.convert("L")
+    from tvo_core.maps.mapio import expanded  # decoding (Pillow's part), not Nav2's rules
+
+    with Image.open(path) as opened:
+        image = expanded(opened)
         mode = image.mode
         a = np.asarray(image).astype(np.int64)
     if mode in ("I;16", "I;16B", "I;16L", "I"):
@@ -102,7 +98,8 @@ def load_humble(img: Magick, mode: str, negate: bool, occupied_thresh: float, fr
         out[occ < free_thresh] = OCC_GRID_FREE
         out[occupied_thresh < occ] = OCC_GRID_OCCUPIED
     elif mode == "scale":
-        value = np.rint((occ - free_thresh) / (occupied_thresh - free_thresh) * 100.0)
+        with np.errstate(over="ignore"):
+            value = np.rint((occ - free_thresh) / (occupied_thresh - free_thresh) * 100.0)
         out[:] = np.clip(value, -128, 127).astype(np.int8)
         out[occ < free_thresh] = OCC_GRID_FREE
         out[occupied_thresh < occ] = OCC_GRID_OCCUPIED

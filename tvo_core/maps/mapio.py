@@ -294,15 +294,22 @@ def _band_humble(pixels: np.ndarray, mode: str, meta: MapMeta, tables: dict) -> 
     return cells
 
 
-def _decode(image: Image.Image, meta: MapMeta, rules: Rules) -> np.ndarray:
-    """Turn the image into int8 cells, a band of rows at a time."""
+def expanded(image: Image.Image) -> Image.Image:
+    """The image with its palette expanded (to RGBA where it has a transparent entry, as
+    GraphicsMagick gives it a matte channel) and bilevel made grey: one of the modes read below."""
     mode = image.mode
     if mode == "P":
-        image = image.convert("RGBA" if "transparency" in image.info else "RGB")
-    elif mode == "PA":
-        image = image.convert("RGBA")
-    elif mode == "1":
-        image = image.convert("L")
+        return image.convert("RGBA" if "transparency" in image.info else "RGB")
+    if mode == "PA":
+        return image.convert("RGBA")
+    if mode == "1":
+        return image.convert("L")
+    return image
+
+
+def _decode(image: Image.Image, meta: MapMeta, rules: Rules) -> np.ndarray:
+    """Turn the image into int8 cells, a band of rows at a time."""
+    image = expanded(image)
     mode = image.mode
     if mode not in ("L", "I;16", "I;16B", "I;16L", "I", "LA", "RGB", "RGBA"):
         raise MapError(meta.image, f"unsupported image mode {mode!r}")

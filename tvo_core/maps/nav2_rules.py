@@ -90,9 +90,12 @@ def current_table(mode: str, negate: bool, occupied_thresh: float, free_thresh: 
     if mode == "scale":
         between = (normalized > free) & (normalized < occ)
         span = np.float32(occupied_thresh - free_thresh)
-        scaled = (((normalized - free) / span).astype(np.float32) * np.float32(100.0)).astype(np.float32)
-        wide = scaled.astype(np.float64)
-        rounded = np.trunc(wide + np.copysign(0.5, wide))  # std::round: half away from zero
+        # Thresholds closer than float32 tells apart leave no value between them: the quotient's
+        # infinities are never used.
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            scaled = (((normalized - free) / span).astype(np.float32) * np.float32(100.0)).astype(np.float32)
+            wide = scaled.astype(np.float64)
+            rounded = np.trunc(wide + np.copysign(0.5, wide))  # std::round: half away from zero
         out[between] = np.clip(rounded[between], -128, 127).astype(np.int8)
     return out
 
@@ -115,7 +118,8 @@ def humble_table(
     out = np.full(occ.shape, UNKNOWN, dtype=np.int8)
     if mode == "scale":
         span = occupied_thresh - free_thresh
-        out[:] = np.clip(np.rint((occ - free_thresh) / span * 100.0), -128, 127).astype(np.int8)
+        with np.errstate(over="ignore"):  # a span near 0 overflows to inf: clipped, as int8 holds it
+            out[:] = np.clip(np.rint((occ - free_thresh) / span * 100.0), -128, 127).astype(np.int8)
     out[occ < free_thresh] = FREE
     out[occupied_thresh < occ] = OCCUPIED
     return out
