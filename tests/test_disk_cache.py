@@ -107,15 +107,19 @@ def test_the_folder_follows_xdg(monkeypatch, tmp_path):
     assert disk_cache.folder() == tmp_path / "tvo"
 
 
+def name(text: str) -> str:
+    return disk_cache.key(text.encode())
+
+
 def test_the_least_recently_used_go_once_a_kind_is_full(cache, monkeypatch):
-    monkeypatch.setattr(disk_cache, "MAX_BYTES", 3 * (1000 + 100))
+    monkeypatch.setattr(disk_cache, "MAX_BYTES", 3 * (1000 + 200))
     for i in range(6):
-        assert disk_cache.store("k", f"e{i}", np.full((10, 100), i, np.int8))
-        os.utime(cache / "k" / f"e{i}", (1000 + i, 1000 + i))  # oldest first, whatever the clock
-    assert disk_cache.load("k", "e3") is not None  # read now: the most recent
-    assert disk_cache.store("k", "e6", np.zeros((10, 100), np.int8))
+        assert disk_cache.store("k", name(f"e{i}"), np.full((10, 100), i, np.int8))
+        os.utime(cache / "k" / name(f"e{i}"), (1000 + i, 1000 + i))  # oldest first, whatever the clock
+    assert disk_cache.load("k", name("e3")) is not None  # read now: the most recent
+    assert disk_cache.store("k", name("e6"), np.zeros((10, 100), np.int8))
     kept = sorted(p.name for p in (cache / "k").iterdir())
-    assert len(kept) == 3 and "e3" in kept and "e6" in kept and "e0" not in kept
+    assert len(kept) == 3 and name("e3") in kept and name("e6") in kept and name("e0") not in kept
 
 
 @given(
@@ -129,8 +133,8 @@ def test_any_2d_array_comes_back_as_it_went_in(tmp_path_factory, dtype, h, w, se
     array = np.random.default_rng(seed).integers(-100, 100, (h, w)).astype(dtype)
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("TVO_CACHE_DIR", str(folder))
-        assert disk_cache.store("k", "x", array)
-        back = disk_cache.load("k", "x")
+        assert disk_cache.store("k", name("x"), array)
+        back = disk_cache.load("k", name("x"))
     assert back is not None and back.dtype == array.dtype and np.array_equal(back, array)
     back[0, 0] = 1  # writable
 
@@ -153,7 +157,54 @@ def test_threads_storing_the_same_entry_at_once_leave_it_whole(cache):
 
     array = np.arange(200_000, dtype=np.int8).reshape(400, 500)
     with ThreadPoolExecutor(4) as pool:
-        assert all(pool.map(lambda _: disk_cache.store("k", "same", array), range(16)))
-    back = disk_cache.load("k", "same")
+        assert all(pool.map(lambda _: disk_cache.store("k", name("same"), array), range(16)))
+    back = disk_cache.load("k", name("same"))
     assert back is not None and np.array_equal(back, array)
-    assert [p.name for p in (cache / "k").iterdir()] == ["same"]  # no temporary file left behind
+    assert [p.name for p in (cache / "k").iterdir()] == [name("same")]  # no temporary file left behind
+
+
+def test_a_folder_someone_else_may_write_is_not_used(tmp_path, monkeypatch):
+    """An entry planted where another user can write: consistent with itself, its name and its
+    hash, and wrong (a wall opened). A folder not this user's alone is never read from."""
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    path = write_map(tmp_path, [[254, 0, 254]])
+    monkeypatch.setenv("TVO_CACHE_DIR", str(shared))
+    monkeypatch.setattr(disk_cache, "_trusted", {})
+    shared.chmod(0o700)
+    truth = load_map(path).data.copy()  # stored: the folder is private
+    (entry,) = entries(shared)
+    forged = bytearray(entry.read_bytes())
+    cells = np.frombuffer(bytes(forged[disk_cache._HEAD :]), np.int8).copy()
+    cells[cells == 100] = 0  # the wall opened
+    forged[disk_cache._HEAD :] = cells.tobytes()
+    digest_at = disk_cache._HEAD - disk_cache._DIGEST
+    forged[digest_at : disk_cache._HEAD] = disk_cache._digest(cells.tobytes())
+    entry.write_bytes(bytes(forged))
+    shared.chmod(0o777)  # now anyone may have written it
+    monkeypatch.setattr(disk_cache, "_trusted", {})
+    assert np.array_equal(load_map(path).data, truth), "the planted cells are not used"
+    if hasattr(os, "geteuid") and os.geteuid() == 0:  # another owner, even with a strict mode
+        shared.chmod(0o700)
+        os.chown(shared, 23456, 23456)
+        monkeypatch.setattr(disk_cache, "_trusted", {})
+        assert np.array_equal(load_map(path).data, truth)
+    link = tmp_path / "link"
+    link.symlink_to(shared)
+    monkeypatch.setenv("TVO_CACHE_DIR", str(link))
+    monkeypatch.setattr(disk_cache, "_trusted", {})
+    assert disk_cache.load(mapio.CELLS_KIND, entry.name) is None
+
+
+def test_an_entry_under_another_name_or_of_objects_is_refused_without_a_traceback(cache):
+    a, b = name("a"), name("b")
+    assert disk_cache.store("k", a, np.zeros((2, 2), np.int8))
+    (cache / "k" / a).rename(cache / "k" / b)  # a whole, self-consistent entry, moved
+    assert disk_cache.load("k", b) is None
+    assert not disk_cache.store("k", a, np.array([[object()]], dtype=object))
+    assert disk_cache.store("k", a, np.zeros((1, 1), np.int8))
+    data = bytearray((cache / "k" / a).read_bytes())
+    at = len(disk_cache.MAGIC) + 64
+    data[at : at + 8] = b"|O".ljust(8, b"\0")  # the header claims objects (numpy would unpickle)
+    (cache / "k" / a).write_bytes(bytes(data))
+    assert disk_cache.load("k", a) is None

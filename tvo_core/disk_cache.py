@@ -5,8 +5,11 @@ and importing Pillow to do it costs more than the decoding. The cells are kept h
 under a hash of the image's bytes and of how they were read (:mod:`tvo_core.maps.mapio`), so an
 edited map is simply another key, never a stale entry.
 
-An entry carries a hash of its own content and is checked against it when read: a cell read
-wrongly could open a wall, so a damaged entry is worked out again, never used. The folder is
+An entry carries the name it was stored under and a hash of its own content, and is checked
+against both when read: a cell read wrongly could open a wall, so a damaged entry, or one moved
+under another name, is worked out again, never used; so is one that is not a plain numeric array.
+The folder is used only when it is this user's alone (:mod:`.private_folder`): an entry planted
+by someone who may write it could be consistent with itself and still wrong. The folder is
 ``$XDG_CACHE_HOME/tvo`` (``~/.cache/tvo``), or ``TVO_CACHE_DIR``; ``TVO_CACHE_DIR=off`` turns the
 cache off. It is a cache and nothing more: a folder that cannot be written, a file that does
 not read, a full disk, all mean "work it out again", never an error. Entries are written as every
@@ -19,18 +22,24 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 from pathlib import Path
 
 import numpy as np
 
 from .errors import TvoError
+from .private_folder import private_folder
 from .safe_write import atomic_write
 
 #: The most bytes one kind of entry may keep on disk; past it the least recently used go.
 MAX_BYTES = 512 << 20
-MAGIC = b"tvo-cache-2\n"
+MAGIC = b"tvo-cache-3\n"
 _DIGEST = 32  # SHA-256: computed in hardware on most CPUs, twice as fast here as BLAKE2
-_HEAD = len(MAGIC) + 8 + 8 + 8 + _DIGEST  # magic, dtype, height, width, digest
+_NAME = 64  # the entry's own name (a hex SHA-256, as key() makes), kept inside it
+_HEAD = len(MAGIC) + _NAME + 8 + 8 + 8 + _DIGEST  # magic, name, dtype, height, width, digest
+_NAME_PATTERN = re.compile(r"[0-9a-f]{64}")
+#: The element types an entry may hold: plain numbers (never objects, which numpy would unpickle).
+DTYPES = frozenset(np.dtype(t).str for t in ("i1", "u1", "i2", "u2", "i4", "u4", "i8", "u8", "f4", "f8", "?"))
 
 
 def folder() -> Path | None:
@@ -40,6 +49,20 @@ def folder() -> Path | None:
         return None if chosen.strip().lower() in ("", "off", "0", "no") else Path(chosen)
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return Path(base) / "tvo"
+
+
+_trusted: dict[Path, bool] = {}
+
+
+def _trusted_root() -> Path | None:
+    """The folder, made private if missing; None when it is off or someone else may write it
+    (asked once per folder and process)."""
+    root = folder()
+    if root is None:
+        return None
+    if root not in _trusted:
+        _trusted[root] = private_folder(root)
+    return root if _trusted[root] else None
 
 
 def key(*parts: bytes) -> str:
@@ -56,8 +79,10 @@ def _digest(payload: bytes | memoryview) -> bytes:
 
 
 def _path(kind: str, name: str) -> Path | None:
-    root = folder()
-    return None if root is None else root / kind / name
+    root = _trusted_root()
+    if root is None or not _NAME_PATTERN.fullmatch(name):
+        return None
+    return root / kind / name
 
 
 def load(kind: str, name: str) -> np.ndarray | None:
@@ -74,13 +99,16 @@ def load(kind: str, name: str) -> np.ndarray | None:
     if len(data) < _HEAD or not data.startswith(MAGIC):
         return None
     at = len(MAGIC)
-    try:
-        dtype = np.dtype(bytes(data[at : at + 8]).rstrip(b"\0").decode("ascii"))
-    except (TypeError, ValueError, UnicodeDecodeError):
+    if bytes(data[at : at + _NAME]) != name.encode("ascii"):  # moved here from another name
         return None
+    at += _NAME
+    text = bytes(data[at : at + 8]).rstrip(b"\0")
+    if text.decode("ascii", "replace") not in DTYPES:
+        return None
+    dtype = np.dtype(text.decode("ascii"))
     height = int.from_bytes(data[at + 8 : at + 16], "little")
     width = int.from_bytes(data[at + 16 : at + 24], "little")
-    digest = bytes(data[at + 24 : _HEAD])
+    digest = bytes(data[at + 24 : at + 24 + _DIGEST])
     payload = memoryview(data)[_HEAD:]
     if len(payload) != height * width * dtype.itemsize or _digest(payload) != digest:
         return None
@@ -96,9 +124,11 @@ def store(kind: str, name: str, array: np.ndarray) -> bool:
     path = _path(kind, name)
     if path is None:
         return False
+    if array.dtype.str not in DTYPES or array.ndim != 2:
+        return False
     payload = np.ascontiguousarray(array).tobytes()
     height, width = array.shape
-    head = MAGIC + array.dtype.str.encode("ascii").ljust(8, b"\0")
+    head = MAGIC + name.encode("ascii") + array.dtype.str.encode("ascii").ljust(8, b"\0")
     head += height.to_bytes(8, "little") + width.to_bytes(8, "little") + _digest(payload)
     try:  # whole or not at all, a temporary file per writer: the project's one way to replace a file
         atomic_write(path, head + payload, check=False, backup=False)

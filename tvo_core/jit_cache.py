@@ -6,6 +6,8 @@ numba caches beside the source (``__pycache__``) or in the user's cache folder, 
 ``RuntimeError: cannot cache function ...: no locator available`` when neither can be written: a
 read-only install with a read-only HOME. Then tvo points numba at a folder of its own in the
 temporary directory (``NUMBA_CACHE_DIR``) and says so once; kernels compile on first use there.
+That folder is used only if it is this user's alone (:mod:`.private_folder`): numba unpickles
+what it finds there, so a folder someone else made first is passed over for a fresh one.
 
 The first kernel call loads numba's array support, which asks ``scipy.linalg`` whether a BLAS
 is there: about 200 ms of imports in every fresh process, for linear algebra that no tvo kernel
@@ -21,14 +23,23 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from .private_folder import private_folder
+
 _done = False
 
 
 def _writable(folder: Path) -> bool:
-    """Can files be made in ``folder`` (or, if it does not exist yet, in its nearest parent)?"""
+    """Can files be made in ``folder`` (or, if it does not exist yet, in its nearest parent)? Tried,
+    not asked: ``os.access`` says yes to root on a folder whose writes will fail all the same."""
     while not folder.exists() and folder != folder.parent:
         folder = folder.parent
-    return os.access(folder, os.W_OK | os.X_OK)
+    try:
+        handle, probe = tempfile.mkstemp(dir=folder, prefix=".tvo-probe-")
+    except OSError:
+        return False
+    os.close(handle)
+    os.unlink(probe)
+    return True
 
 
 def user_cache_dir() -> Path:
@@ -46,8 +57,12 @@ def ensure(package_dir: Path | None = None) -> str | None:
     here = package_dir or Path(__file__).resolve().parent / "planning" / "__pycache__"
     if _writable(here) or _writable(user_cache_dir()):
         return None
-    folder = Path(tempfile.gettempdir()) / f"tvo-numba-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
-    folder.mkdir(mode=0o700, exist_ok=True)
+    uid = os.getuid() if hasattr(os, "getuid") else "user"
+    folder = Path(tempfile.gettempdir()) / f"tvo-numba-{uid}"
+    if not private_folder(folder):
+        # Someone else made it, or may write it: numba would unpickle what they put there.
+        print(f"tvo: {folder} is not this user's alone; not using it", file=sys.stderr)
+        folder = Path(tempfile.mkdtemp(prefix=f"tvo-numba-{uid}-"))  # fresh and private (0700)
     os.environ["NUMBA_CACHE_DIR"] = str(folder)
     if "numba" in sys.modules:  # imported already: its config was read; set it there too
         import numba
