@@ -134,3 +134,45 @@ def test_map_build_refuses_a_negative_seed_and_an_unwritable_output(tmp_path):
     ):
         out = run_tvo("map", "build", str(ROOT / "maps" / "lab.yaml"), "--waypoints", "64,435", "66,240", *extra)
         assert out.returncode == 2 and words in out.stderr and "Traceback" not in out.stderr
+
+
+def _within(seconds: float, work):
+    """Run ``work`` in a thread; its result, or a failure if it is still running after ``seconds``
+    (a limit for a hang, far above the milliseconds it takes)."""
+    import threading
+
+    box: dict = {}
+
+    def run() -> None:
+        try:
+            box["value"] = work()
+        except BaseException as exc:  # noqa: BLE001 - handed back to the test
+            box["error"] = exc
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    thread.join(seconds)
+    assert not thread.is_alive(), "it hangs"
+    if "error" in box:
+        raise box["error"]
+    return box.get("value")
+
+
+def test_save_as_onto_a_fifo_is_refused_not_waited_on(tmp_path):
+    doc = ScheduleDocument.open(site_copy(tmp_path))
+    fifo = tmp_path / "pipe.yaml"
+    os.mkfifo(fifo)
+    with pytest.raises(ReadOnlyError, match="not a regular file"):
+        _within(60, lambda: doc.save(fifo, overwrite=True))
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode), "left as it was"
+
+
+def test_a_planted_lock_symlink_is_refused_and_its_target_never_made(tmp_path):
+    schedule = site_copy(tmp_path)
+    doc = ScheduleDocument.open(schedule)
+    target = tmp_path / "elsewhere" / "made-by-tvo"
+    (tmp_path / "elsewhere").mkdir()
+    (schedule.parent / f".{schedule.name}.lock").symlink_to(target)
+    with pytest.raises(ReadOnlyError, match="symbolic link"):
+        doc.save(overwrite=True)
+    assert not target.exists() and not os.path.lexists(target)

@@ -9,9 +9,11 @@ was read; the caller decides whether to reload, save elsewhere or overwrite.
 from __future__ import annotations
 
 import contextlib
+import errno
 import fcntl
 import hashlib
 import os
+import stat
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,18 +31,31 @@ class Fingerprint:
 
 
 def fingerprint_bytes(path: Path, data: bytes) -> Fingerprint:
-    stat = path.stat()
-    return Fingerprint(stat.st_size, stat.st_mtime_ns, hashlib.sha256(data).hexdigest())
+    info = path.stat()
+    return Fingerprint(info.st_size, info.st_mtime_ns, hashlib.sha256(data).hexdigest())
 
 
 def fingerprint(path: str | os.PathLike) -> Fingerprint | None:
     """The file's fingerprint now, or None if it does not exist."""
     path = Path(path)
+    data = _existing_bytes(path)
+    return None if data is None else fingerprint_bytes(path, data)
+
+
+def _existing_bytes(path: Path) -> bytes | None:
+    """The bytes of the file about to be replaced, or None when there is none. A FIFO, device or
+    socket of that name is refused: reading one would wait for a writer, or never end."""
     try:
-        data = path.read_bytes()
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
     except FileNotFoundError:
         return None
-    return fingerprint_bytes(path, data)
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ReadOnlyError(f"{path}: is not a regular file (a FIFO, a device or a socket); not overwritten")
+        with os.fdopen(fd, "rb", closefd=False) as handle:
+            return handle.read()
+    finally:
+        os.close(fd)
 
 
 def _fsync_dir(directory: Path) -> None:
@@ -114,7 +129,15 @@ def locked(path: Path) -> Iterator[None]:
     """Hold an exclusive advisory lock (``fcntl.flock``) on ``.NAME.lock`` beside ``path``, so that
     "is it still as I read it?" and "replace it" happen as one step for every tvo process."""
     lock = path.with_name(f".{path.name}.lock")
-    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:  # never through a link: a planted ``.NAME.lock`` symlink would make us create its target
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK, 0o644)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise ReadOnlyError(f"{lock}: is a symbolic link, not tvo's lock file; not saved") from None
+        raise
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise ReadOnlyError(f"{lock}: is not a regular file, so it cannot be tvo's lock file; not saved")
     try:
         fcntl.flock(fd, fcntl.LOCK_EX)
         yield
@@ -179,7 +202,7 @@ def _replace(path: Path, directory: Path, data: bytes, backup: bool) -> Fingerpr
     temps: list[Path] = []
     try:
         if backup and like is not None:
-            temps.append(_write_temp(directory, bak.name, path.read_bytes(), like))
+            temps.append(_write_temp(directory, bak.name, _existing_bytes(path) or b"", like))
             os.replace(temps[-1], bak)
         temps.append(_write_temp(directory, path.name, data, like))
         os.replace(temps[-1], path)
