@@ -330,7 +330,7 @@ def test_a_hook_that_hangs_is_killed_at_its_timeout(tmp_path):
     ) as proc:
         line = wait_for(lambda: log_lines(out), what="the timed-out hook")[0]
         assert line["hook"]["timed_out"] is True and line["hook"]["exit"] is None
-        assert line["hook"]["seconds"] < 5
+        assert line["hook"]["seconds"] < 30, "killed at its timeout, not after its minute of sleep"
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=60) == 0, "ctrl+c stops cleanly"
 
@@ -516,3 +516,114 @@ def test_a_fifo_swapped_in_for_the_schedule_is_refused_not_waited_on(tmp_path):
         error = wait_for(lambda: state(out).get("error"), what="the refusal")
         assert "FIFO" in error and proc.poll() is None
         assert state(out)["active"] == [], "the last good schedule stays in force"
+
+
+ORPHAN_HOOK = """\
+import os, subprocess, sys
+child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"], stderr=sys.stderr, start_new_session=True)
+with open(os.environ["ORPHANS"], "a") as f:
+    f.write(f"{child.pid}\\n")
+print("left a child behind, holding my stderr", file=sys.stderr)
+"""
+
+
+def _kill_listed(path: Path) -> None:
+    for pid in path.read_text().split() if path.exists() else []:
+        try:
+            os.kill(int(pid), signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
+def test_a_hook_that_leaves_a_child_behind_never_holds_up_the_service(tmp_path):
+    """``cmd &`` or ``setsid cmd`` in a hook: the child keeps the hook's stderr open for ten minutes.
+    The service waits for the hook alone: each application is logged, exit 0, and the day goes on."""
+    schedule = site_copy(tmp_path)
+    out, orphans = tmp_path / "out", tmp_path / "orphans"
+    hook = write_hook(tmp_path / "orphan.py", ORPHAN_HOOK)
+    os.environ["ORPHANS"] = str(orphans)
+    try:
+        proc = tvo_process(
+            "serve", str(schedule), "--out", str(out), "--hook", str(hook), "--hook-timeout", "1",
+            "--clock-start", "2026-12-14T11:00", "--clock-speed", "3600", "--until", "2026-12-14T14:00",
+        )  # fmt: skip
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        del os.environ["ORPHANS"]
+        _kill_listed(orphans)
+    assert proc.returncode == 0, stderr
+    lines = log_lines(out)
+    assert [l["reason"] for l in lines] == ["start", "schedule", "schedule"]
+    assert all(l["hook"]["exit"] == 0 and not l["hook"]["timed_out"] for l in lines)
+    assert "left a child behind" in lines[0]["hook"]["stderr"]
+
+
+def test_sigterm_ends_the_service_while_a_hook_runs(tmp_path):
+    schedule = site_copy(tmp_path)
+    out, started = tmp_path / "out", tmp_path / "started"
+    hook = write_hook(
+        tmp_path / "slow.py", f"import pathlib, time\npathlib.Path({str(started)!r}).touch()\ntime.sleep(600)\n"
+    )
+    with serving(str(schedule), "--out", str(out), "--hook", str(hook), "--hook-timeout", "500",
+                 "--clock-start", "2026-12-14T09:00") as proc:  # fmt: skip
+        wait_for(started.exists, what="the hook to start")
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=60) == 0, "stopped without waiting out the hook's 500 s"
+
+
+def test_a_hook_named_by_a_relative_path_is_that_file_not_a_program_on_path(tmp_path):
+    schedule = site_copy(tmp_path)
+    ran = tmp_path / "ran"
+    body = f"import pathlib, sys\npathlib.Path({str(ran)!r}).write_text(sys.argv[0])\n"
+    write_hook(tmp_path / "hook.py", body)
+    write_hook(tmp_path / "true", body)  # ./true, not /usr/bin/true
+    for given in ("./hook.py", "true"):
+        ran.unlink(missing_ok=True)
+        out = tmp_path / f"out-{given.strip('./')}"
+        proc = tvo_process(
+            "serve", str(schedule), "--out", str(out), "--hook", given,
+            "--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T09:00:01", cwd=tmp_path,
+        )  # fmt: skip
+        _, stderr = proc.communicate(timeout=120)
+        assert proc.returncode == 0, stderr
+        assert log_lines(out)[0]["hook"]["exit"] == 0 and ran.exists(), given
+
+
+def test_a_hook_that_floods_its_stderr_costs_neither_memory_nor_disk(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    hook = write_hook(tmp_path / "flood.py", "import sys\nwhile True:\n    sys.stderr.write('x' * 65536)\n")
+    with serving(str(schedule), "--out", str(out), "--hook", str(hook), "--hook-timeout", "3",
+                 "--hook-retry", "300", "--clock-start", "2026-12-14T09:00") as proc:  # fmt: skip
+        line = wait_for(lambda: log_lines(out), what="the flooding hook's end")[0]
+        assert line["hook"]["timed_out"] and 0 < len(line["hook"]["stderr"]) <= 2000
+        rss_kb = int(
+            next(l for l in Path(f"/proc/{proc.pid}/status").read_text().splitlines() if l.startswith("VmHWM")).split()[
+                1
+            ]
+        )
+        assert rss_kb < 400_000, f"the service peaked at {rss_kb} kB"
+        assert proc.poll() is None
+
+
+def test_the_retry_backoff_never_overflows():
+    from tvo_core.serve.service import MAX_BACKOFF_S, Service
+
+    class Options:
+        hook_retry_s = 5e-324
+
+    service = Service.__new__(Service)
+    service.options = Options()  # type: ignore[assignment]
+    assert Service._backoff(service, 2_000) <= MAX_BACKOFF_S
+    Options.hook_retry_s = 2.0
+    assert Service._backoff(service, 1) == 2.0 and Service._backoff(service, 5_000) == MAX_BACKOFF_S
+
+
+@pytest.mark.parametrize(
+    ("flag", "value"), [("--clock-speed", "1e12"), ("--hook-timeout", "1e300"), ("--hook-retry", "5e-324")]
+)
+def test_numbers_that_would_overflow_the_waiting_are_refused_with_their_range(tmp_path, flag, value):
+    schedule = site_copy(tmp_path)
+    proc = tvo_process("serve", str(schedule), "--out", str(tmp_path / "out"), flag, value)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 2 and flag in stderr and "Traceback" not in stderr

@@ -128,7 +128,8 @@ class Service:
 
     def _backoff(self, attempt: int) -> float:
         """Seconds before retry ``attempt + 1``: ``--hook-retry``, doubling, at most MAX_BACKOFF_S."""
-        return min(MAX_BACKOFF_S, self.options.hook_retry_s * 2.0 ** (attempt - 1))
+        doublings = min(attempt - 1, 64)  # past that the cap holds anyway; 2.0 ** 1024 would overflow
+        return min(MAX_BACKOFF_S, self.options.hook_retry_s * 2.0**doublings)
 
     def _bytes(self) -> tuple[bytes | None, str | None]:
         """The schedule file's bytes, read as every tvo reader reads: a regular file under its cap
@@ -228,7 +229,7 @@ class Service:
         except (OSError, WriteError) as exc:  # the maps or the state beside them (a folder gone)
             backoff = self._backoff(attempt)
             why = f"cannot write the maps into {self.options.out}: {system_reason(exc)}"
-            self.log(f"{why}; retrying in {backoff:.0f} s")
+            self.log(f"{why}; retrying in {backoff:.3g} s")
             applied = Applied(at, ids, reason, following)
             with self.lock:
                 self.last, self.error = applied, why
@@ -237,7 +238,8 @@ class Service:
             return applied
         hook = None
         if self.options.hook is not None:
-            hook = run_hook(self.options.hook, self._hook_env(applied, keepout, effective), self.options.hook_timeout_s)
+            env = self._hook_env(applied, keepout, effective)
+            hook = run_hook(self.options.hook, env, self.options.hook_timeout_s, self.stopping)
             if hook.ok:
                 self._retry = None
             else:
@@ -245,7 +247,7 @@ class Service:
                 self._retry = (time.monotonic() + backoff, attempt + 1)
                 what = "timed out" if hook.timed_out else f"exited {hook.exit}"
                 self.log(
-                    f"hook {what} after {hook.seconds:.1f} s; retrying in {backoff:.0f} s: {hook.stderr.strip()[-200:]}"
+                    f"hook {what} after {hook.seconds:.1f} s; retrying in {backoff:.3g} s: {hook.stderr.strip()[-200:]}"
                 )
         applied = Applied(at, ids, reason, following, hook)
         with self.lock:

@@ -14,11 +14,16 @@ from ...errors import UsageError
 from ...schedules.checking import load_schedule
 from ...schedules.timeparse import iso, parse_when
 from ...serve.http import serve_http
-from ...serve.service import Applied, Clock, ServeOptions, Service
+from ...serve.service import MAX_BACKOFF_S, Applied, Clock, ServeOptions, Service
 from ...serve.watch import Watcher
 from ..clocks import ScaledClock, WallClock
 from ..options import add_grow, add_json, add_nav2, grow_metres
 from ..output import EXIT_OK, Outcome
+
+#: The fastest simulated clock (a year in under a minute) and the longest a hook may run (a day):
+#: beyond them the arithmetic of waiting overflows, and no trial or hook needs more.
+MAX_CLOCK_SPEED = 1e6
+MAX_HOOK_TIMEOUT_S = 86_400.0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -80,11 +85,16 @@ def run(args: argparse.Namespace) -> Outcome:
     schedule_path = Path(args.schedule)
     schedule = load_schedule(schedule_path)  # the usual clean errors, with lines, before anything runs
     tz, now = schedule.tz, args.now
-    if not (math.isfinite(args.clock_speed) and args.clock_speed > 0):
-        raise UsageError(f"--clock-speed must be a positive number, got {args.clock_speed}")
-    for flag, value in (("--hook-timeout", args.hook_timeout), ("--hook-retry", args.hook_retry)):
-        if not (math.isfinite(value) and value > 0):
-            raise UsageError(f"{flag} must be a positive number of seconds, got {value}")
+    if not (math.isfinite(args.clock_speed) and 0 < args.clock_speed <= MAX_CLOCK_SPEED):
+        raise UsageError(
+            f"--clock-speed must be a number above 0 and at most {MAX_CLOCK_SPEED:g}, got {args.clock_speed}"
+        )
+    for flag, value, low, high in (
+        ("--hook-timeout", args.hook_timeout, 0.01, MAX_HOOK_TIMEOUT_S),
+        ("--hook-retry", args.hook_retry, 0.01, MAX_BACKOFF_S),
+    ):
+        if not (math.isfinite(value) and low <= value <= high):
+            raise UsageError(f"{flag} must be from {low:g} to {high:g} seconds, got {value}")
     reference = now or WallClock().now()
     clock: Clock = (
         ScaledClock(parse_when(args.clock_start, tz, reference), args.clock_speed) if args.clock_start else WallClock()
@@ -92,7 +102,7 @@ def run(args: argparse.Namespace) -> Outcome:
     until = parse_when(args.until, tz, clock.now()) if args.until else None
     out = Path(args.out)
     _check_out(out)
-    hook = Path(args.hook) if args.hook else None
+    hook = Path(args.hook).absolute() if args.hook else None  # ./hook.sh stays that file, whatever PATH says
     if hook is not None:
         _check_hook(hook)
     address = parse_address(args.http) if args.http else None
