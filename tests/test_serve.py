@@ -569,6 +569,11 @@ def test_sigterm_ends_the_service_while_a_hook_runs(tmp_path):
         wait_for(started.exists, what="the hook to start")
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=60) == 0, "stopped without waiting out the hook's 500 s"
+        line = log_lines(out)[0]
+        assert line["hook"]["stopped"] is True and line["hook"]["timed_out"] is False
+        assert "runs again at the next start" in proc.stderr.read()
+    leftover = subprocess.run(["pgrep", "-f", str(tmp_path / "slow.py")], capture_output=True, text=True)
+    assert leftover.stdout.strip() == "", "the hook's process group was ended"
 
 
 def test_a_hook_named_by_a_relative_path_is_that_file_not_a_program_on_path(tmp_path):

@@ -28,18 +28,22 @@ class HookResult:
     seconds: float
     stderr: str
     timed_out: bool = False
+    stopped: bool = False  # ended because the service was stopping (it runs again at the next start)
 
     @property
     def ok(self) -> bool:
         return self.exit == 0
 
     def as_json(self) -> dict[str, Any]:
-        return {
+        out: dict[str, Any] = {
             "exit": self.exit,
             "seconds": round(self.seconds, 3),
             "stderr": self.stderr,
             "timed_out": self.timed_out,
         }
+        if self.stopped:
+            out["stopped"] = True
+        return out
 
 
 def system_reason(exc: Exception) -> object:
@@ -97,7 +101,8 @@ def run_hook(hook: Path, env: dict[str, str], timeout_s: float, stop: threading.
             proc.wait()
         tail = _tail(err)
     if code is None:
-        return HookResult(None, time.monotonic() - t0, tail, timed_out=True)
+        stopped = stop is not None and stop.is_set() and time.monotonic() < deadline
+        return HookResult(None, time.monotonic() - t0, tail, timed_out=not stopped, stopped=stopped)
     return HookResult(code, time.monotonic() - t0, tail)
 
 

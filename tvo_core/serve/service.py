@@ -242,6 +242,9 @@ class Service:
             hook = run_hook(self.options.hook, env, self.options.hook_timeout_s, self.stopping)
             if hook.ok:
                 self._retry = None
+            elif hook.stopped:
+                self._retry = None
+                self.log("hook ended with the service; not told, so it runs again at the next start")
             else:
                 backoff = self._backoff(attempt)
                 self._retry = (time.monotonic() + backoff, attempt + 1)
