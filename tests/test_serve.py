@@ -632,3 +632,50 @@ def test_numbers_that_would_overflow_the_waiting_are_refused_with_their_range(tm
     proc = tvo_process("serve", str(schedule), "--out", str(tmp_path / "out"), flag, value)
     _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 2 and flag in stderr and "Traceback" not in stderr
+
+
+METRE_POLYGON = """\
+  - id: lobby
+    polygon: [["5m", "5m"], ["8m", "5m"], ["8m", "8m"], ["5m", "8m"]]   # corners in metres
+    windows:
+      - always: true
+"""
+
+
+def test_a_schedule_with_corners_in_metres_starts_and_its_timeline_reads(tmp_path):
+    """The map is loaded before the schedule is checked, so metres can be turned into cells."""
+    schedule = site_copy(tmp_path)
+    schedule.write_text(schedule.read_text().rstrip() + "\n" + METRE_POLYGON)
+    out = tmp_path / "out"
+    proc = tvo_process(
+        "serve", str(schedule), "--out", str(out), "--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T09:00:01"
+    )
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0, stderr
+    assert log_lines(out)[0]["active"] == ["lobby"]
+    timeline = subprocess.run(
+        [sys.executable, "-m", "tvo_tui.launcher", "timeline", str(schedule), "--from", "2026-12-14T09:00", "--json"],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert timeline.returncode == 0, timeline.stderr
+    assert json.loads(timeline.stdout)["intervals"][0]["active"] == ["lobby"]
+
+
+@pytest.mark.parametrize(
+    ("content", "said"),
+    [
+        ("version: 1\nclosures: [\n", "YAML does not parse"),
+        ("- just\n- a list\n", "not a tvo schedule"),
+        ("", "not a tvo schedule"),
+        ("version: 1\ntimezone: UTC\n\tclosures: []\n", "YAML does not parse"),
+    ],
+)
+def test_a_broken_edit_is_refused_with_what_is_wrong_not_a_missing_map(tmp_path, content, said):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    with serving(str(schedule), "--out", str(out), "--clock-start", "2026-12-14T09:00") as proc:
+        wait_for(lambda: state(out).get("pid") == proc.pid, what="the start")
+        schedule.write_text(content)
+        error = wait_for(lambda: state(out).get("error"), what="the refusal")
+        assert said in error and "names no map" not in error, error
+        assert proc.poll() is None

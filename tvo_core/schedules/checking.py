@@ -451,9 +451,15 @@ def declared(path: str | os.PathLike) -> Declared:
     (the map is loaded by those rules before the closures can be checked against it)."""
     path = Path(path)
     try:
-        doc, problems = parse_text(path, read_regular(path, MAX_SCHEDULE_BYTES), hand_over=True)
+        data = read_regular(path, MAX_SCHEDULE_BYTES)
     except ReadError:
         return Declared()
+    return declared_in(path, data)
+
+
+def declared_in(path: Path, data: bytes) -> Declared:
+    """:func:`declared` for the bytes ``data`` of the file at ``path`` (read once by the caller)."""
+    doc, problems = parse_text(path, data, hand_over=True)
     if not isinstance(doc, CommentedMap) or problems:
         return Declared()
     value, rules = doc.get("map"), doc.get("nav2")

@@ -38,7 +38,7 @@ from ..nav2.masks import effective_map, keepout_mask
 from ..nav2.publish import publish
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from ..safe_write import atomic_write
-from ..schedules.checking import check_text, declared
+from ..schedules.checking import check_text, declared_in
 from ..schedules.closure import Closure
 from ..schedules.schedule import Schedule
 from ..schedules.timeline import active, next_change, timeline
@@ -147,11 +147,13 @@ class Service:
             data, why = self._bytes()
             if data is None:
                 return None, why
-        said = declared(path)
+        said = declared_in(path, data)
         map_path = self.options.map_path or said.map_path
         rules = self.options.nav2 or said.nav2 or DEFAULT_RULES
-        if map_path is None:
-            return None, f"{path}: the schedule names no map; pass --map"
+        if map_path is None:  # a file that does not parse names no map either: say what is wrong with it
+            _, _, problems = check_text(path, data)
+            errors = [str(p) for p in problems if p.severity == "error"]
+            return None, "; ".join(errors) or f"{path}: the schedule names no map; pass --map"
         try:
             grid = self.loaded.grid if self._same_map(map_path, rules) else load_map(map_path, rules=rules)
         except TvoError as exc:

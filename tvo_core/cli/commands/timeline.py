@@ -3,12 +3,32 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
-from ...schedules.checking import load_schedule
+from ...errors import TvoError
+from ...schedules.checking import declared, load_schedule
 from ...schedules.timeline import timeline
 from ...schedules.timeparse import iso
 from ..options import TIME_HELP, add_json, span
 from ..output import Outcome
+
+if TYPE_CHECKING:
+    from ...maps.grid import OccupancyGrid
+
+
+def _declared_grid(args: argparse.Namespace) -> OccupancyGrid | None:
+    """The schedule's own map, which polygon corners in metres need; None when it names none or it
+    cannot be loaded (a timeline of rects needs no map, and says nothing of one)."""
+    said = declared(args.schedule)
+    if said.map_path is None:
+        return None
+    from ...maps.mapio import load_map  # only where a map is named
+    from ...maps.nav2_rules import DEFAULT_RULES
+
+    try:
+        return load_map(said.map_path, rules=said.nav2 or DEFAULT_RULES)
+    except TvoError:
+        return None
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,7 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> Outcome:
-    schedule = load_schedule(args.schedule, now=args.now)
+    schedule = load_schedule(args.schedule, grid=_declared_grid(args), now=args.now)
     t0, t1 = span(args.t_from, args.t_to, schedule.tz, args.now)
     segments = timeline(schedule.closures, t0, t1, schedule.tz)
     # Each boundary ends one interval and starts the next: written once, used twice.
