@@ -7,7 +7,6 @@ Every loop is bounded in time; every process is killed at the end whatever happe
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import json
 import os
 import shutil
@@ -29,6 +28,7 @@ from tvo_core.errors import MapError
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.mapio import load_map, load_map_meta, read_map_yaml, save_map
 from tvo_core.nav2.masks import closure_cells
+from tvo_core.nav2.publish import published_name
 from tvo_core.schedules.checking import load_schedule
 
 from .console_helpers import site_copy
@@ -263,10 +263,10 @@ def test_a_reader_never_sees_a_torn_or_mismatched_pair(tmp_path):
                 except MapError as exc:
                     failures.append(str(exc))
                     continue
-                digest = hashlib.sha256(grid.data.tobytes()).hexdigest()[:16]
-                if Path(meta.image).name != f"{name}-{digest}.pgm":
-                    failures.append(f"{meta.image} holds cells hashing to {digest}")
-                seen.add(digest)
+                promised = published_name(grid, name)  # the name these cells are published under
+                if Path(meta.image).name != promised:
+                    failures.append(f"{meta.image} holds the cells of {promised}")
+                seen.add(promised)
                 reads += 1
     transitions = len(log_lines(out))
     assert failures == []
@@ -679,3 +679,37 @@ def test_a_broken_edit_is_refused_with_what_is_wrong_not_a_missing_map(tmp_path,
         error = wait_for(lambda: state(out).get("error"), what="the refusal")
         assert said in error and "names no map" not in error, error
         assert proc.poll() is None
+
+
+def _plain_site(tmp_path: Path, shape: tuple[int, int], resolution: float) -> Path:
+    save_map(OccupancyGrid(np.zeros(shape, np.int8), resolution), tmp_path / "site")
+    schedule = tmp_path / "site.schedule.yaml"
+    if not schedule.exists():
+        schedule.write_text("version: 1\ntimezone: UTC\nmap: site.yaml\nclosures: []\n")
+    return schedule
+
+
+def test_a_map_rewritten_in_place_is_read_again_at_the_next_edit(tmp_path):
+    schedule = _plain_site(tmp_path, (120, 160), 0.05)
+    out = tmp_path / "out"
+    with serving(str(schedule), "--out", str(out), "--clock-start", "2026-12-14T09:00") as proc:
+        wait_for(lambda: state(out).get("pid") == proc.pid, what="the start")
+        _plain_site(tmp_path, (150, 200), 0.025)  # the same file name, another map
+        schedule.write_text(schedule.read_text() + "# an edit\n")
+        wait_for(lambda: [l for l in log_lines(out) if l["reason"] == "edit"], what="the edit")
+        mask = load_map(out / "keepout.yaml")
+        assert mask.shape == (150, 200) and mask.resolution == 0.025
+        assert proc.poll() is None
+
+
+def test_a_restart_on_a_map_of_another_shape_names_an_image_of_that_shape(tmp_path):
+    """Nothing active on either map: the cells are all unknown, but the images differ in size."""
+    schedule = _plain_site(tmp_path, (120, 160), 0.05)
+    out = tmp_path / "out"
+    until = ("--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T09:00:01")
+    for shape in ((120, 160), (160, 120)):
+        _plain_site(tmp_path, shape, 0.05)
+        proc = tvo_process("serve", str(schedule), "--out", str(out), *until)
+        _, stderr = proc.communicate(timeout=120)
+        assert proc.returncode == 0, stderr
+        assert load_map(out / "keepout.yaml").shape == shape

@@ -386,14 +386,19 @@ def grid_to_pgm_pixels(cells: np.ndarray) -> np.ndarray:
     return pixels
 
 
-def encode_map(grid: OccupancyGrid, image_name: str) -> tuple[str, bytes]:
-    """The ``map_server`` YAML (naming ``image_name``) and the PGM bytes of a trinary map."""
+def encode_pgm(grid: OccupancyGrid) -> bytes:
+    """The PGM bytes of a trinary map (header and pixels), as map_saver writes them."""
     from PIL import Image
 
     buffer = io.BytesIO()
     Image.fromarray(grid_to_pgm_pixels(grid.data), mode="L").save(buffer, format="PPM")
+    return buffer.getvalue()
+
+
+def map_yaml(grid: OccupancyGrid, image_name: str) -> str:
+    """The ``map_server`` YAML of a trinary map whose image is ``image_name``."""
     ox, oy, yaw = grid.origin
-    meta = (
+    return (
         f"image: {image_name}\n"
         f"mode: trinary\n"
         f"resolution: {grid.resolution!r}\n"
@@ -402,7 +407,11 @@ def encode_map(grid: OccupancyGrid, image_name: str) -> tuple[str, bytes]:
         f"occupied_thresh: {SAVE_OCCUPIED_THRESH}\n"
         f"free_thresh: {SAVE_FREE_THRESH}\n"
     )
-    return meta, buffer.getvalue()
+
+
+def encode_map(grid: OccupancyGrid, image_name: str) -> tuple[str, bytes]:
+    """The ``map_server`` YAML (naming ``image_name``) and the PGM bytes of a trinary map."""
+    return map_yaml(grid, image_name), encode_pgm(grid)
 
 
 def save_map(grid: OccupancyGrid, prefix: str | os.PathLike) -> tuple[Path, Path]:

@@ -32,10 +32,10 @@ from typing import Any, Protocol
 
 from ..errors import ReadError, TvoError, WriteError
 from ..maps.grid import OccupancyGrid
-from ..maps.mapio import load_map
+from ..maps.mapio import load_map, read_map_yaml
 from ..maps.nav2_rules import DEFAULT_RULES, Rules
 from ..nav2.masks import effective_map, keepout_mask
-from ..nav2.publish import publish
+from ..nav2.publish import publish, published_name
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from ..safe_write import atomic_write
 from ..schedules.checking import check_text, declared_in
@@ -99,6 +99,18 @@ class _Loaded:
     grid: OccupancyGrid
     sha256: str
     rules: Rules = DEFAULT_RULES
+    map_stamp: tuple[int, ...] | None = None  # the map's YAML and image as they were when read
+
+
+def map_stamp(map_path: Path) -> tuple[int, ...] | None:
+    """Size, modification time and inode of the map's YAML and of its image: a map rewritten in
+    place or replaced by another file is read again, whatever its name. None: it does not read."""
+    try:
+        meta = read_map_yaml(map_path)
+        files = [os.stat(map_path), os.stat(meta.image)]
+    except (OSError, TvoError):
+        return None
+    return tuple(v for f in files for v in (f.st_size, f.st_mtime_ns, f.st_ino, f.st_dev))
 
 
 class Service:
@@ -155,18 +167,26 @@ class Service:
             errors = [str(p) for p in problems if p.severity == "error"]
             return None, "; ".join(errors) or f"{path}: the schedule names no map; pass --map"
         try:
-            grid = self.loaded.grid if self._same_map(map_path, rules) else load_map(map_path, rules=rules)
+            stamp = map_stamp(map_path)
+            same = self._same_map(map_path, rules, stamp)
+            grid = self.loaded.grid if same else load_map(map_path, rules=rules)
         except TvoError as exc:
             return None, str(exc)
         schedule, _, problems = check_text(path, data, grid=grid)
         if schedule is None:
             errors = [str(p) for p in problems if p.severity == "error"]
             return None, "; ".join(errors) or f"{path}: not a valid schedule"
-        return _Loaded(schedule, grid, file_sha256(data), rules), None
+        return _Loaded(schedule, grid, file_sha256(data), rules, stamp), None
 
-    def _same_map(self, map_path: Path, rules: Rules) -> bool:
+    def _same_map(self, map_path: Path, rules: Rules, stamp: tuple[int, ...] | None) -> bool:
         loaded = getattr(self, "loaded", None)
-        return loaded is not None and loaded.grid.source == str(map_path) and loaded.rules == rules
+        return (
+            loaded is not None
+            and stamp is not None
+            and loaded.map_stamp == stamp
+            and loaded.grid.source == str(map_path)
+            and loaded.rules == rules
+        )
 
     def _load_or_raise(self) -> _Loaded:
         loaded, why = self._read()
@@ -335,7 +355,12 @@ class Service:
         logged = last is not None and last.get("at") == iso(at, tz) and last.get("active") == list(ids)
         told = self.options.hook is None or (last is not None and (last.get("hook") or {}).get("exit") == 0)
         files = (out / image).is_file() and (not self.options.effective or (out / "effective.yaml").is_file())
-        return same and logged and told and files
+        return same and logged and told and files and image == self._keepout_name(ids)
+
+    def _keepout_name(self, ids: tuple[str, ...]) -> str:
+        """The keepout image these closures give on the map loaded now."""
+        on = [c for c in self.closures if c.id in ids]
+        return published_name(keepout_mask(self.loaded.grid, on, grow_m=self.options.grow_m), "keepout")
 
     # -- the loop ---------------------------------------------------------------------------------
 
