@@ -12,6 +12,7 @@ import os
 import shutil
 import signal
 import socket
+import struct
 import subprocess
 import sys
 import textwrap
@@ -357,7 +358,10 @@ def test_http_serves_read_only_json(tmp_path):
         assert get("/healthz")["ok"] is True
         current = get("/state")
         assert current["active"] == ["cafeteria"] and current["at"] == "2026-12-14T11:30:00+09:00"
-        assert current == {**state(out), "pid": current["pid"]}
+        assert {k: v for k, v in current.items() if k != "now"} == {
+            k: v for k, v in state(out).items() if k != "now"
+        }  # the same state; "now" is each one's own moment
+        assert current["now"].startswith("2026-12-14T12:0")
         intervals = get("/timeline?hours=24")["intervals"]
         assert intervals[0]["active"] == ["cafeteria"] and intervals[1]["active"] == []
         assert intervals[1]["start"] == "2026-12-14T13:30:00+09:00"
@@ -713,3 +717,74 @@ def test_a_restart_on_a_map_of_another_shape_names_an_image_of_that_shape(tmp_pa
         _, stderr = proc.communicate(timeout=120)
         assert proc.returncode == 0, stderr
         assert load_map(out / "keepout.yaml").shape == shape
+
+
+ALWAYS = """\
+version: 1
+timezone: Europe/Berlin
+map: site.yaml
+closures:
+  - id: ward
+    rect: [10, 10, 40, 30]
+    windows:
+      - always: true
+"""
+
+
+def test_a_state_older_than_any_look_back_is_resumed_not_applied_again(tmp_path):
+    schedule = _plain_site(tmp_path, (60, 80), 0.05)
+    schedule.write_text(ALWAYS)
+    out = tmp_path / "out"
+    runs = []
+    for start in ("2026-12-14T09:00", "2026-12-20T09:00"):  # a restart a week later: the same state
+        proc = tvo_process("serve", str(schedule), "--out", str(out), "--clock-start", start, "--until", start + ":01")
+        _, stderr = proc.communicate(timeout=120)
+        assert proc.returncode == 0, stderr
+        runs.append(stderr)
+    assert [l["reason"] for l in log_lines(out)] == ["start"], "one application, not one per restart"
+    assert "resumed" in runs[1] and "+01:00" in runs[1], "said in the schedule's zone"
+
+
+@pytest.mark.parametrize(("state_text", "log_text"), [("[]", None), ("null", None), (None, "[]\n"), ('"x"', "7\n")])
+def test_a_state_file_of_the_wrong_shape_is_applied_afresh(tmp_path, state_text, log_text):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    start = ("--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T09:00:01")
+    proc = tvo_process("serve", str(schedule), "--out", str(out), *start)
+    assert proc.communicate(timeout=120) and proc.returncode == 0
+    if state_text is not None:
+        (out / "state.json").write_text(state_text)
+    if log_text is not None:
+        (out / "applied.jsonl").write_text(log_text)
+    proc = tvo_process("serve", str(schedule), "--out", str(out), *start)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0 and "Traceback" not in stderr, stderr
+    assert log_lines(out)[-1]["reason"] == "restart" and state(out)["active"] == []
+
+
+def test_until_before_the_clock_start_is_refused(tmp_path):
+    schedule = site_copy(tmp_path)
+    proc = tvo_process("serve", str(schedule), "--out", str(tmp_path / "out"),
+                       "--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T08:00")  # fmt: skip
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 2 and "--until" in stderr and "not after" in stderr
+    assert not (tmp_path / "out" / "applied.jsonl").exists(), "nothing applied"
+
+
+def test_clients_that_hang_up_early_leave_no_traceback_and_a_public_address_is_said(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    port = _free_port()
+    with serving(
+        str(schedule), "--out", str(out), "--http", f"0.0.0.0:{port}", "--clock-start", "2026-12-14T12:00"
+    ) as proc:
+        wait_for(lambda: _reachable(f"http://127.0.0.1:{port}/healthz"), what="the http server")
+        for _ in range(20):  # ask for a month of timeline, then hang up at once
+            with socket.create_connection(("127.0.0.1", port)) as conn:
+                conn.sendall(b"GET /timeline?hours=744 HTTP/1.1\r\nHost: x\r\n\r\n")
+                conn.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))  # a reset
+        assert _reachable(f"http://127.0.0.1:{port}/healthz")
+        os.killpg(proc.pid, signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=60)
+    assert "Traceback" not in stderr and "BrokenPipe" not in stderr
+    assert "anyone who can reach it" in stderr

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import threading
 from datetime import timedelta
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -23,11 +24,14 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
     class Handler(BaseHTTPRequestHandler):
         def _send(self, status: int, payload: Any) -> None:
             body = json.dumps(payload, indent=2).encode("utf-8") + b"\n"
-            self.send_response(status)
-            self.send_header("Content-Type", "application/json")
-            self.send_header("Content-Length", str(len(body)))
-            self.end_headers()
-            self.wfile.write(body)
+            try:
+                self.send_response(status)
+                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Length", str(len(body)))
+                self.end_headers()
+                self.wfile.write(body)
+            except ConnectionError:
+                pass  # the client went away before reading its answer: nothing to say to anyone
 
         def do_GET(self) -> None:  # noqa: N802 - http.server's name
             url = urlparse(self.path)
@@ -69,8 +73,15 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
         def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - quiet; the service logs its own
             pass
 
+    class Server(ThreadingHTTPServer):
+        daemon_threads = True
+
+        def handle_error(self, request: Any, client_address: Any) -> None:
+            if not isinstance(sys.exc_info()[1], ConnectionError):  # a client gone is no error of ours
+                super().handle_error(request, client_address)
+
     try:
-        server = ThreadingHTTPServer(address, Handler)
+        server = Server(address, Handler)
     except OSError as exc:
         raise UsageError(f"--http {address[0]}:{address[1]}: cannot listen: {exc.strerror or exc}") from None
     threading.Thread(target=server.serve_forever, name="tvo-http", daemon=True).start()

@@ -26,11 +26,11 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from datetime import datetime, timedelta
+from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Any, Protocol
 
-from ..errors import ReadError, TvoError, WriteError
+from ..errors import HorizonError, ReadError, TvoError, WriteError
 from ..maps.grid import OccupancyGrid
 from ..maps.mapio import load_map, read_map_yaml
 from ..maps.nav2_rules import DEFAULT_RULES, Rules
@@ -47,7 +47,10 @@ from .hook import HookResult, run_hook, system_reason
 
 #: How far back the service looks for the instant the current state began (for ``at``): an hour
 #: first, then further, so a minutely schedule costs as little as a daily one.
-LOOKBACKS = (timedelta(hours=1), timedelta(days=1), timedelta(days=8))
+LOOKBACKS = (timedelta(hours=1), timedelta(days=1), timedelta(days=8), timedelta(days=400), timedelta(days=3660))
+#: When nothing changed within the longest look-back (an ``always`` closure), the state is said
+#: to hold since this instant: the same at every restart, so a restart finds it applied already.
+SINCE_EVER = datetime(2000, 1, 1, tzinfo=timezone.utc)
 #: Hook retries wait ``hook_retry_s``, then twice as long each time, at most this long.
 MAX_BACKOFF_S = 300.0
 
@@ -203,12 +206,17 @@ class Service:
     def state_at(self, now: datetime) -> tuple[datetime, tuple[str, ...], datetime | None]:
         """(when the current state began, the active ids, the next change), at ``now``."""
         tz = self.loaded.schedule.tz
-        began = now
+        began = min(now, SINCE_EVER)
         for span in LOOKBACKS:
-            segments = timeline(self.closures, now - span, now + timedelta(microseconds=1), tz)
+            try:
+                segments = timeline(self.closures, now - span, now + timedelta(microseconds=1), tz)
+            except HorizonError:  # windows too dense to walk that far back: they changed recently
+                break
             if segments and segments[-1].start > now - span:
                 began = segments[-1].start
                 break
+        else:
+            began = min(now, SINCE_EVER)
         ids = tuple(c.id for c in active(self.closures, now, tz))
         return began, ids, next_change(self.closures, now, tz)
 
@@ -307,6 +315,7 @@ class Service:
             last, error, loaded = self.last, self.error, self.loaded
         tz = loaded.schedule.tz
         return {
+            "now": iso(self.clock.now(), tz),
             "at": iso(last.at, tz) if last else None,
             "active": list(last.active) if last else [],
             "next_change": iso(last.next_change, tz) if last and last.next_change else None,
@@ -346,6 +355,8 @@ class Service:
             image = (out / "keepout.yaml").read_text(encoding="utf-8").split("image:", 1)[1].split()[0]
         except (OSError, ValueError, IndexError):
             return False
+        if not isinstance(state, dict) or not isinstance(last, dict) or not isinstance(state.get("schedule"), dict):
+            return False  # not what this service writes (a [], a null, a hand edit): apply afresh
         tz = self.loaded.schedule.tz
         same = (
             state.get("at") == iso(at, tz)
@@ -353,7 +364,8 @@ class Service:
             and (state.get("schedule") or {}).get("sha256") == self.loaded.sha256
         )
         logged = last is not None and last.get("at") == iso(at, tz) and last.get("active") == list(ids)
-        told = self.options.hook is None or (last is not None and (last.get("hook") or {}).get("exit") == 0)
+        hook = last.get("hook")
+        told = self.options.hook is None or (isinstance(hook, dict) and hook.get("exit") == 0)
         files = (out / image).is_file() and (not self.options.effective or (out / "effective.yaml").is_file())
         return same and logged and told and files and image == self._keepout_name(ids)
 
@@ -374,7 +386,8 @@ class Service:
                 with self.lock:
                     self.last = Applied(began, ids, "restart", following)
                 self._record_state()
-                self.log(f"resumed: {', '.join(ids) or 'nothing'} closed since {iso(began)} was applied already")
+                since = iso(began, self.loaded.schedule.tz)
+                self.log(f"resumed: {', '.join(ids) or 'nothing'} closed since {since} was applied already")
                 return
             self.apply(began, ids, following, "restart")
         else:

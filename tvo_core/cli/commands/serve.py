@@ -23,6 +23,7 @@ from ..output import EXIT_OK, Outcome
 #: The fastest simulated clock (a year in under a minute) and the longest a hook may run (a day):
 #: beyond them the arithmetic of waiting overflows, and no trial or hook needs more.
 MAX_CLOCK_SPEED = 1e6
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
 MAX_HOOK_TIMEOUT_S = 86_400.0
 
 
@@ -104,12 +105,21 @@ def run(args: argparse.Namespace) -> Outcome:
         ScaledClock(parse_when(args.clock_start, tz, reference), args.clock_speed) if args.clock_start else WallClock()
     )
     until = parse_when(args.until, tz, clock.now()) if args.until else None
+    if until is not None and until <= clock.now():
+        raise UsageError(
+            f"--until {args.until} is not after the clock's start ({iso(clock.now(), tz)}): nothing to serve"
+        )
     out = Path(args.out)
     _check_out(out)
     hook = Path(args.hook).absolute() if args.hook else None  # ./hook.sh stays that file, whatever PATH says
     if hook is not None:
         _check_hook(hook)
     address = parse_address(args.http) if args.http else None
+    if address is not None and address[0] not in LOOPBACK:
+        print(
+            f"tvo serve: --http on {address[0]}: anyone who can reach it can read the state and timeline",
+            file=sys.stderr,
+        )
     options = ServeOptions(
         schedule_path,
         out,
