@@ -8,6 +8,8 @@ import os
 import signal
 import time
 
+import pytest
+
 from tvo_core.maps.geometry import Rect
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.windows import AlwaysWindow
@@ -51,3 +53,44 @@ async def test_the_console_shows_the_service_and_a_save_reaches_it(tmp_path):
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
         proc.communicate(timeout=60)
+
+
+@pytest.mark.parametrize(
+    "content",
+    [
+        '{"schedule": "a string", "pid": 1}',
+        "[]",
+        '{"schedule": {"path": 7}}',
+        '{"schedule": {"path": "%s"}, "active": "cafeteria"}',
+        '{"schedule": {"path": "%s"}, "hook": [1]}',
+        '{"schedule": {"path": "%s"}, "at": 12}',
+    ],
+)
+def test_a_state_file_of_another_shape_beside_the_schedule_is_not_a_service(tmp_path, content):
+    """The console reads it every two seconds: a hand-made or damaged one must not kill it."""
+    from tvo_core.serve.status import find_service
+
+    schedule = tmp_path / "s.yaml"
+    schedule.write_text("version: 1\nclosures: []\n")
+    (tmp_path / "state.json").write_text(content.replace("%s", str(schedule.resolve())))
+    assert find_service(schedule) is None
+
+
+def test_a_fifo_named_state_json_does_not_hang_the_console(tmp_path):
+    import threading
+
+    from tvo_core.serve.status import find_service
+
+    schedule = tmp_path / "s.yaml"
+    schedule.write_text("version: 1\nclosures: []\n")
+    os.mkfifo(tmp_path / "state.json")
+    answer: list = []
+    thread = threading.Thread(target=lambda: answer.append(find_service(schedule)), daemon=True)
+    thread.start()
+    thread.join(60)  # a hang-stopper; it answers at once
+    assert not thread.is_alive() and answer == [None]
+    (tmp_path / "out").mkdir()
+    good = {"schedule": {"path": str(schedule.resolve()), "sha256": "x"}, "active": ["a"], "at": None, "pid": 1}
+    (tmp_path / "out" / "state.json").write_text(json.dumps(good))
+    found = find_service(schedule)
+    assert found is not None and found.state["active"] == ["a"]
