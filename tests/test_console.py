@@ -898,3 +898,28 @@ async def test_a_site_with_many_closures_keeps_the_route_and_cut_off_lanes_on_th
         assert names[0] == "cafeteria", "the active closure first"
         assert names[-3:] == ["+ 17 more", "cut off", "route"]
         assert len(lines) <= app.main_screen.query_one(Timeline).size.height
+
+
+async def test_a_place_named_like_markup_is_found_by_the_palette_without_a_crash(tmp_path):
+    """The operator's words are data: a place named "[/b]" is listed, matched and used."""
+    from textual.command import CommandPalette
+
+    schedule = site_copy(tmp_path)
+    text = schedule.read_text().replace("  S: [499, 82]", '  "[/b]": [760, 1187]\n  S: [499, 82]', 1)
+    assert text != schedule.read_text(), "the shipped schedule has places"
+    schedule.write_text(text)
+    app = demo_app(9, schedule=schedule)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        await pilot.press("ctrl+p")
+        await until(pilot, lambda: isinstance(app.screen, CommandPalette))
+        await pilot.press(*"start at place [/b]")
+
+        def offered() -> list[str]:
+            options = app.screen.query_one("CommandList")
+            return [str(options.get_option_at_index(i).prompt) for i in range(options.option_count)]
+
+        await until(pilot, lambda: "Start at place [/b]" in offered())
+        await pilot.press("enter")
+        await settle(pilot)
+        assert app.main_screen.session.start == (760, 1187)

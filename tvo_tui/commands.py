@@ -6,6 +6,8 @@ from collections.abc import Callable
 from functools import partial
 
 from textual.command import DiscoveryHit, Hit, Hits, Provider
+from textual.content import Content
+from textual.fuzzy import Matcher
 
 Entry = tuple[str, Callable[[], object]]
 
@@ -39,11 +41,22 @@ class ConsoleCommands(Provider):
 
     async def discover(self) -> Hits:
         for text, callback in self._entries():
-            yield DiscoveryHit(text, callback)
+            yield DiscoveryHit(Content(text), callback, text=text)  # plain: a place may be named "[/b]"
 
     async def search(self, query: str) -> Hits:
         matcher = self.matcher(query)
         for text, callback in self._entries():
             score = matcher.match(text)
             if score > 0:
-                yield Hit(score, matcher.highlight(text), callback)
+                yield Hit(score, _highlighted(matcher, text), callback, text=text)
+
+
+def _highlighted(matcher: Matcher, text: str) -> Content:
+    """``matcher.highlight`` on plain text: Textual's reads the text as markup, and a place's name
+    is the operator's, brackets and all."""
+    content = Content(text)
+    _, offsets = matcher.fuzzy_search.match(matcher.query, text)
+    for offset in offsets:
+        if not text[offset].isspace():
+            content = content.stylize(matcher.match_style, offset, offset + 1)
+    return content
