@@ -67,9 +67,27 @@ def test_plan_json_and_exit_codes(tmp_path):
 
 def test_radius_inflation_closes_the_gap(tmp_path):
     path = small_map(tmp_path)
-    out = run_tvo("plan", str(path), "--start", "2,2", "--goal", "22,2", "--radius", "0.6")
+    out = run_tvo("plan", str(path), "--start", "7,8", "--goal", "23,8", "--radius", "0.3")  # the gap is 5 rows
     assert out.returncode == 1
     assert "not connected" in out.stderr
+
+
+def test_the_body_never_leaves_the_map(tmp_path):
+    """Beyond the map's edge nothing is known: a robot's disc may not reach past it (Nav2's
+    footprint checks count a cell off the costmap as lethal). A map one pixel high admits no
+    robot with a body; the point robot still plans."""
+    pixels = np.full((1, 40), 254, np.uint8)
+    Image.fromarray(pixels).save(tmp_path / "strip.pgm")
+    (tmp_path / "strip.yaml").write_text(
+        "image: strip.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    plan = ("plan", str(tmp_path / "strip.yaml"), "--start", "2,0", "--goal", "37,0")
+    assert run_tvo(*plan).returncode == 0
+    body = run_tvo(*plan, "--robot", "turtlebot")
+    assert body.returncode == 1 and "map's edge" in body.stderr
+    near_edge = run_tvo("plan", str(small_map(tmp_path)), "--start", "2,2", "--goal", "7,8", "--radius", "0.3")
+    assert near_edge.returncode == 1 and "start (2, 2) is too close" in near_edge.stderr
 
 
 def test_bad_input_exits_2_without_traceback(tmp_path):

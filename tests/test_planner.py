@@ -12,7 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tvo_core.errors import NoPathError
-from tvo_core.planning.planner import inflate, path_length, plan
+from tvo_core.planning.footprint import inflate
+from tvo_core.planning.planner import path_length, plan
 
 from .helpers import blocked_from, brute_dijkstra, find, fuzz_examples
 from .references import jump_table_eager

@@ -42,6 +42,17 @@ def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
     return _dilate_disc(around, radius_cells)
 
 
+def inflate_walls(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
+    """:func:`inflate` for a whole map, beyond whose edge nothing is known: the cells within
+    ``radius_cells`` of the edge are blocked as if a wall ran round it (as Nav2's footprint checks
+    count a footprint cell off the costmap as lethal), so no part of the body leaves the map."""
+    if radius_cells <= 0:
+        return blocked.copy()
+    framed = np.ones((blocked.shape[0] + 2, blocked.shape[1] + 2), bool)
+    framed[1:-1, 1:-1] = blocked
+    return inflate(framed, radius_cells)[1:-1, 1:-1]
+
+
 def _dilate_3x3(cells: np.ndarray) -> np.ndarray:
     """Every cell next to (or on) a set one, the eight neighbours included: rows, then columns."""
     across = cells.copy()
@@ -213,5 +224,5 @@ class BodyGrid:
         walls = self.walls()
         with self._lock:
             if self._base is None:
-                self._base = inflate(walls, self.radius_cells)
+                self._base = inflate_walls(walls, self.radius_cells)
             return self._base

@@ -19,7 +19,7 @@ import numpy as np
 from ..errors import NoPathError
 from ..maps.grid import OccupancyGrid
 from . import _compiled
-from .footprint import inflate
+from .footprint import inflate_walls
 
 SQRT2 = math.sqrt(2.0)
 #: Open-list entries to start with: two per cell, at most 64 M. ``np.empty`` is lazy, so only
@@ -250,7 +250,7 @@ def blocked_for(grid: OccupancyGrid, *, radius_m: float = 0.0, allow_unknown: bo
     """The cells where a robot of ``radius_m`` may not put its centre on ``grid`` (see footprint)."""
     blocked = grid.blocked(allow_unknown=allow_unknown)
     if radius_m > 0:
-        blocked = inflate(blocked, radius_m / grid.resolution)
+        blocked = inflate_walls(blocked, radius_m / grid.resolution)
     return blocked
 
 
@@ -275,4 +275,6 @@ def explain_endpoint(
         raise NoPathError(f"{which} {_describe(point)} is on an occupied cell")
     if value < 0 and not allow_unknown:
         raise NoPathError(f"{which} {_describe(point)} is on an unknown cell{unknown_hint}")
-    raise NoPathError(f"{which} {_describe(point)} is too close to an obstacle for the robot's radius")
+    raise NoPathError(
+        f"{which} {_describe(point)} is too close to an obstacle or the map's edge for the robot's radius"
+    )

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..errors import NoPathError
 from ..maps.grid import OccupancyGrid
-from ..planning.footprint import blocks, inflate
+from ..planning.footprint import blocks, inflate_walls
 from ..planning.planner import Planner, Point, plan
 from ..planning.sight import visible, waypoints
 from ..planning.with_closures import closed, connects, to_blame
@@ -98,7 +98,7 @@ class Mission:
         self.robot = robot
         self.walls = grid.blocked()
         self.radius = robot.planning_radius / grid.resolution
-        self.safe_walls = inflate(self.walls, self.radius)
+        self.safe_walls = inflate_walls(self.walls, self.radius)
 
     def safe_grid(self, active_set: Sequence[Closure]) -> np.ndarray:
         return closed(self.safe_walls, active_set, self.radius)
@@ -118,7 +118,7 @@ class Mission:
                     f"the goal is inside active closure {', '.join(repr(c) for c in covering)}",
                     blocking=tuple(covering),
                 )
-            raise NoPathError("the goal is too close to an obstacle for the robot's radius")
+            raise NoPathError("the goal is too close to an obstacle or the map's edge for the robot's radius")
         cell = (int(math.floor(point[0])), int(math.floor(point[1])))
         escape: list[Point] = []
         start = cell
