@@ -157,7 +157,7 @@ def cases(folder: Path, *, many: int = 2000) -> list[tuple[str, list[str], set[i
         "schedule: a polygon a googol pixels wide",
         ["check", str(_schedule(folder, "googol", polygon.format("[[0, 0], [1e100, 0], [0, 1e100]]")))],
         BAD,
-        "over a billion pixels, more than any map",
+        "beyond any map",
     )
     add(
         "schedule: a polygon with an infinite vertex",
@@ -304,6 +304,51 @@ def cases(folder: Path, *, many: int = 2000) -> list[tuple[str, list[str], set[i
     )
     add("cli: an unknown command", ["frobnicate"], BAD, "unknown command")
     add("cli: a negative metre point written with =", [*plan, "--start=-1.5m,2m", "--goal", "760,1255"], {1, 2})
+
+    # -- numbers on their way to a cell index (third round) -----------------------------------------
+    fine = _map(folder, "fine", res="0.0001")
+    far = _map(folder, "far-origin", origin="[1.0e308, 0.0, 0.0]")
+    corner = "  - id: p\n    polygon: {vertices}\n    windows: [{{always: true}}]\n"
+    add(
+        "schedule: a metre corner that is infinite in pixels",
+        [
+            "check",
+            str(
+                _schedule(
+                    folder, "inf-corner", corner.format(vertices='[["1e305m", "0m"], ["1m", "0m"], ["1m", "1m"]]'), fine
+                )
+            ),
+        ],
+        BAD,
+        "beyond any map",
+    )
+    add(
+        "schedule: pixel corners near the int64 limit",
+        [
+            "check",
+            str(
+                _schedule(
+                    folder,
+                    "int64-corner",
+                    corner.format(vertices="[[1.0e19, 0], [1.00000000000000041e19, 0], [1.0e19, 4096]]"),
+                )
+            ),
+        ],
+        BAD,
+        "beyond any map",
+    )
+    add(
+        "cli: a metre point that is infinite in pixels",
+        ["plan", str(fine), "--start=1e305m,1m", "--goal", "2,2"],
+        BAD,
+        "beyond any map",
+    )
+    add(
+        "cli: a metre point on a map whose origin is 1e308",
+        ["plan", str(far), "--start=1m,1m", "--goal", "2,2"],
+        BAD,
+        "beyond any map",
+    )
     return out
 
 

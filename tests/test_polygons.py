@@ -263,7 +263,8 @@ def test_an_empty_export_is_a_valid_file(tmp_path):
 
 
 def test_hostile_polygons_are_refused_quickly_and_big_ones_rasterise_in_blocks(monkeypatch):
-    assert "more than any map" in problem(Polygon(((0, 0), (1e300, 0), (0, 1e300))))
+    assert "beyond any map" in problem(Polygon(((0, 0), (1e300, 0), (0, 1e300))))
+    assert "more than any map" in problem(Polygon(((0, 0), (2e9, 0), (0, 2e9))))  # near enough, too big
     assert "at most 10,000" in problem(Polygon(tuple((float(i), float(i * i % 7)) for i in range(10_001))))
     # Rows in blocks give the same cells as all at once.
     from tvo_core.maps import polygon as module

@@ -23,6 +23,9 @@ from .geometry import Rect
 
 Vertex = tuple[float, float]
 MAX_VERTICES = 10_000  # a schedule file is hand-written or exported; more is a mistake or an attack
+#: The farthest a vertex or point may lie from pixel (0, 0), in pixels: past any map (the largest
+#: is 64 M cells), and far inside what float and int64 arithmetic on coordinates can hold.
+MAX_COORDINATE = float(2**31)
 MAX_SPAN_CELLS = 1 << 26  # 8192 x 8192: no map tvo reads is larger, so no closure need be
 CHUNK_CELLS = 1 << 22  # rows are rasterised in blocks of about this many cells, to bound memory
 
@@ -185,6 +188,9 @@ def problem(polygon: Polygon) -> str | None:
         return f"a polygon needs at least three vertices, got {len(v)}"
     if len(v) > MAX_VERTICES:
         return f"a polygon may have at most {MAX_VERTICES:,} vertices, got {len(v):,}"
+    far = next((i for i, (x, y) in enumerate(v) if not (abs(x) <= MAX_COORDINATE and abs(y) <= MAX_COORDINATE)), None)
+    if far is not None:
+        return f"vertex {far + 1} {_point(v[far])} lies beyond any map (more than {MAX_COORDINATE:,.0f} pixels out)"
     seen: dict[Vertex, int] = {}
     for index, vertex in enumerate(v):
         if vertex in seen:

@@ -7,6 +7,7 @@ import re
 
 from ..errors import PointError
 from ..maps.grid import OccupancyGrid
+from ..maps.polygon import MAX_COORDINATE
 
 _PLAIN_NUMBER = re.compile(r"^[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?$")
 
@@ -34,6 +35,10 @@ def parse_point(
         raise PointError(f"{what} {text!r}: coordinates must be finite")
     if all(metres):
         px, py = grid.world_to_pixel(values[0], values[1])
+        if not (abs(px) <= MAX_COORDINATE and abs(py) <= MAX_COORDINATE):  # inf and nan included
+            raise PointError(
+                f"{what} {text!r}: that point lies beyond any map ({grid.width} x {grid.height} pixels here)"
+            )
         return int(math.floor(px)), int(math.floor(py))
     if not all(v.is_integer() for v in values):
         raise PointError(f"{what} {text!r}: pixel coordinates must be whole numbers (add 'm' for metres)")

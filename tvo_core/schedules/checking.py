@@ -19,7 +19,7 @@ from ..errors import Problem, ReadError, ScheduleError, TimeFormatError, WindowE
 from ..maps.geometry import Rect
 from ..maps.grid import OccupancyGrid
 from ..maps.nav2_rules import RELEASES, RULES, Rules
-from ..maps.polygon import MAX_VERTICES, Polygon, Shape, problem
+from ..maps.polygon import MAX_COORDINATE, MAX_VERTICES, Polygon, Shape, problem
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from .closure import Closure
 from .parsing import line_of, parse_text, read_schedule_bytes
@@ -263,7 +263,11 @@ class _Checker:
             if self.grid is None:
                 self.error(line, f"vertex {number} is in metres, which needs the map: add 'map:' or give --map")
                 return None
-            return self.grid.world_to_pixel(wx, wy)
+            px, py = self.grid.world_to_pixel(wx, wy)
+            if not (abs(px) <= MAX_COORDINATE and abs(py) <= MAX_COORDINATE):  # inf and nan included
+                self.error(line, f"vertex {number} [{brief(vx)}, {brief(vy)}] lies beyond any map on this one")
+                return None
+            return px, py
         numbers = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (vx, vy))
         if not numbers or not all(math.isfinite(v) for v in (vx, vy)):
             self.error(
