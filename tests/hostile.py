@@ -146,6 +146,29 @@ def cases(folder: Path, *, many: int = 2000) -> list[tuple[str, list[str], set[i
         ALIAS_BOMB + "\nversion: 1\ntimezone: UTC\nclosures:\n  - id: *i\n    rect: *i\n    windows: []\n"
     )
     add("schedule: a billion laughs in rect and id", ["check", str(laughs)], BAD, "")
+    # Every other field whose message quotes its value (the third round): one bomb each.
+    window_of = {
+        "cron": '{cron: *i, duration: 1h}', "duration": '{cron: "0 9 * * *", duration: *i}',
+        "between": '{between: *i}', "days": '{between: "09:00-10:00", days: *i}',
+        "start": '{start: *i, duration: 1h}', "end": '{start: "2026-12-14T09:00", end: *i}',
+    }  # fmt: skip
+    for field, window in window_of.items():
+        path = folder / f"laughs-{field}.yaml"
+        path.write_text(
+            ALIAS_BOMB
+            + f"\nversion: 1\ntimezone: UTC\nclosures:\n  - id: a\n    rect: [0, 0, 4, 4]\n    windows: [{window}]\n"
+        )
+        said = "must be ISO 8601" if field in ("start", "end") else f"{field} [[[["  # its own message, cut short
+        add(f"schedule: a billion laughs in {field}", ["check", str(path)], BAD, said)
+    for field in ("version", "timezone", "map"):
+        path = folder / f"laughs-{field}.yaml"
+        top = {
+            "version": "version: *i\ntimezone: UTC\n",
+            "timezone": "version: 1\ntimezone: *i\n",
+            "map": "version: 1\ntimezone: UTC\nmap: *i\n",
+        }
+        path.write_text(ALIAS_BOMB + "\n" + top[field] + "closures: []\n")
+        add(f"schedule: a billion laughs in {field}", ["check", str(path)], BAD, f"{field} [[[[")
     polygon = "  - id: p\n    polygon: {}\n    windows:\n      - always: true\n"
     add(
         "schedule: a polygon with 20,000 vertices",

@@ -75,12 +75,16 @@ class _Checker:
             return None
         for key in doc:
             if key not in TOP_KEYS:
-                self.error(line_of(doc, key), f"unknown key {key!r} (expected one of {', '.join(sorted(TOP_KEYS))})")
+                self.error(
+                    line_of(doc, key), f"unknown key {brief(key)} (expected one of {', '.join(sorted(TOP_KEYS))})"
+                )
         version = doc.get("version")
         if "version" not in doc:
             self.warn(line_of(doc), "no 'version'; assuming version: 1")
         elif version != 1 or isinstance(version, bool):
-            self.error(line_of(doc, "version"), f"version {version!r} is not supported (this tvo reads version: 1)")
+            self.error(
+                line_of(doc, "version"), f"version {brief(version)} is not supported (this tvo reads version: 1)"
+            )
 
         tz_name = doc.get("timezone", DEFAULT_ZONE)
         tz: tzinfo = UTC
@@ -96,7 +100,7 @@ class _Checker:
         if "map" in doc:
             value = doc["map"]
             if not isinstance(value, str) or not value.strip():
-                self.error(line_of(doc, "map"), f"map {value!r} must be a path to a map YAML")
+                self.error(line_of(doc, "map"), f"map {brief(value)} must be a path to a map YAML")
             else:
                 map_path = Path(value.strip())
                 if not map_path.is_absolute():
@@ -127,13 +131,13 @@ class _Checker:
         for name, value in raw.items():
             line = line_of(raw, name)
             if not _is_int_list(value, 2):
-                self.error(line, f"place {name!r} must be [x, y] in whole pixels, got {brief(value)}")
+                self.error(line, f"place {brief(name)} must be [x, y] in whole pixels, got {brief(value)}")
                 continue
             x, y = int(value[0]), int(value[1])
             if self.map_size and not (0 <= x < self.map_size[0] and 0 <= y < self.map_size[1]):
                 self.error(
                     line,
-                    f"place {name!r} ({x}, {y}) is outside the map ({self.map_size[0]} x {self.map_size[1]} pixels)",
+                    f"place {brief(name)} ({x}, {y}) is outside the map ({self.map_size[0]} x {self.map_size[1]} pixels)",
                 )
             out[str(name)] = (x, y)
         return out
@@ -156,7 +160,7 @@ class _Checker:
             if isinstance(ident, str):
                 duplicate = ident in seen
                 if duplicate:
-                    self.error(line_of(item, "id"), f"duplicate id {ident!r} (first used on line {seen[ident]})")
+                    self.error(line_of(item, "id"), f"duplicate id {brief(ident)} (first used on line {seen[ident]})")
                 else:
                     seen[ident] = line_of(item, "id")
             closure = self.closure(item, line, tz)
@@ -173,7 +177,7 @@ class _Checker:
             if key not in CLOSURE_KEYS:
                 self.error(
                     line_of(item, key),
-                    f"unknown key {key!r} in a closure (expected {', '.join(sorted(CLOSURE_KEYS))})",
+                    f"unknown key {brief(key)} in a closure (expected {', '.join(sorted(CLOSURE_KEYS))})",
                 )
                 ok = False
         ident = item.get("id")
@@ -201,7 +205,7 @@ class _Checker:
             return None
         closure = Closure(str(ident), shape, str(label), tuple(windows), enabled, str(note), line)
         if not windows:
-            self.warn(line, f"closure {ident!r} has no windows, so it never applies")
+            self.warn(line, f"closure {brief(ident)} has no windows, so it never applies")
         return closure
 
     def shape(self, item: CommentedMap, line: int | None) -> Shape | None:
@@ -325,7 +329,7 @@ class _Checker:
             if key not in WINDOW_KEYS[kind]:
                 self.error(
                     line_of(entry, key),
-                    f"unknown key {key!r} in a {kind} window (expected {', '.join(sorted(WINDOW_KEYS[kind]))})",
+                    f"unknown key {brief(key)} in a {kind} window (expected {', '.join(sorted(WINDOW_KEYS[kind]))})",
                 )
                 return None
         try:

@@ -25,17 +25,17 @@ _DURATION = re.compile(r"^\s*(?:(\d+)\s*d)?\s*(?:(\d+)\s*h)?\s*(?:(\d+)\s*m)?\s*
 def parse_duration(text: object) -> timedelta:
     """``2h``, ``90m``, ``1h30m``, ``45s``, ``1d``: a positive elapsed time."""
     if isinstance(text, bool) or not isinstance(text, str):
-        raise TimeFormatError(f"duration {text!r} must be text like 2h, 90m, 1h30m, 45s or 1d")
+        raise TimeFormatError(f"duration {brief(text)} must be text like 2h, 90m, 1h30m, 45s or 1d")
     match = _DURATION.match(text)
     if not match or not any(match.groups()):
-        raise TimeFormatError(f"duration {text!r} is not like 2h, 90m, 1h30m, 45s or 1d")
+        raise TimeFormatError(f"duration {brief(text)} is not like 2h, 90m, 1h30m, 45s or 1d")
     days, hours, minutes, seconds = (int(g) if g else 0 for g in match.groups())
     total = ((days * 24 + hours) * 60 + minutes) * 60 + seconds
     if total > MAX_DURATION_S:
-        raise TimeFormatError(f"duration {text!r} is longer than a year; use 'always: true' or a cron window")
+        raise TimeFormatError(f"duration {brief(text)} is longer than a year; use 'always: true' or a cron window")
     value = timedelta(seconds=total)
     if value <= timedelta(0):
-        raise TimeFormatError(f"duration {text!r} must be longer than zero")
+        raise TimeFormatError(f"duration {brief(text)} must be longer than zero")
     return value
 
 
@@ -57,34 +57,34 @@ def parse_clock(text: str) -> time:
     """``HH:MM`` on a 24-hour clock; ``24:00`` is accepted as midnight at the end of the day."""
     match = _CLOCK.match(text)
     if not match:
-        raise TimeFormatError(f"time {text!r} is not HH:MM")
+        raise TimeFormatError(f"time {brief(text)} is not HH:MM")
     hour, minute = int(match.group(1)), int(match.group(2))
     if hour == 24 and minute == 0:
         return time(0, 0)
     if not (0 <= hour < 24 and 0 <= minute < 60):
-        raise TimeFormatError(f"time {text!r} is not a time of day")
+        raise TimeFormatError(f"time {brief(text)} is not a time of day")
     return time(hour, minute)
 
 
 def parse_between(text: object) -> tuple[time, time]:
     """``"11:30-13:30"``; an end not after the start means the window crosses midnight."""
     if not isinstance(text, str) or text.count("-") != 1:
-        raise TimeFormatError(f'between {text!r} must be two times like "11:30-13:30"')
+        raise TimeFormatError(f'between {brief(text)} must be two times like "11:30-13:30"')
     first, second = text.split("-")
     start, end = parse_clock(first), parse_clock(second)
     if start == end:
-        raise TimeFormatError(f"between {text!r} starts and ends at the same time")
+        raise TimeFormatError(f"between {brief(text)} starts and ends at the same time")
     return start, end
 
 
 def zone(name: object) -> ZoneInfo:
     """An IANA time zone by name (``Asia/Tokyo``)."""
     if not isinstance(name, str) or not name.strip():
-        raise TimeFormatError(f"timezone {name!r} must be an IANA name like Asia/Tokyo")
+        raise TimeFormatError(f"timezone {brief(name)} must be an IANA name like Asia/Tokyo")
     try:
         return ZoneInfo(name.strip())
     except (ZoneInfoNotFoundError, ValueError, OSError):
-        raise TimeFormatError(f"unknown timezone {name!r} (expected an IANA name like Europe/Berlin)") from None
+        raise TimeFormatError(f"unknown timezone {brief(name)} (expected an IANA name like Europe/Berlin)") from None
 
 
 def localize(naive: datetime, tz: tzinfo) -> datetime:
@@ -130,10 +130,10 @@ def parse_instant(value: object, tz: tzinfo) -> datetime:
     elif isinstance(value, str):
         parsed = _from_iso(value)
         if parsed is None:
-            raise TimeFormatError(f"time {value!r} is not ISO 8601 like 2026-12-14T09:00")
+            raise TimeFormatError(f"time {brief(value)} is not ISO 8601 like 2026-12-14T09:00")
         dt = parsed
     else:
-        raise TimeFormatError(f"time {value!r} must be ISO 8601 like 2026-12-14T09:00")
+        raise TimeFormatError(f"time {brief(value)} must be ISO 8601 like 2026-12-14T09:00")
     if not EARLIEST <= dt.replace(tzinfo=None) <= LATEST:
         raise TimeFormatError(
             f"time {brief(value)} is outside the years tvo handles ({EARLIEST.year} to {LATEST.year})"

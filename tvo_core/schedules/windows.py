@@ -17,7 +17,7 @@ from typing import Iterator, Union
 
 from croniter import CroniterError, croniter
 
-from ..errors import HorizonError, WindowError
+from ..errors import HorizonError, WindowError, brief
 from .timeparse import UTC, format_duration, localize
 
 Interval = tuple[datetime, datetime]
@@ -33,11 +33,13 @@ DAY_NAMES = {cron: name for name, cron in DAY_PRESETS.items()}
 def days_to_cron(days: object) -> str:
     """The cron day-of-week field for ``days`` (``weekdays``, ``mon-fri``, ``sat,sun``, ``1-5``)."""
     if isinstance(days, list):
+        if len(days) > 7 or not all(isinstance(d, (str, int)) and not isinstance(d, bool) for d in days):
+            raise WindowError(f"days {brief(days)} must be a list of at most seven day names or numbers")
         days = ",".join(str(d) for d in days)
     if isinstance(days, int) and not isinstance(days, bool):
         days = str(days)
     if days is not None and not isinstance(days, str):
-        raise WindowError(f"days {days!r} must be daily, weekdays, weekends, mon-fri, sat,sun or a cron day list")
+        raise WindowError(f"days {brief(days)} must be daily, weekdays, weekends, mon-fri, sat,sun or a cron day list")
     return _days_field(days)
 
 
@@ -46,14 +48,14 @@ def _days_field(days: str | None) -> str:
     if days is None:
         return "*"
     if not days.strip():
-        raise WindowError(f"days {days!r} must be daily, weekdays, weekends, mon-fri, sat,sun or a cron day list")
+        raise WindowError(f"days {brief(days)} must be daily, weekdays, weekends, mon-fri, sat,sun or a cron day list")
     text = days.strip().lower().replace(" ", "")
     field_ = DAY_ALIASES.get(text, text)
     try:
         croniter(f"0 0 * * {field_}")
     except (CroniterError, ValueError, KeyError):
         raise WindowError(
-            f"days {days!r} is not daily, weekdays, weekends, a range like mon-fri, a list like "
+            f"days {brief(days)} is not daily, weekdays, weekends, a range like mon-fri, a list like "
             "sat,sun, or a cron day-of-week field like 1-5"
         ) from None
     return field_
@@ -74,18 +76,18 @@ MAX_STARTS = 50_000
 
 def check_cron(expr: object, duration: timedelta | None = None) -> str:
     if not isinstance(expr, str) or not expr.strip():
-        raise WindowError(f'cron {expr!r} must be an expression like "30 11 * * 1-5" or @daily')
+        raise WindowError(f'cron {brief(expr)} must be an expression like "30 11 * * 1-5" or @daily')
     expr = " ".join(expr.split())
     fields = expr.split(" ")
     if expr.startswith("@"):
         if expr.lower() not in _ALIASES:
-            raise WindowError(f"cron {expr!r} is not one of {', '.join(sorted(_ALIASES))}")
+            raise WindowError(f"cron {brief(expr)} is not one of {', '.join(sorted(_ALIASES))}")
     elif len(fields) != 5:
         extra = {6: " (a seconds field)", 7: " (seconds and year fields)"}.get(len(fields), "")
-        raise WindowError(f"cron {expr!r} has {len(fields)} fields{extra}; tvo accepts {CRON_ACCEPTS}")
+        raise WindowError(f"cron {brief(expr)} has {len(fields)} fields{extra}; tvo accepts {CRON_ACCEPTS}")
     elif any(token in ("R", "H") or token.startswith(("R(", "H(")) for f in fields for token in f.split(",")):
         raise WindowError(
-            f"cron {expr!r} uses a random or hashed field (R, H), which would give another "
+            f"cron {brief(expr)} uses a random or hashed field (R, H), which would give another "
             f"window on every query; tvo accepts {CRON_ACCEPTS}"
         )
     try:
@@ -93,13 +95,13 @@ def check_cron(expr: object, duration: timedelta | None = None) -> str:
         starts = [iterator.get_next(datetime) for _ in range(64)]
     except (CroniterError, ValueError, KeyError, TypeError, OverflowError) as exc:
         reason = str(exc).rstrip(".") or type(exc).__name__
-        raise WindowError(f"cron {expr!r} is not valid: {reason}") from None
+        raise WindowError(f"cron {brief(expr)} is not valid: {reason}") from None
     if duration is not None:
         period = min(b - a for a, b in zip(starts, starts[1:]))
         overlap = duration / period
         if overlap > MAX_OVERLAP:
             raise WindowError(
-                f"cron {expr!r} for {format_duration(duration)} overlaps itself {int(overlap):,} times "
+                f"cron {brief(expr)} for {format_duration(duration)} overlaps itself {int(overlap):,} times "
                 f"(a start every {format_duration(period)}); for a closure that never lifts use 'always: true'"
             )
     return expr
@@ -171,7 +173,7 @@ def _cron_starts(expr: str, after: datetime, before: datetime, tz: tzinfo) -> It
     for count, start in enumerate(starts, 1):
         if count > MAX_STARTS:
             raise HorizonError(
-                f"cron {expr!r} starts more than {MAX_STARTS:,} times between {after:%Y-%m-%d %H:%M} and "
+                f"cron {brief(expr)} starts more than {MAX_STARTS:,} times between {after:%Y-%m-%d %H:%M} and "
                 f"{before:%Y-%m-%d %H:%M}; ask about a shorter span"
             )
         yield start
