@@ -213,3 +213,17 @@ def test_hourly_starts_across_both_dst_changes_of_a_year_match_croniter(zone_nam
     after, before = datetime(2026, 1, 1, tzinfo=UTC), datetime(2027, 1, 1, tzinfo=UTC)
     for expr in ("0 * * * *", "0 */6 * * 1-5", "30 2 * * *"):
         assert list(_cron_starts(expr, after, before, tz)) == list(_croniter_starts(expr, after, before, tz))
+
+
+def test_24_00_is_the_midnight_that_ends_the_day():
+    from datetime import datetime, timedelta
+
+    from tvo_core.cli.options import span
+    from tvo_core.schedules.timeparse import parse_when, zone
+
+    tz = zone("Asia/Tokyo")
+    now = datetime(2026, 12, 14, 10, 0, tzinfo=tz)
+    assert parse_when("24:00", tz, now) == datetime(2026, 12, 15, 0, 0, tzinfo=tz)
+    assert parse_when("00:00", tz, now) == datetime(2026, 12, 14, 0, 0, tzinfo=tz)
+    t0, t1 = span("22:00", "24:00", tz, now)
+    assert t1 - t0 == timedelta(hours=2)

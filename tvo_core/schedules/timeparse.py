@@ -154,8 +154,11 @@ def parse_when(text: str, tz: tzinfo, now: datetime) -> datetime:
     """``HH:MM`` (that time on ``now``'s day, in ``tz``) or an ISO instant, as operators type them."""
     stripped = text.strip()
     if _CLOCK.match(stripped):
-        today = now.astimezone(tz).date()
-        return localize(datetime.combine(today, parse_clock(stripped)), tz)
+        day = now.astimezone(tz).date()
+        clock = parse_clock(stripped)
+        if clock == time(0, 0) and stripped.startswith("24"):  # 24:00 is the midnight that ends the day
+            day += timedelta(days=1)
+        return localize(datetime.combine(day, clock), tz)
     if _from_iso(stripped) is None:
         raise TimeFormatError(f"time {brief(stripped)} is neither HH:MM nor ISO 8601 like 2026-12-14T09:00")
     return parse_instant(stripped, tz)
