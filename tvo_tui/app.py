@@ -12,7 +12,7 @@ from textual.binding import Binding
 from tvo_core.errors import TvoError
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.mapio import load_map
-from tvo_core.maps.nav2_rules import DEFAULT_RULES, Rules
+from tvo_core.maps.nav2_rules import Rules, in_force
 from tvo_core.schedules.checking import declared
 from tvo_core.schedules.document import ScheduleDocument
 
@@ -88,13 +88,13 @@ def make_app(
         if chosen is None:
             ScheduleDocument.open(schedule, now=now)  # a broken file reports its own problems first
             raise TvoError(f"{schedule}: the schedule names no map; open it with 'tvo MAP.yaml --schedule {schedule}'")
-        grid = load_map(chosen, rules=nav2 or said.nav2 or DEFAULT_RULES)
+        grid = load_map(chosen, rules=in_force(nav2, said.nav2))
         # Opened once the map's size is known, so rects outside it are errors.
         doc = ScheduleDocument.open(schedule, grid=grid, now=now)
     else:
         if map_path is None:
             raise ValueError("make_app needs a schedule or a map")
-        grid = load_map(map_path, rules=nav2 or DEFAULT_RULES)
+        grid = load_map(map_path, rules=in_force(nav2))
         target = Path(new_schedule).resolve() if new_schedule is not None else None
         relative = os.path.relpath(Path(map_path).resolve(), target.parent) if target else str(Path(map_path).resolve())
         doc = ScheduleDocument.new(timezone_name, map_path=relative)

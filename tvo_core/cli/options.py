@@ -104,14 +104,14 @@ def site_map(map_path: object, args: argparse.Namespace, schedule_path: object =
 
 
 def map_rules(args: argparse.Namespace, schedule_path: object = None) -> Rules:
-    from ..maps.nav2_rules import DEFAULT_RULES
+    from ..maps.nav2_rules import in_force
 
     chosen = getattr(args, "nav2", None)
     if chosen is None and schedule_path is not None:
         from ..schedules.checking import declared
 
         chosen = declared(str(schedule_path)).nav2
-    return chosen or DEFAULT_RULES
+    return in_force(chosen)
 
 
 GROW_HELP = (

@@ -42,6 +42,13 @@ RELEASES: dict[Rules, str] = {
     "humble": "Humble, Iron, Jazzy up to 1.3.6",
 }
 
+
+def in_force(*chosen: Rules | None) -> Rules:
+    """The rules that apply: the first one chosen (the command line's ``--nav2``, then the
+    schedule's ``nav2:``), else :data:`DEFAULT_RULES`."""
+    return next((rules for rules in chosen if rules is not None), DEFAULT_RULES)
+
+
 #: GraphicsMagick's 16-bit quanta: an 8-bit value v is v * 257.
 Q16 = 65535
 _LUMA = (np.float32(0.299), np.float32(0.587), np.float32(0.114))

@@ -33,7 +33,7 @@ from typing import Any, Protocol
 from ..errors import HorizonError, ReadError, TvoError, WriteError
 from ..maps.grid import OccupancyGrid
 from ..maps.mapio import load_map, read_map_yaml
-from ..maps.nav2_rules import DEFAULT_RULES, Rules
+from ..maps.nav2_rules import DEFAULT_RULES, Rules, in_force
 from ..nav2.masks import effective_map, keepout_mask
 from ..nav2.publish import publish, published_name
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
@@ -164,7 +164,7 @@ class Service:
                 return None, why
         said = declared_in(path, data)
         map_path = self.options.map_path or said.map_path
-        rules = self.options.nav2 or said.nav2 or DEFAULT_RULES
+        rules = in_force(self.options.nav2, said.nav2)
         if map_path is None:  # a file that does not parse names no map either: say what is wrong with it
             _, _, problems = check_text(path, data)
             errors = [str(p) for p in problems if p.severity == "error"]

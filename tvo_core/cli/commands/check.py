@@ -11,7 +11,7 @@ from ...errors import Problem, TvoError, UsageError
 from ...maps.geometry import Rect
 from ...maps.grid import OccupancyGrid
 from ...maps.mapio import load_map
-from ...maps.nav2_rules import DEFAULT_RULES, Rules
+from ...maps.nav2_rules import Rules, in_force
 from ...robot.model import PRESETS
 from ...schedules.checking import check_schedule, declared
 from ...schedules.closure import Closure
@@ -50,7 +50,7 @@ def schedule_and_map(
         map_path = str(said.map_path) if said.map_path is not None else None
     if map_path is not None:
         try:
-            grid = load_map(map_path, rules=rules or said.nav2 or DEFAULT_RULES)
+            grid = load_map(map_path, rules=in_force(rules, said.nav2))
         except TvoError as exc:
             problems.append(Problem(str(Path(schedule_path)), None, f"its map cannot be loaded: {exc}"))
     schedule, found = check_schedule(schedule_path, grid=grid, now=now)

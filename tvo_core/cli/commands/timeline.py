@@ -23,10 +23,10 @@ def _declared_grid(args: argparse.Namespace) -> OccupancyGrid | None:
     if said.map_path is None:
         return None
     from ...maps.mapio import load_map  # only where a map is named
-    from ...maps.nav2_rules import DEFAULT_RULES
+    from ...maps.nav2_rules import in_force
 
     try:
-        return load_map(said.map_path, rules=said.nav2 or DEFAULT_RULES)
+        return load_map(said.map_path, rules=in_force(said.nav2))
     except TvoError:
         return None
 
