@@ -148,3 +148,19 @@ def test_export_keepout_and_effective_load_back(tmp_path):
     want[0:10, 0:2] = 100
     assert np.array_equal(merged.data, want)
     assert merged.resolution == base.resolution and merged.origin == base.origin
+
+
+def test_a_place_named_like_a_point_or_with_spaces_is_warned_of_and_the_point_wins(tmp_path):
+    map_path, sched = site(tmp_path)
+    text = sched.read_text()
+    sched.write_text(text.replace("closures:", 'places:\n  "8,6": [8, 8]\n  " sp ": [9, 9]\nclosures:', 1))
+    checked = run_tvo("check", str(sched))
+    said = checked.stdout + checked.stderr
+    assert checked.returncode == 0, said
+    assert "has a comma" in said and "spaces at its ends" in said
+    plan = ("plan", str(map_path), "--schedule", str(sched), "--at", "2026-12-14T10:00")
+    out = run_tvo(*plan, "--start", "8,6", "--goal", "sp", "--json")
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    path = result["path"]
+    assert path[0] == [8, 6] and path[-1] == [9, 9], "the point, and the place without its spaces"

@@ -18,8 +18,12 @@ def parse_point(
     """Pixel cell of ``text``: ``X,Y`` (pixels), ``Xm,Ym`` (world metres) or a place name."""
     raw = text.strip()
     places = places or {}
-    if raw in places:
+    if raw in places and "," not in raw:  # a comma makes it a point: X,Y or Xm,Ym (tvo check warns)
         return places[raw]
+    if "," not in raw:  # a name typed without the spaces round it in the file
+        trimmed = {name.strip(): cell for name, cell in places.items()}
+        if raw in trimmed:
+            return trimmed[raw]
     parts = [p.strip() for p in raw.split(",")]
     if len(parts) != 2 or not all(parts):
         known = f"; known places: {', '.join(sorted(places))}" if places else ""

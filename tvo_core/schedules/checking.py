@@ -134,6 +134,14 @@ class _Checker:
                 self.error(line, f"place {brief(name)} must be [x, y] in whole pixels, got {brief(value)}")
                 continue
             x, y = int(value[0]), int(value[1])
+            text = str(name)
+            if text != text.strip():
+                self.warn(
+                    line,
+                    f"place {brief(name)} has spaces at its ends, which a command line drops: name it {text.strip()!r}",
+                )
+            elif "," in text:
+                self.warn(line, f"place {brief(name)} has a comma: --start {text} means the point X,Y, not this place")
             if self.map_size and not (0 <= x < self.map_size[0] and 0 <= y < self.map_size[1]):
                 self.error(
                     line,
