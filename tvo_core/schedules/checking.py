@@ -486,11 +486,6 @@ def declared_in(path: Path, data: bytes) -> Declared:
     return Declared(found, rules if rules in RULES else None)
 
 
-def declared_map(path: str | os.PathLike) -> Path | None:
-    """The map a schedule file names, even if the rest of the file is invalid."""
-    return declared(path).map_path
-
-
 def load_schedule(
     path: str | os.PathLike,
     *,

@@ -51,7 +51,7 @@ _handed_over: tuple[tuple[str, bytes], tuple[Any, list[Problem]]] | None = None
 
 def parse_text(path: Path, data: bytes, *, hand_over: bool = False) -> tuple[Any, list[Problem]]:
     """Parse once where a schedule is first asked for its map and then checked (``tvo check``,
-    the console): ruamel is slow on big files. ``declared_map`` parses with ``hand_over``, which
+    the console): ruamel is slow on big files. ``checking.declared`` parses with ``hand_over``, which
     leaves the tree for the next parse of the same bytes; that parse takes it and clears it, so
     a tree that a document then edits is never handed to anyone else."""
     global _handed_over

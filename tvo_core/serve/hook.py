@@ -112,14 +112,18 @@ def _keep_tail(handle: IO[bytes]) -> None:
     size = os.fstat(handle.fileno()).st_size
     if size <= MAX_STDERR_BYTES:
         return
-    handle.seek(max(0, size - STDERR_TAIL * 4))
-    end = handle.read(STDERR_TAIL * 4)  # bounded: the hook goes on appending while we read
+    end = _last_bytes(handle, size)
     handle.truncate(0)
     handle.write(end)
     handle.flush()
 
 
 def _tail(handle: IO[bytes]) -> str:
-    size = handle.seek(0, os.SEEK_END)
-    handle.seek(max(0, size - STDERR_TAIL * 4))  # a UTF-8 character is at most 4 bytes
-    return handle.read(STDERR_TAIL * 4).decode("utf-8", "replace")[-STDERR_TAIL:]
+    return _last_bytes(handle, handle.seek(0, os.SEEK_END)).decode("utf-8", "replace")[-STDERR_TAIL:]
+
+
+def _last_bytes(handle: IO[bytes], size: int) -> bytes:
+    """The bytes that hold the last :data:`STDERR_TAIL` characters (UTF-8: at most 4 bytes each);
+    a bounded read, as the hook may go on appending while we read."""
+    handle.seek(max(0, size - STDERR_TAIL * 4))
+    return handle.read(STDERR_TAIL * 4)

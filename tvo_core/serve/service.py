@@ -215,19 +215,26 @@ class Service:
             if segments and segments[-1].start > now - span:
                 began = segments[-1].start
                 break
-        else:
-            began = min(now, SINCE_EVER)
         ids = tuple(c.id for c in active(self.closures, now, tz))
         return began, ids, next_change(self.closures, now, tz)
 
     # -- applying -------------------------------------------------------------------------------
 
+    def _on(self, ids: tuple[str, ...]) -> list[Closure]:
+        return [c for c in self.closures if c.id in ids]
+
+    def _keepout(self, ids: tuple[str, ...]) -> OccupancyGrid:
+        """The keepout mask these closures give on the map loaded now (grown as asked)."""
+        return keepout_mask(self.loaded.grid, self._on(ids), grow_m=self.options.grow_m)
+
     def _write_maps(self, ids: tuple[str, ...]) -> tuple[Path, Path | None]:
-        grid = self.loaded.grid
-        on = [c for c in self.closures if c.id in ids]
         out = self.options.out
-        keepout = publish(keepout_mask(grid, on, grow_m=self.options.grow_m), out, "keepout").yaml
-        effective = publish(effective_map(grid, on), out, "effective").yaml if self.options.effective else None
+        keepout = publish(self._keepout(ids), out, "keepout").yaml
+        effective = (
+            publish(effective_map(self.loaded.grid, self._on(ids)), out, "effective").yaml
+            if self.options.effective
+            else None
+        )
         return keepout, effective
 
     def _hook_env(self, applied: Applied, keepout: Path, effective: Path | None) -> dict[str, str]:
@@ -367,12 +374,7 @@ class Service:
         hook = last.get("hook")
         told = self.options.hook is None or (isinstance(hook, dict) and hook.get("exit") == 0)
         files = (out / image).is_file() and (not self.options.effective or (out / "effective.yaml").is_file())
-        return same and logged and told and files and image == self._keepout_name(ids)
-
-    def _keepout_name(self, ids: tuple[str, ...]) -> str:
-        """The keepout image these closures give on the map loaded now."""
-        on = [c for c in self.closures if c.id in ids]
-        return published_name(keepout_mask(self.loaded.grid, on, grow_m=self.options.grow_m), "keepout")
+        return same and logged and told and files and image == published_name(self._keepout(ids), "keepout")
 
     # -- the loop ---------------------------------------------------------------------------------
 

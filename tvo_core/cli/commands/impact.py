@@ -8,10 +8,12 @@ from typing import Any
 
 from ...errors import UsageError
 from ...maps.grid import OccupancyGrid
-from ...schedules.checking import declared_map, load_schedule
+from ...maps.mapio import load_map
+from ...maps.nav2_rules import in_force
+from ...schedules.checking import declared, load_schedule
 from ...schedules.schedule import Schedule
 from ...schedules.timeparse import iso
-from ..options import TIME_HELP, add_json, add_nav2, site_map, span
+from ..options import TIME_HELP, add_json, add_nav2, span
 from ..output import Outcome
 
 
@@ -63,10 +65,11 @@ def site(args: argparse.Namespace) -> tuple[Schedule, OccupancyGrid, float]:
     radius_m = PRESETS[args.robot].planning_radius if args.robot else (args.radius or 0.0)
     if not (math.isfinite(radius_m) and radius_m >= 0):
         raise UsageError(f"--radius must be a number of metres, zero or more, got {args.radius}")
-    map_path = args.map or declared_map(args.schedule)
+    said = declared(args.schedule)
+    map_path = args.map or said.map_path
     if map_path is None:
         raise UsageError(f"{args.schedule} names no map: give --map MAP.yaml")
-    grid = site_map(map_path, args, args.schedule)
+    grid = load_map(str(map_path), rules=in_force(args.nav2, said.nav2))
     return load_schedule(args.schedule, grid=grid, now=args.now), grid, radius_m
 
 

@@ -11,13 +11,15 @@ import sys
 from pathlib import Path
 
 from ...errors import UsageError
+from ...maps.mapio import load_map
+from ...maps.nav2_rules import in_force
 from ...schedules.checking import declared, load_schedule
 from ...schedules.timeparse import iso, parse_when
 from ...serve.http import serve_http
 from ...serve.service import MAX_BACKOFF_S, Applied, Clock, ServeOptions, Service
 from ...serve.watch import Watcher
 from ..clocks import ScaledClock, WallClock
-from ..options import add_grow, add_json, add_nav2, grow_metres, site_map
+from ..options import add_grow, add_json, add_nav2, grow_metres
 from ..output import EXIT_OK, Outcome
 
 #: The fastest simulated clock (a year in under a minute) and the longest a hook may run (a day):
@@ -86,8 +88,9 @@ def run(args: argparse.Namespace) -> Outcome:
     schedule_path = Path(args.schedule)
     # The usual clean errors, with lines, before anything runs: checked against its map when it
     # names one (corners in metres need it), as the service will check it.
-    map_path = args.map or declared(schedule_path).map_path
-    grid = site_map(map_path, args, schedule_path) if map_path is not None else None
+    said = declared(schedule_path)
+    map_path = args.map or said.map_path
+    grid = load_map(str(map_path), rules=in_force(args.nav2, said.nav2)) if map_path is not None else None
     schedule = load_schedule(schedule_path, grid=grid)
     tz, now = schedule.tz, args.now
     if not (math.isfinite(args.clock_speed) and 0 < args.clock_speed <= MAX_CLOCK_SPEED):
