@@ -19,6 +19,7 @@ import signal
 import sys
 import time
 import traceback
+from collections.abc import Callable
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -67,12 +68,17 @@ def _closure(window: str, rect: str = "[0, 0, 4, 4]", ident: str = "a") -> str:
     return f"  - id: {ident}\n    rect: {rect}\n    windows:\n      - {window}\n"
 
 
-def cases(folder: Path, *, many: int = 2000) -> list[tuple[str, list[str], set[int], str]]:
-    folder.mkdir(parents=True, exist_ok=True)
-    out: list[tuple[str, list[str], set[int], str]] = []
+Case = tuple[str, list[str], set[int], str, float]
 
-    def add(name: str, argv: list[str], expected: set[int] = BAD, phrase: str = "") -> None:
-        out.append((name, argv, expected, phrase))
+
+def cases(folder: Path, *, many: int = 2000) -> list[Case]:
+    folder.mkdir(parents=True, exist_ok=True)
+    out: list[Case] = []
+
+    def add(name: str, argv: list[str], expected: set[int] = BAD, phrase: str = "", cpu: float = 0.0) -> None:
+        """``cpu``: the CPU seconds the case may take, where less than the corpus's limit: a cap
+        that bounds work must refuse early, not after the work."""
+        out.append((name, argv, expected, phrase, cpu or CPU_LIMIT_S))
 
     # -- maps -------------------------------------------------------------------------------------
     fifo = folder / "fifo.yaml"
@@ -152,23 +158,23 @@ def cases(folder: Path, *, many: int = 2000) -> list[tuple[str, list[str], set[i
         "between": '{between: *i}', "days": '{between: "09:00-10:00", days: *i}',
         "start": '{start: *i, duration: 1h}', "end": '{start: "2026-12-14T09:00", end: *i}',
     }  # fmt: skip
-    for field, window in window_of.items():
+    # Each twice: as written, libyaml's reader refuses it by its count of values before any field
+    # is looked at; with a merge key (which only ruamel reads) it reaches the field's own check.
+    bombs = {
+        field: f"\nversion: 1\ntimezone: UTC\nclosures:\n  - id: a\n    rect: [0, 0, 4, 4]\n    windows: [{window}]\n"
+        for field, window in window_of.items()
+    }
+    bombs["version"] = "\nversion: *i\ntimezone: UTC\nclosures: []\n"
+    bombs["timezone"] = "\nversion: 1\ntimezone: *i\nclosures: []\n"
+    bombs["map"] = "\nversion: 1\ntimezone: UTC\nmap: *i\nclosures: []\n"
+    for field, rest in bombs.items():
         path = folder / f"laughs-{field}.yaml"
-        path.write_text(
-            ALIAS_BOMB
-            + f"\nversion: 1\ntimezone: UTC\nclosures:\n  - id: a\n    rect: [0, 0, 4, 4]\n    windows: [{window}]\n"
-        )
+        path.write_text(ALIAS_BOMB + rest)
+        add(f"schedule: a billion laughs in {field}", ["check", str(path)], BAD, "1,000,000 values", cpu=5)
+        path = folder / f"laughs-{field}-ruamel.yaml"
+        path.write_text("ruamel: &r {x: 1}\nreads: {<<: *r}\n" + ALIAS_BOMB + rest)
         said = "must be ISO 8601" if field in ("start", "end") else f"{field} [[[["  # its own message, cut short
-        add(f"schedule: a billion laughs in {field}", ["check", str(path)], BAD, said)
-    for field in ("version", "timezone", "map"):
-        path = folder / f"laughs-{field}.yaml"
-        top = {
-            "version": "version: *i\ntimezone: UTC\n",
-            "timezone": "version: 1\ntimezone: *i\n",
-            "map": "version: 1\ntimezone: UTC\nmap: *i\n",
-        }
-        path.write_text(ALIAS_BOMB + "\n" + top[field] + "closures: []\n")
-        add(f"schedule: a billion laughs in {field}", ["check", str(path)], BAD, f"{field} [[[[")
+        add(f"schedule: a billion laughs in {field}, read by ruamel", ["check", str(path)], BAD, said)
     polygon = "  - id: p\n    polygon: {}\n    windows:\n      - always: true\n"
     add(
         "schedule: a polygon with 20,000 vertices",
@@ -372,7 +378,93 @@ def cases(folder: Path, *, many: int = 2000) -> list[tuple[str, list[str], set[i
         BAD,
         "beyond any map",
     )
+    _work_caps(folder, add)
     return out
+
+
+def _work_caps(folder: Path, add: Callable[..., None]) -> None:
+    """Caps on work, not bytes (third round): each refused early with the cap named, or done
+    within a bounded CPU time. The CPU budgets are generous (a refusal takes well under a
+    second here), so only work that is not bounded at all fails them."""
+    head = f"version: 1\ntimezone: UTC\nmap: {BUILDING}\n"
+    vertex = "[{x}, {y}]"
+
+    def polygon(count: int, x0: int = 500, y0: int = 600) -> str:
+        return "[" + ", ".join(vertex.format(x=x0 + (i * 37) % 300, y=y0 + (i * 91) % 400) for i in range(count)) + "]"
+
+    big = folder / "vertices-100k.yaml"
+    big.write_text(head + f"closures:\n  - id: p\n    polygon: {polygon(100_000)}\n    windows: [{{always: true}}]\n")
+    add("caps: a polygon of 100,000 vertices", ["check", str(big)], BAD, "at most 10,000 vertices", cpu=8)
+    many_polygons = folder / "polygons-110x10k.yaml"
+    with many_polygons.open("w") as f:
+        f.write(head + "closures:\n")
+        for k in range(110):
+            f.write(f"  - id: p{k}\n    polygon: {polygon(9_999)}\n    windows: [{{always: true}}]\n")
+    add("caps: 110 polygons of 9,999 vertices", ["check", str(many_polygons)], BAD, "100,000 vertices in all", cpu=15)
+    triangle = "[[0, 0], [8190, 0], [0, 8190]]"
+    aliased = folder / "aliased-triangle.yaml"
+    aliased.write_text(
+        head
+        + f"closures:\n  - id: t0\n    polygon: &tri {triangle}\n    windows: [{{always: true}}]\n"
+        + "".join(f"  - id: t{k}\n    polygon: *tri\n    windows: [{{always: true}}]\n" for k in range(1, 20))
+    )
+    add("caps: 20 closures sharing one 8190-pixel triangle", ["check", str(aliased)], {0}, "", cpu=15)
+    distinct = folder / "distinct-triangles.yaml"
+    distinct.write_text(
+        head
+        + "closures:\n"
+        + "".join(
+            f"  - id: t{k}\n    polygon: [[{k}, 0], [{8190 + k}, 0], [{k}, 8190]]\n    windows: [{{always: true}}]\n"
+            for k in range(20)
+        )
+    )
+    add("caps: 20 distinct 8190-pixel triangles", ["check", str(distinct)], BAD, "span at most", cpu=15)
+    places = folder / "places-500.yaml"
+    places.write_text(
+        head
+        + "places:\n"
+        + "".join(f"  p{k}: [{499 + (k % 20)}, {82 + k // 20}]\n" for k in range(500))
+        + "closures:\n"
+        + _closure('between: "00:00-23:59"', "[576, 1161, 596, 1214]")
+    )
+    add("caps: tvo impact on 500 places", ["impact", str(places)], BAD, "pairs, more than", cpu=8)
+    ten_thousand = folder / "closures-10k.yaml"
+    ten_thousand.write_text(
+        head
+        + "closures:\n"
+        + "".join(
+            _closure(
+                f'between: "{k % 24:02d}:00-{k % 24:02d}:30"',
+                f"[{k % 1000}, {k % 1200}, {k % 1000 + 9}, {k % 1200 + 9}]",
+                f"c{k}",
+            )
+            for k in range(10_000)
+        )
+    )
+    add("caps: tvo check on 10,000 closures", ["check", str(ten_thousand)], {0}, "", cpu=20)
+    add(
+        "caps: tvo timeline on 10,000 closures",
+        ["timeline", str(ten_thousand), "--from", "2026-12-14T00:00", "--to", "2026-12-15T00:00"],
+        {0},
+        "",
+        cpu=20,
+    )
+    too_many = folder / "closures-20001.yaml"
+    too_many.write_text(
+        head + "closures:\n" + "".join(_closure('between: "11:30-13:30"', ident=f"c{k}") for k in range(20_001))
+    )
+    add("caps: 20,001 closures", ["check", str(too_many)], BAD, "at most 20,000 closures", cpu=10)
+    broken = folder / "broken-2mb.yaml"
+    broken.write_text(
+        head
+        + "closures:\n"
+        + "".join(_closure('between: "11:30-13:30"', ident=f"c{k}") for k in range(15_000))
+        + "  - id: [\n"
+    )
+    add("caps: a 2 MB schedule broken at its end", ["check", str(broken)], BAD, "does not parse", cpu=10)
+    bomb = folder / "alias-bomb-in-a-schedule.yaml"
+    bomb.write_text(ALIAS_BOMB + "\n" + head + "closures: []\n")
+    add("caps: an alias bomb beside a valid schedule", ["check", str(bomb)], BAD, "values", cpu=5)
 
 
 #: CPU seconds a case may take: counted on the process's own clock (``ITIMER_PROF``), so a busy
@@ -392,16 +484,16 @@ def run_all(folder: Path, many: int, part: int = 0, parts: int = 1) -> None:
     resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30))
 
     def too_slow(signum: int, frame: object) -> None:
-        raise TooSlow(f"took more than {CPU_LIMIT_S} s of CPU")
+        raise TooSlow("took more CPU time than its limit")
 
     signal.signal(signal.SIGPROF, too_slow)
-    for index, (name, argv, expected, phrase) in enumerate(cases(folder, many=many)):
+    for index, (name, argv, expected, phrase, cpu) in enumerate(cases(folder, many=many)):
         if index % parts != part:
             continue
         stdout, stderr = io.StringIO(), io.StringIO()
         t0 = time.process_time()
         escaped = None
-        signal.setitimer(signal.ITIMER_PROF, CPU_LIMIT_S)
+        signal.setitimer(signal.ITIMER_PROF, cpu)
         try:
             with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
                 code = main(argv)

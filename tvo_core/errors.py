@@ -117,6 +117,11 @@ class ExportError(TvoError):
     """What Nav2 would be given cannot say exactly what tvo plans with (so nothing is written)."""
 
 
+class CapError(TvoError):
+    """A request would pass one of tvo's stated caps on work (the message names the cap): it is
+    refused at once rather than run for minutes or out of memory."""
+
+
 class ConflictError(TvoError):
     """A file changed on disk since it was read; saving would lose someone's edits."""
 

@@ -14,6 +14,7 @@ cell centres, which the half-open rule skips, are added after.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -60,16 +61,10 @@ class Polygon:
 
     @property
     def area(self) -> int:
-        """Covered cells, on an unbounded map (counted a block of rows at a time)."""
-        block = self.bounds
-        if block.is_empty():
-            return 0
-        rows = max(1, CHUNK_CELLS // block.width)
-        xs, ys = self._xy()
-        return sum(
-            int(_coverage_rows(xs, ys, Rect(block.x1, y, block.x2, min(block.y2, y + rows))).sum())
-            for y in range(block.y1, block.y2, rows)
-        )
+        """Covered cells, on an unbounded map (counted a block of rows at a time). Remembered
+        for the last few polygons: checking one asks more than once, and closures that share a
+        polygon (a YAML alias) ask for the same one."""
+        return _area(self)
 
     def contains(self, x: int, y: int) -> bool:
         """Is cell (x, y) covered?"""
@@ -90,6 +85,19 @@ class Polygon:
 
 
 Shape = Rect | Polygon  # what a closure covers
+
+
+@functools.lru_cache(maxsize=64)
+def _area(polygon: Polygon) -> int:
+    block = polygon.bounds
+    if block.is_empty():
+        return 0
+    rows = max(1, CHUNK_CELLS // block.width)
+    xs, ys = polygon._xy()
+    return sum(
+        int(_coverage_rows(xs, ys, Rect(block.x1, y, block.x2, min(block.y2, y + rows))).sum())
+        for y in range(block.y1, block.y2, rows)
+    )
 
 
 def _number(v: float) -> float | int:

@@ -37,6 +37,7 @@ from itertools import combinations
 
 import numpy as np
 
+from ..errors import CapError
 from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
 from . import _compiled
@@ -46,6 +47,9 @@ from .planner import Point, pad
 
 SAME = 1e-7  # lengths closer than this (cells) are the same route
 LABEL_AHEAD = 1  # sets labelled ahead of the one worked out (each is 4 bytes a cell)
+#: Pairs of places weighed at once: 100 places make 4,950, answered in seconds; every pair keeps
+#: its shortest route, so 500 places (124,750 pairs) took minutes and gigabytes.
+MAX_PAIRS = 5_000
 WORKERS = 2  # distance fields run in threads (the kernel releases the GIL)
 Pair = tuple[str, str]
 Answer = tuple[float, np.ndarray]  # a length and one shortest route (flat cell ids)
@@ -215,6 +219,12 @@ class SiteImpact:
         self.grow = grow
         self.min_area_cells = min_area_cells
         names = list(self.usable)  # the schedule's order: S to G, as the operator wrote them
+        asked = len(pairs) if pairs is not None else len(names) * (len(names) - 1) // 2
+        if asked > MAX_PAIRS:  # counted before any is made: 100,000 places would be 5e9 pairs
+            raise CapError(
+                f"{len(names):,} places make {asked:,} pairs, more than the {MAX_PAIRS:,} whose routes "
+                "tvo weighs at once: name the pairs to weigh (tvo impact --pairs A-B,C-D)"
+            )
         wanted = pairs if pairs is not None else list(combinations(names, 2))
         self.pairs = [(a, b) for a, b in wanted if a in self.usable and b in self.usable and a != b]
         self._pair_set = set(self.pairs)

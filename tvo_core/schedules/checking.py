@@ -19,9 +19,10 @@ from ..errors import Problem, ReadError, ScheduleError, TimeFormatError, WindowE
 from ..maps.geometry import Rect
 from ..maps.grid import OccupancyGrid
 from ..maps.nav2_rules import RELEASES, RULES, Rules
-from ..maps.polygon import MAX_COORDINATE, MAX_VERTICES, Polygon, Shape, problem
+from ..maps.polygon import MAX_COORDINATE, MAX_SPAN_CELLS, MAX_VERTICES, Polygon, Shape, problem
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from .closure import Closure
+from .limits import MAX_CLOSURES, MAX_TOTAL_SPAN_CELLS, MAX_TOTAL_VERTICES, TOTAL_VERTICES
 from .parsing import line_of, parse_text, read_schedule_bytes
 from .schedule import DEFAULT_ZONE, ID_PATTERN, Schedule
 from .timeparse import UTC, parse_between, parse_duration, parse_instant, zone
@@ -57,6 +58,9 @@ class _Checker:
         self.grid = grid  # for vertices in metres
         self.now = now
         self.problems: list[Problem] = []
+        self.vertices = 0  # of all polygons so far (an alias counted each time): MAX_TOTAL_VERTICES
+        self.span_cells = 0  # in the bounding boxes of distinct ones: MAX_TOTAL_SPAN_CELLS
+        self.polygons: set[Polygon] = set()  # an alias is rasterised once (Polygon.area remembers)
 
     def error(self, line: int | None, message: str) -> None:
         self.problems.append(Problem(str(self.path), line, message, "error"))
@@ -159,6 +163,11 @@ class _Checker:
         if not isinstance(raw, CommentedSeq):
             self.error(line_of(doc, "closures"), "closures must be a list of closures")
             return []
+        if len(raw) > MAX_CLOSURES:
+            self.error(
+                line_of(doc, "closures"), f"a schedule may have at most {MAX_CLOSURES:,} closures, got {len(raw):,}"
+            )
+            return []
         seen: dict[str, int | None] = {}
         out = []
         for index, item in enumerate(raw):
@@ -236,6 +245,10 @@ class _Checker:
         if len(value) > MAX_VERTICES:
             self.error(where, f"a polygon may have at most {MAX_VERTICES:,} vertices, got {len(value):,}")
             return None
+        self.vertices += len(value)
+        if self.vertices > MAX_TOTAL_VERTICES:
+            self.error(where, f"{TOTAL_VERTICES}: this polygon brings them to {self.vertices:,}")
+            return None
         vertices = []
         for index, (vx, vy) in enumerate(value):
             at = line_of(value, index) or where
@@ -244,6 +257,16 @@ class _Checker:
                 return None
             vertices.append(vertex)
         polygon = Polygon(tuple(vertices))
+        span = polygon.bounds.area if polygon not in self.polygons else 0
+        self.polygons.add(polygon)
+        self.span_cells += span if span <= MAX_SPAN_CELLS else 0  # problem() refuses a larger one
+        if span and self.span_cells > MAX_TOTAL_SPAN_CELLS:
+            self.error(
+                where,
+                f"a schedule's polygons may span at most {MAX_TOTAL_SPAN_CELLS:,} cells in all (their bounding "
+                f"boxes): this one brings them to {self.span_cells:,}",
+            )
+            return None
         why = problem(polygon)
         if why is not None:
             self.error(where, f"polygon: {why}")
@@ -418,9 +441,11 @@ def check_text(
     map_size: tuple[int, int] | None = None,
     grid: OccupancyGrid | None = None,
     now: datetime | None = None,
+    comments: bool = False,
 ) -> tuple[Schedule | None, Any, list[Problem]]:
-    """Parse and validate; returns (schedule or None, the YAML tree, problems)."""
-    doc, problems = parse_text(path, data)
+    """Parse and validate; returns (schedule or None, the YAML tree, problems). The tree keeps
+    the file's comments only when asked (for a document that will be saved)."""
+    doc, problems = parse_text(path, data, comments=comments)
     if problems:
         return None, None, problems
     checker = _Checker(path, map_size or ((grid.width, grid.height) if grid is not None else None), grid, now)

@@ -66,7 +66,7 @@ class ScheduleDocument:
     ) -> "ScheduleDocument":
         path = Path(path)
         data = read_schedule_bytes(path)
-        schedule, tree, problems = check_text(path, data, map_size=map_size, grid=grid, now=now)
+        schedule, tree, problems = check_text(path, data, map_size=map_size, grid=grid, now=now, comments=True)
         if schedule is None:
             raise ScheduleError([p for p in problems if p.severity == "error"])
         doc = cls(schedule, tree, path, fingerprint_bytes(path, data))

@@ -13,6 +13,10 @@ from ruamel.yaml.error import MarkedYAMLError
 
 from ..errors import Problem, ReadError, ScheduleError
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
+from .quick_yaml import Declined, TooLarge, quick_load
+
+#: Past this size a schedule is read by libyaml alone: ruamel takes about 3 s a megabyte.
+RUAMEL_READS_BYTES = 1 << 20
 
 
 def round_trip_yaml() -> YAML:
@@ -46,32 +50,48 @@ def plain(value: Any) -> Any:
     return value
 
 
-_handed_over: tuple[tuple[str, bytes], tuple[Any, list[Problem]]] | None = None
+_handed_over: tuple[tuple[str, bytes, bool], tuple[Any, list[Problem]]] | None = None
 
 
-def parse_text(path: Path, data: bytes, *, hand_over: bool = False) -> tuple[Any, list[Problem]]:
-    """Parse once where a schedule is first asked for its map and then checked (``tvo check``,
-    the console): ruamel is slow on big files. ``checking.declared`` parses with ``hand_over``, which
-    leaves the tree for the next parse of the same bytes; that parse takes it and clears it, so
-    a tree that a document then edits is never handed to anyone else."""
+def parse_text(
+    path: Path, data: bytes, *, comments: bool = False, hand_over: bool = False
+) -> tuple[Any, list[Problem]]:
+    """The tree of a schedule's bytes, and the problem if it does not parse. Only a document
+    that will be edited and saved needs ``comments`` (ruamel's full round trip); every other
+    reader takes libyaml's tree (:mod:`.quick_yaml`), where ruamel alone takes tens of seconds
+    on big files. Parsed once where a schedule is first asked for its map and then checked
+    (``tvo check``, ``tvo serve``): ``checking.declared`` parses with ``hand_over``, which leaves
+    the tree for the next parse of the same bytes; that parse takes it and clears it, so a tree
+    that a document then edits is never handed to anyone else."""
     global _handed_over
-    key = (str(path), data)
+    key = (str(path), data, comments)
     if _handed_over is not None and _handed_over[0] == key:
         result = _handed_over[1]
         _handed_over = None
         return result
-    result = _parse_uncached(path, data)
+    result = _parse_uncached(path, data, comments)
     _handed_over = (key, result) if hand_over else None
     return result
 
 
-def _parse_uncached(path: Path, data: bytes) -> tuple[Any, list[Problem]]:
+def _parse_uncached(path: Path, data: bytes, comments: bool) -> tuple[Any, list[Problem]]:
     try:
         text = data.decode("utf-8-sig")  # a byte-order mark is not part of the YAML
     except UnicodeDecodeError as exc:
         return None, [Problem(str(path), None, f"not UTF-8 text (byte {exc.start})")]
     if "\x00" in text:
         return None, [Problem(str(path), None, "not a text file (it contains NUL bytes)")]
+    try:
+        quick = quick_load(str(path), text)
+    except TooLarge as exc:
+        return None, [Problem(str(path), exc.line, exc.reason)]
+    except Declined as exc:
+        if len(data) > RUAMEL_READS_BYTES:
+            return None, [Problem(str(path), exc.line, f"{exc.reason}, in a file too large to read otherwise")]
+        # else ruamel reads it, and its answer stands (as its message does)
+    else:
+        if not comments:
+            return quick, []
     try:
         doc = round_trip_yaml().load(text)
     except MarkedYAMLError as exc:

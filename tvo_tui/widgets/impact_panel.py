@@ -18,6 +18,7 @@ from textual.message import Message
 from textual.reactive import reactive
 from textual.widget import Widget
 
+from tvo_core.errors import CapError
 from tvo_core.planning.footprint import BodyGrid
 from tvo_core.planning.impact import Effect, SiteImpact, effects_of, square_metre_cells
 from tvo_core.schedules.closure import Closure
@@ -85,13 +86,18 @@ class ImpactPanel(Widget):
     def _work(self, key: Hashable, site: Site, candidate: Closure) -> None:
         others = tuple(c for c in site.closures if c.id != candidate.id)
         body = site.body
-        impact = SiteImpact(
-            body.base(),
-            site.places,
-            (*others, candidate),
-            grow=body.radius_cells,
-            min_area_cells=square_metre_cells(body.grid.resolution),
-        )
+        try:
+            impact = SiteImpact(
+                body.base(),
+                site.places,
+                (*others, candidate),
+                grow=body.radius_cells,
+                min_area_cells=square_metre_cells(body.grid.resolution),
+            )
+        except CapError as exc:  # too many places to weigh every pair: say so, weigh nothing
+            self.app.call_from_thread(self.notify, str(exc), title="Impact not weighed", severity="warning")
+            self.post_message(self.Ready(key, ()))
+            return
         effects = tuple(effects_of(impact, candidate.id, site.start, site.end, site.tz))
         self.post_message(self.Ready(key, effects))
 

@@ -81,6 +81,7 @@ class Timeline(Widget):
 
     @work(thread=True, exclusive=True, group="site")
     def _site(self, key, body, places, closures, start, end, tz) -> None:  # noqa: ANN001 - as request_site
+        from tvo_core.errors import CapError
         from tvo_core.planning.impact import SiteImpact, square_metre_cells
         from tvo_core.schedules.timeline import timeline
 
@@ -88,13 +89,16 @@ class Timeline(Widget):
         # the sets it meets again are answered from what this impact remembers.
         same = (key[0], body)
         if self._impact is None or self._impact[0] != same:
-            impact = SiteImpact(
-                body.base(),
-                places,
-                closures,
-                grow=body.radius_cells,
-                min_area_cells=square_metre_cells(body.grid.resolution),
-            )
+            try:
+                impact = SiteImpact(
+                    body.base(),
+                    places,
+                    closures,
+                    grow=body.radius_cells,
+                    min_area_cells=square_metre_cells(body.grid.resolution),
+                )
+            except CapError:  # too many places to weigh: the lanes show no shut-in spans (the panel says why)
+                return
             self._impact = (same, impact)
         impact = self._impact[1]
         span = (end - start).total_seconds()

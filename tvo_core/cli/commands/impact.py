@@ -68,6 +68,7 @@ def site(args: argparse.Namespace) -> tuple[Schedule, OccupancyGrid, float]:
     said = declared(args.schedule)
     map_path = args.map or said.map_path
     if map_path is None:
+        load_schedule(args.schedule, now=args.now)  # a file that does not parse names no map either: say why
         raise UsageError(f"{args.schedule} names no map: give --map MAP.yaml")
     grid = load_map(str(map_path), rules=in_force(args.nav2, said.nav2))
     return load_schedule(args.schedule, grid=grid, now=args.now), grid, radius_m
