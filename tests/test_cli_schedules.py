@@ -164,3 +164,36 @@ def test_a_place_named_like_a_point_or_with_spaces_is_warned_of_and_the_point_wi
     result = json.loads(out.stdout)
     path = result["path"]
     assert path[0] == [8, 6] and path[-1] == [9, 9], "the point, and the place without its spaces"
+
+
+def test_a_schedule_where_the_map_goes_brings_its_map(tmp_path):
+    schedule = str(site(tmp_path)[1])
+    planned = run_tvo("plan", schedule, "--start", "3,9", "--goal", "9,5", "--at", "2026-12-14T12:00", "--json")
+    assert planned.returncode == 0, planned.stderr
+    assert json.loads(planned.stdout)["active"] == ["left"]
+    same = run_tvo(
+        "plan",
+        str(tmp_path / "site.yaml"),
+        "--schedule",
+        schedule,
+        "--start",
+        "3,9",
+        "--goal",
+        "9,5",
+        "--at",
+        "2026-12-14T12:00",
+        "--json",
+    )
+    assert json.loads(same.stdout)["length"] == json.loads(planned.stdout)["length"]
+    exported = run_tvo("export", schedule, "--at", "2026-12-14T12:00", "-o", str(tmp_path / "ko"))
+    assert exported.returncode == 0 and (tmp_path / "ko.pgm").exists(), exported.stderr
+    simulated = run_tvo("simulate", schedule, "--at", "2026-12-14T12:00", "--start", "3,9", "--goal", "9,5")
+    assert simulated.returncode in (0, 1) and "Traceback" not in simulated.stderr, simulated.stderr
+    needs = run_tvo("export", str(tmp_path / "site.yaml"), "-o", str(tmp_path / "ko2"))
+    assert needs.returncode == 2 and "a schedule is needed: give SCHEDULE.yaml" in needs.stderr
+    now = run_tvo("plan", schedule, "--start", "3,9", "--goal", "9,5", "--json")
+    assert (
+        now.returncode == 0
+        and "." not in json.loads(now.stdout)["at"]
+        and json.loads(now.stdout)["at"].endswith(("+01:00", "+02:00"))
+    )

@@ -923,3 +923,39 @@ async def test_a_place_named_like_markup_is_found_by_the_palette_without_a_crash
         await pilot.press("enter")
         await settle(pilot)
         assert app.main_screen.session.start == (760, 1187)
+
+
+async def test_delete_undo_save_keeps_the_closures_comments_and_redo_and_the_quit_count_are_right(tmp_path):
+    path = site_copy(tmp_path)
+    app = demo_app(12, schedule=path)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        await pilot.press("c", "d", "u", "ctrl+s")
+        await settle(pilot)
+        assert "# the paper's virtual obstacle" in path.read_text(), "the rect: line's comment survives"
+        assert "Undone: delete closure 'cafeteria' (U redoes)" in app.notified
+        await pilot.press("p")
+        await pilot.pause()
+        assert isinstance(app.screen, AskText)
+        app.screen.query_one("#ask-input").value = "Dock"
+        await pilot.press("enter")
+        await settle(pilot)
+        assert "Dock" in screen.session.places
+        await pilot.press("u")
+        await settle(pilot)
+        assert "Dock" not in screen.session.places and not screen.session.dirty
+        await pilot.press("U")
+        await settle(pilot)
+        assert "Dock" in screen.session.places and "Redone: name place Dock" in app.notified
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        await pilot.press("c", "x", "x", "x", "ctrl+s", "x", "q")
+        await pilot.pause()
+        assert isinstance(app.screen, Choose)
+        detail = " ".join(str(label.render()) for label in app.screen.query("Label"))
+        assert "1 unsaved change to the closures and places since the last save" in detail
+        await pilot.click("#discard")
+        await pilot.pause()
+    saved = load_schedule(path)
+    assert "Dock" in saved.places and saved.closure("cafeteria").enabled is False

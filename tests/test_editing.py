@@ -177,3 +177,68 @@ def test_the_robots_events_the_console_announces_are_ones_the_core_emits():
         events = (Event(10.0, "timeout", "not arrived after 30 min"), Event(11.0, "depart", "from S"))
 
     assert robot_news([Frame()]) == [("not arrived after 30 min", "Robot: timeout", "warning")]  # type: ignore[list-item]
+
+
+def test_delete_then_undo_brings_the_closure_back_with_its_comments_byte_for_byte(tmp_path):
+    session = session_at(tmp_path, 12)
+    before = session.doc.dumps()
+    assert b"# the paper's virtual obstacle" in before
+    session.remove("cafeteria")
+    assert session.undo() == "delete closure 'cafeteria'"
+    assert session.doc.dumps() == before
+    assert session.redo() == "delete closure 'cafeteria'" and session.closure("cafeteria") is None
+    assert session.undo() and session.doc.dumps() == before
+
+
+def test_naming_a_place_is_undone_and_redone(tmp_path):
+    session = session_at(tmp_path, 12)
+    before = session.doc.dumps()
+    session.put_place("Dock", (300, 300))
+    assert session.places["Dock"] == (300, 300) and session.dirty
+    assert session.undo() == "name place Dock"
+    assert "Dock" not in session.places and not session.dirty and session.doc.dumps() == before
+    assert session.redo() == "name place Dock" and session.places["Dock"] == (300, 300)
+    session.rename_place("Dock", "Bay")
+    session.remove_place("Bay")
+    assert [session.undo(), session.undo(), session.undo()] == [
+        "remove place Bay",
+        "rename place Dock to Bay",
+        "name place Dock",
+    ]
+    assert session.undo() is None and session.doc.dumps() == before
+
+
+def test_a_new_edit_after_undo_forgets_what_was_undone(tmp_path):
+    session = session_at(tmp_path, 12)
+    session.toggle_enabled("cafeteria")
+    session.undo()
+    session.put_place("Dock", (300, 300))
+    assert session.redo() is None and session.closure("cafeteria").enabled
+
+
+def test_unsaved_changes_count_from_the_last_save(tmp_path):
+    session = session_at(tmp_path, 12)
+    for _ in range(3):
+        session.toggle_enabled("cafeteria")
+    session.doc.save()
+    session.mark_saved()
+    assert session.unsaved_changes == 0
+    session.toggle_enabled("cafeteria")
+    assert session.unsaved_changes == 1, "c x x x ctrl+s x: one change since the save, not four"
+    session.toggle_enabled("cafeteria")
+    assert not session.dirty and session.unsaved_changes == 0, "back as saved"
+    session.put_place("Dock", (300, 300))
+    assert session.unsaved_changes == 3
+    for _ in range(4):
+        session.undo()
+    assert session.unsaved_changes == 1, "undone past the save: the edit before it"
+
+
+def test_an_always_closure_is_closed_until_removed_and_counts_are_spelled_right():
+    from tvo_core.maps.polygon import Polygon
+    from tvo_tui.formatting import shape_text, when_text
+
+    now = datetime(2026, 12, 21, 15, 56, tzinfo=TOKYO)
+    always = Closure("works", Rect(0, 0, 4, 4), "", (AlwaysWindow(),))
+    assert when_text(always, now, TOKYO) == "closed until removed"
+    assert shape_text(Polygon(((0, 0), (4, 0), (0, 4))), 0.05).startswith("polygon of 3 vertices")

@@ -123,3 +123,18 @@ def test_tvo_web_refuses_a_bad_port():
         [sys.executable, "-m", "tvo_tui.launcher", "web", "--port", "70000"], capture_output=True, text=True, timeout=60
     )
     assert out.returncode == 2 and "--port 70000" in out.stderr and "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize("content", [None, "version: 1\ntimezone: UTC\nplaces:\n  a: [1, 2]\n  - id: x\n"])
+def test_tvo_web_says_what_is_wrong_with_its_file_before_serving_a_page(tmp_path, content):
+    path = tmp_path / "site.yaml"
+    if content is not None:
+        path.write_text(content)
+    out = subprocess.run(
+        [sys.executable, "-m", "tvo_tui.launcher", "web", str(path), "--port", "1"],
+        capture_output=True,
+        text=True,
+        timeout=120,  # a hang-stopper: a served page would never return
+    )
+    said = "file not found" if content is None else "YAML does not parse"
+    assert out.returncode == 2 and str(path) in out.stderr and said in out.stderr and "Traceback" not in out.stderr

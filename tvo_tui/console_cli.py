@@ -9,10 +9,14 @@ from __future__ import annotations
 import argparse
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from tvo_core.cli.options import add_nav2, add_robot
 from tvo_core.cli.output import EXIT_OK, Outcome
 from tvo_core.errors import TvoError
+
+if TYPE_CHECKING:
+    from .app import TvoApp
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -67,6 +71,13 @@ def _is_map_yaml(path: Path) -> bool:
 
 
 def run(options: argparse.Namespace) -> Outcome:
+    build_app(options).run()
+    return Outcome(code=EXIT_OK)
+
+
+def build_app(options: argparse.Namespace) -> TvoApp:
+    """The console the options ask for, its files read and checked (TvoError names what is
+    wrong); ``tvo web`` builds one first, so a bad file is said before a page is served."""
     from tvo_core.data import demo_schedule
     from tvo_core.schedules.timeparse import UTC, parse_when
 
@@ -95,9 +106,9 @@ def run(options: argparse.Namespace) -> Outcome:
     if map_path is not None and schedule is None:  # a new schedule: in the operator's zone
         from tvo_core.schedules.timeparse import zone
 
-        timezone_name = options.timezone or local_zone()
+        timezone_name = getattr(options, "timezone", None) or local_zone()
         zone(timezone_name)  # a bad --timezone is refused here, with the name
-    elif options.timezone:
+    elif getattr(options, "timezone", None):
         raise TvoError("--timezone is for a new schedule; an existing one keeps its 'timezone:'")
     running = options.at is None
     if options.at:
@@ -118,5 +129,4 @@ def run(options: argparse.Namespace) -> Outcome:
         timezone_name=timezone_name or "UTC",
         nav2=options.nav2,
     )
-    app.run()
-    return Outcome(code=EXIT_OK)
+    return app

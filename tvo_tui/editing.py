@@ -17,7 +17,7 @@ import numpy as np
 from tvo_core.maps.polygon import Shape
 from tvo_core.planning.gaps import Gap, seal
 from tvo_core.schedules.closure import Closure
-from tvo_core.schedules.document import ScheduleDocument
+from tvo_core.schedules.document import DocumentState, ScheduleDocument
 from tvo_core.schedules.timeline import Ledger
 
 from .clock import SimClock
@@ -27,6 +27,15 @@ Cell = tuple[int, int]
 #: so the clock runs a while before it is worked out again.
 LEDGER_SPAN = timedelta(hours=26)
 DAY = timedelta(hours=24)
+
+
+@dataclasses.dataclass(frozen=True)
+class Step:
+    """One edit in the undo history: the document as it was on one side of it, and what the
+    edit did, in the words the operator is told when it is undone or redone."""
+
+    state: DocumentState
+    what: str
 
 
 @dataclasses.dataclass(frozen=True)
@@ -42,7 +51,8 @@ class Change:
 
 
 class EditSession:
-    """One schedule being edited. Every edit is undoable; ``dirty`` compares with what was saved."""
+    """One schedule being edited. Every edit to the closures or places is undoable and redoable,
+    the file's comments included; ``dirty`` compares with what was saved."""
 
     def __init__(self, doc: ScheduleDocument, clock: SimClock, *, demo: bool = False) -> None:
         self.doc = doc
@@ -50,7 +60,9 @@ class EditSession:
         self.demo = demo
         self.saved: tuple[Closure, ...] = doc.schedule.closures
         self.saved_places: dict[str, Cell] = dict(doc.schedule.places)
-        self.history: list[tuple[Closure, ...]] = []
+        self.history: list[Step] = []  # undo: the document before each edit
+        self.undone: list[Step] = []  # redo: the document after each edit undone
+        self._saved_at: int | None = 0  # len(history) when saved; None once no undo or redo returns there
         self.selected: str | None = None
         self.reshaping: str | None = None  # the closure whose box is being redrawn
         places = doc.schedule.places
@@ -80,18 +92,25 @@ class EditSession:
     def dirty(self) -> bool:
         return self.closures != self.saved or self.places != self.saved_places
 
+    @property
+    def unsaved_changes(self) -> int:
+        """Edits between what is shown and what was last saved (undone ones count back)."""
+        if not self.dirty:
+            return 0
+        if self._saved_at is None:
+            return max(1, len(self.history))
+        return max(1, abs(len(self.history) - self._saved_at))
+
     def put_place(self, name: str, cell: Cell) -> None:
         """Add a named place at ``cell``, or move the one of that name there."""
-        self.doc.set_place(name, cell)
-        self.generation += 1
+        moved = name in self.places
+        self._edit(lambda: self.doc.set_place(name, cell), f"{'move' if moved else 'name'} place {name}")
 
     def rename_place(self, old: str, new: str) -> None:
-        self.doc.rename_place(old, new)
-        self.generation += 1
+        self._edit(lambda: self.doc.rename_place(old, new), f"rename place {old} to {new}")
 
     def remove_place(self, name: str) -> None:
-        self.doc.remove_place(name)
-        self.generation += 1
+        self._edit(lambda: self.doc.remove_place(name), f"remove place {name}")
 
     def closure(self, closure_id: str | None) -> Closure | None:
         return next((c for c in self.closures if c.id == closure_id), None)
@@ -120,8 +139,11 @@ class EditSession:
 
     # -- edits (each undoable) ----------------------------------------------------------------
 
-    def _edit(self, edit: Callable[[], None]) -> None:
-        self.history.append(self.closures)
+    def _edit(self, edit: Callable[[], None], what: str) -> None:
+        if self._saved_at is not None and len(self.history) < self._saved_at:
+            self._saved_at = None  # the saved state was undone and is now overwritten
+        self.history.append(Step(self.doc.snapshot(), what))
+        self.undone.clear()
         edit()
         self._changed()
 
@@ -131,24 +153,26 @@ class EditSession:
         if self.selected not in {c.id for c in self.closures}:
             self.selected = None
 
-    def put(self, closure: Closure) -> None:
+    def put(self, closure: Closure, what: str | None = None) -> None:
         """Add a closure, or replace the one with its id; it becomes the selection."""
-        self._edit(lambda: self.doc.put(closure))
+        what = what or f"{'change' if self.closure(closure.id) else 'add'} closure '{closure.id}'"
+        self._edit(lambda: self.doc.put(closure), what)
         self.selected = closure.id
 
     def remove(self, closure_id: str) -> None:
-        self._edit(lambda: self.doc.remove(closure_id))
+        self._edit(lambda: self.doc.remove(closure_id), f"delete closure '{closure_id}'")
         self.selected = None
 
     def toggle_enabled(self, closure_id: str) -> None:
         closure = self.closure(closure_id)
         if closure is not None:
-            self.put(dataclasses.replace(closure, enabled=not closure.enabled))
+            what = f"turn closure '{closure_id}' {'off' if closure.enabled else 'on'}"
+            self.put(dataclasses.replace(closure, enabled=not closure.enabled), what)
 
     def reshape(self, closure_id: str, shape: Shape) -> None:
         closure = self.closure(closure_id)
         if closure is not None and closure.shape != shape:
-            self.put(dataclasses.replace(closure, shape=shape))
+            self.put(dataclasses.replace(closure, shape=shape), f"redraw closure '{closure_id}'")
 
     def seal(self, gaps: Sequence[Gap], walls: np.ndarray, resolution: float) -> Closure | None:
         """Stretch a leaking closure (the selected one, else the first that leaks) to the walls;
@@ -160,21 +184,30 @@ class EditSession:
         self.reshape(closure.id, seal(walls, closure, resolution))
         return self.closure(closure.id)
 
-    def undo(self) -> bool:
-        """Go back one edit; False when there is nothing to undo."""
-        if not self.history:
-            return False
-        previous = self.history.pop()
-        returning = {c.id for c in previous} - {c.id for c in self.closures}
-        self.doc.set_closures(previous)
+    def undo(self) -> str | None:
+        """Go back one edit; what it did, or None when there is nothing to undo."""
+        return self._step(self.history, self.undone)
+
+    def redo(self) -> str | None:
+        """Make the last undone edit again; what it does, or None when there is none."""
+        return self._step(self.undone, self.history)
+
+    def _step(self, source: list[Step], target: list[Step]) -> str | None:
+        if not source:
+            return None
+        step = source.pop()
+        target.append(Step(self.doc.snapshot(), step.what))
+        returning = {c.id for c in step.state.schedule.closures} - {c.id for c in self.closures}
+        self.doc.restore(step.state)
         if len(returning) == 1:  # a deleted closure comes back selected, as it left
             self.selected = returning.pop()
         self._changed()
-        return True
+        return step.what
 
     def mark_saved(self) -> None:
         self.saved = self.closures
         self.saved_places = dict(self.places)
+        self._saved_at = len(self.history)
         self.demo = False
 
     # -- selection and the route's ends ---------------------------------------------------------

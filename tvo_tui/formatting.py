@@ -12,6 +12,12 @@ from tvo_core.maps.polygon import Shape
 from tvo_core.planning.planner import Path
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.timeline import Ledger
+from tvo_core.schedules.windows import AlwaysWindow
+
+
+def plural(count: int, one: str, many: str) -> str:
+    """``1 vertex``, ``3 vertices``."""
+    return f"{count:,} {one if count == 1 else many}"
 
 
 def clock_text(at: datetime, now: datetime, tz: tzinfo) -> str:
@@ -32,6 +38,8 @@ def when_text(closure: Closure, now: datetime, tz: tzinfo, ledger: Ledger | None
         return "disabled"
     if not closure.windows:
         return "no window: never applies"
+    if any(isinstance(w, AlwaysWindow) for w in closure.windows):
+        return "closed until removed"  # not until the end of the week the windows are walked over
     known = ledger.next_interval(closure.id, now) if ledger is not None else None
     interval = known or closure.next_interval(now, tz)
     if interval is None:
@@ -49,7 +57,7 @@ def shape_text(shape: Shape, resolution: float) -> str:
         w, h = shape.width * resolution, shape.height * resolution
         return f"rect {shape} ({shape.width} x {shape.height} px, {w:.2f} x {h:.2f} m, {area})"
     b = shape.bounds
-    return f"polygon of {len(shape.vertices)} vertices ({b.width * resolution:.2f} x {b.height * resolution:.2f} m, {area})"
+    return f"polygon of {plural(len(shape.vertices), 'vertex', 'vertices')} ({b.width * resolution:.2f} x {b.height * resolution:.2f} m, {area})"
 
 
 def windows_text(closure: Closure, tz: tzinfo) -> str:

@@ -53,6 +53,8 @@ CONSOLE: list[Binding] = [
     Binding("x", "toggle_enabled", "On/off", id="toggle_enabled"),
     Binding("u", "undo", "Undo", id="undo"),
     Binding("ctrl+z", "undo", "Undo", show=False, id="undo_z"),
+    Binding("U", "redo", "Redo", show=False, id="redo"),
+    Binding("ctrl+y", "redo", "Redo", show=False, id="redo_y"),
     Binding("ctrl+s", "save", "Save", id="save"),
     # Help and quit come before the route keys: on an 80-column terminal the footer is cut.
     Binding("question_mark", "help", "Help", key_display="?", id="help"),
@@ -91,6 +93,8 @@ GROUPS = [
             "toggle_enabled",
             "undo",
             "undo_z",
+            "redo",
+            "redo_y",
             "save",
         ],
     ),

@@ -53,6 +53,9 @@ def run(options: argparse.Namespace) -> Outcome:
         from textual_serve.server import Server
     except ImportError as exc:  # pragma: no cover - a dependency, installed with tvo
         raise TvoError(f"tvo web needs textual-serve: {exc}") from None
+    from .console_cli import build_app
+
+    build_app(options)  # every tab would open these files: a bad one is said here, not in a page that never loads
     if options.host not in LOOPBACK:
         print(f"tvo web: serving on {options.host}: anyone who can reach it can edit the schedule", file=sys.stderr)
     Server(console_command(options), host=options.host, port=options.port, title="tvo").serve()

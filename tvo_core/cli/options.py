@@ -52,12 +52,12 @@ TIME_HELP = "ISO (2026-12-14T12:00) or HH:MM today, in the schedule's zone"
 
 def when(text: str | None, tz: tzinfo, now: datetime | None) -> datetime:
     """``--at`` and friends: ISO, or ``HH:MM`` on today's date, in the schedule's zone; none
-    given means now (the time the command line was started)."""
+    given means now (the time the command line was started), to the second, in that zone."""
     from ..schedules.timeparse import parse_when
     from .clocks import WallClock
 
     reference = now or WallClock().now()  # the launcher passes the time it was started
-    return reference if text is None else parse_when(text, tz, reference)
+    return reference.astimezone(tz).replace(microsecond=0) if text is None else parse_when(text, tz, reference)
 
 
 def span(t_from: str | None, t_to: str | None, tz: tzinfo, now: datetime | None) -> tuple[datetime, datetime]:
@@ -93,6 +93,30 @@ def add_nav2(parser: argparse.ArgumentParser) -> None:
         + "; ".join(f"{r}: {RELEASES[r]}" for r in RULES)
         + " (default: the schedule's nav2:, else current)",
     )
+
+
+SITE_HELP = "the map; or a schedule, whose 'map:' is used (then no --schedule)"
+
+
+def add_site(parser: argparse.ArgumentParser, *, schedule_help: str = "the schedule whose closures apply") -> None:
+    """The site as ``MAP.yaml --schedule FILE`` or, when the schedule names its map, ``SCHEDULE.yaml``."""
+    parser.add_argument("map", metavar="MAP_OR_SCHEDULE.yaml", help=SITE_HELP)
+    parser.add_argument("--schedule", metavar="FILE", help=schedule_help)
+
+
+def site_files(args: argparse.Namespace, *, need_schedule: bool) -> None:
+    """Settle ``args.map`` and ``args.schedule`` from :func:`add_site`'s arguments: a schedule
+    given where the map goes brings its map (a broken one says what is wrong with it)."""
+    from ..schedules.checking import declared
+
+    if args.schedule is None:
+        said = declared(args.map)
+        if said.is_schedule:
+            if said.map_path is None:
+                raise UsageError(f"{args.map} names no map: give MAP.yaml --schedule {args.map}")
+            args.map, args.schedule = str(said.map_path), args.map
+    if need_schedule and args.schedule is None:
+        raise UsageError(f"a schedule is needed: give SCHEDULE.yaml, or {args.map} --schedule FILE")
 
 
 def site_map(map_path: object, args: argparse.Namespace, schedule_path: object = None) -> OccupancyGrid:

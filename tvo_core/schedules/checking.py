@@ -485,6 +485,7 @@ class Declared:
 
     map_path: Path | None = None
     nav2: Rules | None = None
+    is_schedule: bool = False  # a mapping with version or closures and no image: not a map's YAML
 
 
 def declared(path: str | os.PathLike) -> Declared:
@@ -508,7 +509,8 @@ def declared_in(path: Path, data: bytes) -> Declared:
     if isinstance(value, str) and value.strip():
         found = Path(value.strip())
         found = found if found.is_absolute() else path.parent / found
-    return Declared(found, rules if rules in RULES else None)
+    is_schedule = "image" not in doc and bool({"version", "closures"} & set(doc))
+    return Declared(found, rules if rules in RULES else None, is_schedule)
 
 
 def load_schedule(

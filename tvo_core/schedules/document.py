@@ -4,8 +4,10 @@ and places changed, so a save keeps the operator's comments, key order and layou
 from __future__ import annotations
 
 import codecs
+import copy
 import io
 import os
+from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -41,6 +43,14 @@ def _merge_windows(seq: CommentedSeq, old: tuple[Window, ...], new: tuple[Window
 
 def _same(a: Any, b: Any) -> bool:
     return plain(a) == plain(b)
+
+
+@dataclass(frozen=True)
+class DocumentState:
+    """A document's model and YAML tree at one moment (the tree is a private copy)."""
+
+    schedule: Schedule
+    tree: CommentedMap
 
 
 class ScheduleDocument:
@@ -163,20 +173,14 @@ class ScheduleDocument:
             del places[name]
         self.schedule = self.schedule.with_places({n: c for n, c in self.schedule.places.items() if n != name})
 
-    def set_closures(self, closures: tuple[Closure, ...]) -> None:
-        """Make the file hold exactly ``closures`` (in this order), reusing nodes by id."""
-        wanted = {c.id for c in closures}
-        for closure in list(self.schedule.closures):
-            if closure.id not in wanted:
-                self.remove(closure.id)
-        for closure in closures:
-            self.put(closure)
-        order = {c.id: i for i, c in enumerate(closures)}
-        items = self._items()
-        nodes = sorted(items, key=lambda n: order.get(str(n.get("id")), 0) if isinstance(n, CommentedMap) else 0)
-        if [id(n) for n in nodes] != [id(n) for n in items]:
-            items[:] = nodes
-        self.schedule = self.schedule.with_closures(tuple(closures))
+    def snapshot(self) -> "DocumentState":
+        """What the document holds now, comments and all, to come back to (undo, redo)."""
+        return DocumentState(self.schedule, copy.deepcopy(self.tree))
+
+    def restore(self, state: "DocumentState") -> None:
+        """Hold exactly what ``state`` held: the YAML tree as it was, so nothing an undo
+        brings back loses a comment or a byte of its layout."""
+        self.schedule, self.tree = state.schedule, copy.deepcopy(state.tree)
 
     # -- saving --------------------------------------------------------------------------------
 

@@ -138,6 +138,8 @@ class ClosureKeys(ConsoleParts):
             return True if self.session.selected is not None and not self.map_view.drawing else None
         if action == "undo":
             return True if self.session.history else None
+        if action == "redo":
+            return True if self.session.undone else None
         if action == "seal":  # shown only when the route slips past a closure
             return bool(self.planner.gaps)
         if action in ("run_pause", "pause"):  # space: the word says what it will do
@@ -209,6 +211,13 @@ class ClosureKeys(ConsoleParts):
             self._edited()
 
     def action_undo(self) -> None:
-        if self.session.undo():
+        what = self.session.undo()
+        if what is not None:
             self._edited()
-            self.notify("Undone", title="Undo")
+            self.notify(f"Undone: {what} (U redoes)", title="Undo", markup=False)
+
+    def action_redo(self) -> None:
+        what = self.session.redo()
+        if what is not None:
+            self._edited()
+            self.notify(f"Redone: {what}", title="Redo", markup=False)

@@ -103,9 +103,10 @@ class SaveFlow:
             app.exit()
             return
         choices = [("save", "Save"), ("discard", "Quit without saving"), ("cancel", "Cancel")]
-        count = len(self.session.history)
+        count = self.session.unsaved_changes
+        said = f"{count} unsaved change{'s' if count != 1 else ''} to the closures and places since the last save."
         app.push_screen(
-            Choose("Save changes before quitting?", choices, f"{count} unsaved change(s) to the closures."),
+            Choose("Save changes before quitting?", choices, said),
             self._quit_choice,
         )
 

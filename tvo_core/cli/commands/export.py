@@ -9,14 +9,24 @@ from ...nav2.masks import export_at
 from ...nav2.vector_objects import vector_objects_text, write_text
 from ...schedules.checking import load_schedule
 from ...schedules.timeline import active
-from ..options import TIME_HELP, add_grow, add_json, add_nav2, grow_metres, output_prefix, site_map, when
+from ..options import (
+    TIME_HELP,
+    add_grow,
+    add_json,
+    add_nav2,
+    add_site,
+    grow_metres,
+    output_prefix,
+    site_files,
+    site_map,
+    when,
+)
 from ..output import Outcome
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     export = sub.add_parser("export", help="write a Nav2 keepout mask (or the merged map) for an instant")
-    export.add_argument("map", metavar="MAP.yaml")
-    export.add_argument("--schedule", required=True, metavar="FILE")
+    add_site(export)
     export.add_argument("--at", metavar="TIME", help=f"{TIME_HELP} (default: now)")
     export.add_argument("-o", "--output", required=True, metavar="PREFIX", help="writes PREFIX.yaml and PREFIX.pgm")
     export.add_argument(
@@ -36,6 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> Outcome:
+    site_files(args, need_schedule=True)
     prefix = output_prefix(args.output)
     grow_m = grow_metres(args.grow)
     if grow_m and args.effective:

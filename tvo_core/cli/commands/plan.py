@@ -10,7 +10,7 @@ from typing import Any
 from ...errors import UsageError
 from ...planning.points import parse_point
 from ...robot.model import PRESETS
-from ..options import TIME_HELP, add_json, add_nav2, site_map, when
+from ..options import TIME_HELP, add_json, add_nav2, add_site, site_files, site_map, when
 from ..output import Outcome
 
 POINT_HELP = "X,Y in pixels, Xm,Ym in world metres (write --start=-1m,2m for negatives), or a place name"
@@ -18,7 +18,7 @@ POINT_HELP = "X,Y in pixels, Xm,Ym in world metres (write --start=-1m,2m for neg
 
 def register(sub: argparse._SubParsersAction) -> None:
     plan = sub.add_parser("plan", help="shortest path between two points, optionally at a time")
-    plan.add_argument("map", metavar="MAP.yaml")
+    add_site(plan, schedule_help="apply the closures of this schedule")
     plan.add_argument("--start", required=True, help=POINT_HELP)
     plan.add_argument("--goal", required=True, help="as --start")
     body = plan.add_mutually_exclusive_group()
@@ -35,7 +35,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="plan for this robot's body: its radius plus a 1 cm margin, as simulate and the console do",
     )
     plan.add_argument("--allow-unknown", action="store_true", help="let the path cross unknown cells")
-    plan.add_argument("--schedule", metavar="FILE", help="apply the closures of this schedule")
     plan.add_argument("--at", metavar="TIME", help=f"with --schedule: the time to plan at, {TIME_HELP} (default: now)")
     add_nav2(plan)
     add_json(plan)
@@ -48,8 +47,9 @@ def run(args: argparse.Namespace) -> Outcome:
     radius_m = PRESETS[args.robot].planning_radius if args.robot else (args.radius or 0.0)
     if not (math.isfinite(radius_m) and radius_m >= 0):
         raise UsageError(f"--radius must be a number of metres, zero or more, got {args.radius}")
+    site_files(args, need_schedule=False)
     if args.at and not args.schedule:
-        raise UsageError("--at needs --schedule")
+        raise UsageError("--at needs a schedule: give SCHEDULE.yaml, or MAP.yaml --schedule FILE")
     grid = site_map(args.map, args, args.schedule)
     places: dict[str, tuple[int, int]] = {}
     schedule = None

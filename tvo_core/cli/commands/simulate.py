@@ -10,14 +10,13 @@ from ...planning.points import parse_point
 from ...robot.model import PRESETS
 from ...schedules.checking import load_schedule
 from ...schedules.timeparse import iso
-from ..options import TIME_HELP, add_json, add_nav2, add_robot, site_map, when
+from ..options import TIME_HELP, add_json, add_nav2, add_robot, add_site, site_files, site_map, when
 from ..output import EXIT_NEGATIVE, EXIT_OK, Outcome
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     sim = sub.add_parser("simulate", help="drive a simulated robot from start to goal on the schedule")
-    sim.add_argument("map", metavar="MAP.yaml")
-    sim.add_argument("--schedule", required=True, metavar="FILE")
+    add_site(sim)
     sim.add_argument("--at", metavar="TIME", help=f"departure: {TIME_HELP} (default: now)")
     sim.add_argument("--start", required=True, help="X,Y pixels, Xm,Ym metres, or a place name")
     sim.add_argument("--goal", required=True, help="as --start")
@@ -34,6 +33,7 @@ def run(args: argparse.Namespace) -> Outcome:
 
     if not (1.0 <= args.rate <= 1000.0):
         raise UsageError(f"--rate must be between 1 and 1000 Hz, got {args.rate}")
+    site_files(args, need_schedule=True)
     grid = site_map(args.map, args, args.schedule)
     schedule = load_schedule(args.schedule, grid=grid, now=args.now)
     places = schedule.place_cells()
