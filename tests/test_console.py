@@ -176,6 +176,9 @@ async def test_a_file_changed_on_disk_is_not_overwritten(tmp_path):
         await pilot.press("c", "x", "ctrl+s")
         await pilot.pause()
         assert isinstance(app.screen, Choose)
+        await pilot.press("enter")  # the default is Save as…, never Overwrite
+        await pilot.pause()
+        assert isinstance(app.screen, AskText) and app.screen.query_one("#ask-input").value.endswith("lunch-mine.yaml")
         await pilot.press("escape")
         await pilot.pause()
     assert "Edited elsewhere" in schedule.read_text()
@@ -959,3 +962,19 @@ async def test_delete_undo_save_keeps_the_closures_comments_and_redo_and_the_qui
         await pilot.pause()
     saved = load_schedule(path)
     assert "Dock" in saved.places and saved.closure("cafeteria").enabled is False
+
+
+def test_a_place_may_be_named_with_spaces_and_is_found_by_that_name(tmp_path):
+    from tvo_tui.screens.console import check_place_name
+
+    assert check_place_name("Mail room") is None and check_place_name("Küche 2") is None
+    assert check_place_name("3,4") and check_place_name("a  b") and check_place_name("")
+    from tvo_core.schedules.document import ScheduleDocument
+
+    doc = ScheduleDocument.open(site_copy(tmp_path))
+    doc.set_place("Mail room", (499, 90))
+    path = doc.save()
+    from .helpers import run_tvo
+
+    out = run_tvo("plan", str(path), "--start", "Mail room", "--goal", "G", "--at", "2026-12-14T09:00")
+    assert out.returncode == 0 and "path from (499, 90)" in out.stdout, out.stderr

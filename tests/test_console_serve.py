@@ -7,11 +7,14 @@ import json
 import os
 import signal
 import time
+from datetime import datetime
+from pathlib import Path
 
 import pytest
 
 from tvo_core.maps.geometry import Rect
 from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.timeparse import zone
 from tvo_core.schedules.windows import AlwaysWindow
 from tvo_tui.widgets.serve_status import ServeStatus
 
@@ -94,3 +97,18 @@ def test_a_fifo_named_state_json_does_not_hang_the_console(tmp_path):
     (tmp_path / "out" / "state.json").write_text(json.dumps(good))
     found = find_service(schedule)
     assert found is not None and found.state["active"] == ["a"]
+
+
+def test_what_tvo_serve_applied_is_said_with_its_day_when_not_today():
+    from tvo_core.serve.status import ServiceState
+    from tvo_tui.widgets.serve_status import describe
+
+    tokyo = zone("Asia/Tokyo")
+    state = ServiceState(Path("state.json"), {"at": "2026-12-18T00:30:00+00:00", "active": []}, False)
+    now = datetime(2026, 12, 21, 10, 0, tzinfo=tokyo)
+    assert (
+        describe(state, tokyo, now)[1]
+        == "Robots: tvo serve stopped; it last applied nothing closed since Fri 18 Dec 09:30"
+    )
+    assert describe(state, tokyo, datetime(2026, 12, 19, 8, 0, tzinfo=tokyo))[1].endswith("since yesterday 09:30")
+    assert describe(state, tokyo, datetime(2026, 12, 18, 12, 0, tzinfo=tokyo))[1].endswith("since 09:30")

@@ -153,6 +153,15 @@ def test_the_presenter_says_what_the_widgets_show(tmp_path):
         == "DRAW rect [0, 0, 3, 2] (3 x 2 px, 1.50 x 1.00 m, 1.50 m²)"
     )
     assert mode_text(session, None, None, False, 0.5, preparing=True).startswith("ROBOT setting off: preparing")
+    import numpy as np
+
+    from tvo_core.robot.simulate import Frame
+
+    frame = Frame(3.0, session.clock.now, 1.0, 1.0, 0.0, 0.7, "driving", (), np.zeros((0, 2)), 2.0)
+    session.clock.running = True
+    assert mode_text(session, None, frame, True, 0.5) == "ROBOT driving 0.70 m/s"
+    session.clock.running = False
+    assert mode_text(session, None, frame, True, 0.5) == "ROBOT paused (driving at 0.70 m/s when the clock stopped)"
     status = status_line(session, (1, 2), (0.1, 0.2), "", "2478 px", "TurtleBot")
     assert status.active[0] == "cafeteria" and status.robot == "TurtleBot"
     news = change_news(Change(session.clock.now, ("a",), ("b",)), TOKYO)
@@ -242,3 +251,30 @@ def test_an_always_closure_is_closed_until_removed_and_counts_are_spelled_right(
     always = Closure("works", Rect(0, 0, 4, 4), "", (AlwaysWindow(),))
     assert when_text(always, now, TOKYO) == "closed until removed"
     assert shape_text(Polygon(((0, 0), (4, 0), (0, 4))), 0.05).startswith("polygon of 3 vertices")
+
+
+def test_the_status_bar_gives_way_least_important_first():
+    from tvo_tui.status_words import status_pieces
+    from tvo_tui.views import Status
+
+    def said(status: Status, width: int) -> str:
+        return "".join(text for text, _ in status_pieces(status, width))
+
+    noon = datetime(2026, 12, 14, 12, 0, tzinfo=TOKYO)
+    selected = Status(
+        (576, 1161), (23.8, 4.3), noon, "paused 1x", ("cafeteria",),
+        "SELECTED cafeteria: rect [576, 1161, 596, 1214] (20 x 53 px, 1.00 x 2.65 m, 2.65 m²)",
+        "2451 px (122.6 m), +20.3 %", "TurtleBot r 0.187 m",
+    )  # fmt: skip
+    at_120 = said(selected, 120)
+    assert len(at_120) <= 120 and "2451 px (122.6 m), +20.3 %" in at_120 and "576,1161" in at_120
+    assert at_120.startswith(" SELECTED cafeteria ") and "closed: cafeteria" in at_120
+    wide = said(selected, 250)
+    assert "TurtleBot r 0.187 m" in wide and "x 576 y 1161 px · 23.80 m, 4.30 m" in wide and "(20 x 53 px" in wide
+    narrow = said(selected, 60)
+    assert len(narrow) <= 60 and "SELECTED cafeteria" in narrow and "2451 px" in narrow and "576,1161" in narrow
+    blocked = Status(
+        (3, 4), (0.1, 0.2), noon, "paused 1x", ("cafeteria",), "",
+        "no route: the goal (760, 1255) is inside active closure 'cafeteria'", "TurtleBot r 0.187 m",
+    )  # fmt: skip
+    assert "no route: the goal (760, 1255) is inside active closure 'cafeteria'" in said(blocked, 120)

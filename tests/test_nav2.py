@@ -543,3 +543,13 @@ def test_the_hook_fails_unless_nav2_says_it_loaded_the_mask(tmp_path, answer, co
         assert (tmp_path / "calls").read_text().split() == ['"/srv/tvo/keepout.yaml"']
     if code:
         assert "tvo hook:" in ran.stderr
+
+
+def test_vector_object_points_carry_no_floating_point_dust():
+    """tum_kitchen's origin is -2.549999999999997: corners are written as the metres they are."""
+    grid = OccupancyGrid(np.zeros((40, 60), np.int8), 0.05, (-2.549999999999997, -6.25, 0.0))
+    closure = Closure("a", Rect(7, 5, 31, 29), "", (AlwaysWindow(),))
+    for grow in (0.0, 0.187):
+        params = vector_objects(grid, [closure], grow_m=grow)["vector_object_server"]["ros__parameters"]
+        points = params["closure_a"]["points"]
+        assert points and all(len(repr(p).split(".")[-1]) <= 6 for p in points), points

@@ -176,3 +176,37 @@ def test_a_planted_lock_symlink_is_refused_and_its_target_never_made(tmp_path):
     with pytest.raises(ReadOnlyError, match="symbolic link"):
         doc.save(overwrite=True)
     assert not target.exists() and not os.path.lexists(target)
+
+
+def test_a_new_schedule_on_a_map_reached_through_a_symlink_names_it_by_the_link(tmp_path):
+    """The site folder is a link into a deep store: the saved ``map:`` is the short path the
+    operator sees, not one climbing out through the link's target."""
+    import shutil
+    from datetime import UTC, datetime
+
+    from tvo_core.data import MAPS
+    from tvo_core.maps.geometry import Rect
+    from tvo_core.schedules.checking import load_schedule
+    from tvo_core.schedules.closure import Closure
+    from tvo_core.schedules.windows import AlwaysWindow
+    from tvo_tui.app import make_app
+
+    store = tmp_path / "store" / "a" / "b" / "site"
+    (store / "maps").mkdir(parents=True)
+    (store / "schedules").mkdir()
+    for name in ("building.yaml", "building.pgm"):
+        shutil.copy(MAPS / name, store / "maps" / name)
+    (tmp_path / "site").symlink_to(store)
+    link = tmp_path / "site"
+    (tmp_path / "work").mkdir()
+    app = make_app(
+        map_path=link / "maps" / "building.yaml",
+        new_schedule=tmp_path / "work" / "new.yaml",
+        now=datetime(2026, 12, 14, 3, tzinfo=UTC),
+    )
+    app.doc.put(Closure("a", Rect(576, 1161, 596, 1214), "", (AlwaysWindow(),)))
+    saved = app.doc.save()
+    assert "map: ../site/maps/building.yaml" in saved.read_text()
+    assert load_schedule(saved).map_path is not None
+    elsewhere = app.doc.save(link / "copy.yaml")
+    assert "map: maps/building.yaml" in elsewhere.read_text()

@@ -95,9 +95,11 @@ def make_app(
         if map_path is None:
             raise ValueError("make_app needs a schedule or a map")
         grid = load_map(map_path, rules=in_force(nav2))
-        target = Path(new_schedule).resolve() if new_schedule is not None else None
-        relative = os.path.relpath(Path(map_path).resolve(), target.parent) if target else str(Path(map_path).resolve())
+        # Absolute, not resolved: a map reached through a symlink is named by the link, as the operator did.
+        target = Path(os.path.abspath(new_schedule)) if new_schedule is not None else None
+        whole = Path(os.path.abspath(map_path))
+        relative = os.path.relpath(whole, target.parent) if target else str(whole)
         doc = ScheduleDocument.new(timezone_name, map_path=relative)
-        doc.schedule = type(doc.schedule)(doc.schedule.timezone, doc.schedule.tz, (), target, Path(map_path).resolve())
+        doc.schedule = type(doc.schedule)(doc.schedule.timezone, doc.schedule.tz, (), target, whole)
         doc.path = target
     return TvoApp(grid, doc, SimClock(now, 1, running), demo=demo, robot=robot)

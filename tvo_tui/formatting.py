@@ -20,13 +20,16 @@ def plural(count: int, one: str, many: str) -> str:
     return f"{count:,} {one if count == 1 else many}"
 
 
-def clock_text(at: datetime, now: datetime, tz: tzinfo) -> str:
-    """``13:30``, ``13:30 tomorrow`` or ``Tue 15 Dec 13:30``, read from ``now``."""
+def clock_text(at: datetime, now: datetime, tz: tzinfo, *, past: bool = False) -> str:
+    """``13:30``, ``13:30 tomorrow`` (``yesterday 13:30`` with ``past``) or ``Tue 15 Dec 13:30``,
+    read from ``now``."""
     local, today = at.astimezone(tz), now.astimezone(tz)
     if local.date() == today.date():
         return f"{local:%H:%M}"
-    if local.date() == (today + timedelta(days=1)).date():
+    if not past and local.date() == (today + timedelta(days=1)).date():
         return f"{local:%H:%M} tomorrow"
+    if past and local.date() == (today - timedelta(days=1)).date():
+        return f"yesterday {local:%H:%M}"
     return f"{local:%a %d %b %H:%M}"
 
 

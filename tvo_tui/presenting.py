@@ -106,6 +106,8 @@ def mode_text(
     if preparing:
         return "ROBOT setting off: preparing the planner (compiled on the first run only)…"
     if driving and frame is not None:
+        if not session.clock.running:  # the clock stopped: so is the robot, whatever its last speed
+            return f"ROBOT paused ({frame.status} at {frame.speed:.2f} m/s when the clock stopped)"
         return f"ROBOT {frame.status} {frame.speed:.2f} m/s"
     selected = session.selected_closure
     if selected is not None:

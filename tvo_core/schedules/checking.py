@@ -6,6 +6,7 @@ reporting with its node's line; split up, each part would need the walk's state 
 
 from __future__ import annotations
 
+import difflib
 import math
 import os
 from dataclasses import dataclass, replace
@@ -80,7 +81,8 @@ class _Checker:
         for key in doc:
             if key not in TOP_KEYS:
                 self.error(
-                    line_of(doc, key), f"unknown key {brief(key)} (expected one of {', '.join(sorted(TOP_KEYS))})"
+                    line_of(doc, key),
+                    f"unknown key {brief(key)}{_did_you_mean(key, TOP_KEYS)} (expected one of {', '.join(sorted(TOP_KEYS))})",
                 )
         version = doc.get("version")
         if "version" not in doc:
@@ -194,7 +196,7 @@ class _Checker:
             if key not in CLOSURE_KEYS:
                 self.error(
                     line_of(item, key),
-                    f"unknown key {brief(key)} in a closure (expected {', '.join(sorted(CLOSURE_KEYS))})",
+                    f"unknown key {brief(key)} in a closure{_did_you_mean(key, CLOSURE_KEYS)} (expected {', '.join(sorted(CLOSURE_KEYS))})",
                 )
                 ok = False
         ident = item.get("id")
@@ -360,7 +362,7 @@ class _Checker:
             if key not in WINDOW_KEYS[kind]:
                 self.error(
                     line_of(entry, key),
-                    f"unknown key {brief(key)} in a {kind} window (expected {', '.join(sorted(WINDOW_KEYS[kind]))})",
+                    f"unknown key {brief(key)} in a {kind} window{_did_you_mean(key, WINDOW_KEYS[kind])} (expected {', '.join(sorted(WINDOW_KEYS[kind]))})",
                 )
                 return None
         try:
@@ -424,6 +426,14 @@ def _offending_key(entry: CommentedMap, exc: Exception) -> str | None:
         if key in entry:
             return key
     return None
+
+
+def _did_you_mean(key: Any, known: set[str]) -> str:
+    """``: did you mean 'map'?`` for a near miss (``mapp``), else nothing."""
+    if not isinstance(key, str) or len(key) > 40:
+        return ""
+    close = difflib.get_close_matches(key.lower(), sorted(known), n=1, cutoff=0.6)
+    return f": did you mean {close[0]!r}?" if close else ""
 
 
 def _is_int_list(value: Any, n: int) -> bool:

@@ -203,7 +203,10 @@ class ScheduleDocument:
         old_map = self.tree.get("map")
         if target != self.path and old_map is not None and self.schedule.map_path is not None:
             # Saved elsewhere, the file must still find its map.
-            self.tree["map"] = os.path.relpath(self.schedule.map_path.resolve(), target.resolve().parent)
+            # Absolute, not resolved: through a symlinked folder the path stays the one the operator sees.
+            self.tree["map"] = os.path.relpath(
+                os.path.abspath(self.schedule.map_path), os.path.dirname(os.path.abspath(target))
+            )
         try:
             self.read_as = atomic_write(
                 target, self.dumps(), expected=expected, check=not overwrite, through_links=True

@@ -11,6 +11,9 @@ from ..errors import Problem
 from .closure import Closure
 
 ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+#: A place's name as the console takes it: words of letters, digits, '-', '_' or '.', one space
+#: between them ("Mail room"); no comma (``3,4`` is a point) and no spaces at the ends.
+PLACE_NAME_PATTERN = re.compile(r"^[\w.\-]+( [\w.\-]+)*$")
 DEFAULT_ZONE = "UTC"
 
 

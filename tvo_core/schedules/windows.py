@@ -74,6 +74,28 @@ MAX_OVERLAP = 1000
 MAX_STARTS = 50_000
 
 
+_CRON_FIELDS = (
+    ("minute", "0-59"),
+    ("hour", "0-23"),
+    ("day-of-month", "1-31"),
+    ("month", "1-12 or jan-dec"),
+    ("day-of-week", "0-7 or sun-sat"),
+)
+
+
+def _cron_fault(fields: list[str], exc: Exception) -> str:
+    """Which field croniter refused, and what that field takes; croniter's own words if none
+    alone is at fault (or the expression is an @alias)."""
+    if len(fields) == 5:
+        for index, (name, takes) in enumerate(_CRON_FIELDS):
+            alone = " ".join(f if i == index else "*" for i, f in enumerate(fields))
+            try:
+                croniter(alone, datetime(2026, 1, 1, tzinfo=UTC))
+            except (CroniterError, ValueError, KeyError, TypeError, OverflowError):
+                return f"its {name} field {brief(fields[index])} is out of range or malformed ({name} takes {takes})"
+    return str(exc).rstrip(".") or type(exc).__name__
+
+
 def check_cron(expr: object, duration: timedelta | None = None) -> str:
     if not isinstance(expr, str) or not expr.strip():
         raise WindowError(f'cron {brief(expr)} must be an expression like "30 11 * * 1-5" or @daily')
@@ -94,8 +116,7 @@ def check_cron(expr: object, duration: timedelta | None = None) -> str:
         iterator = croniter(expr, datetime(2026, 1, 1, tzinfo=UTC))
         starts = [iterator.get_next(datetime) for _ in range(64)]
     except (CroniterError, ValueError, KeyError, TypeError, OverflowError) as exc:
-        reason = str(exc).rstrip(".") or type(exc).__name__
-        raise WindowError(f"cron {brief(expr)} is not valid: {reason}") from None
+        raise WindowError(f"cron {brief(expr)} is not valid: {_cron_fault(fields, exc)}") from None
     if duration is not None:
         period = min(b - a for a, b in zip(starts, starts[1:]))
         overlap = duration / period

@@ -171,13 +171,9 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             placeholder="e.g. Cafeteria passage, lunch crowd",
             id="label",
         )
-        with Horizontal(id="window-bar"):
-            yield Label(self._window_title(), id="window-title")
-            yield Button("◀", id="prev-window", compact=True)
-            yield Button("▶", id="next-window", compact=True)
-            yield Button("▲ earlier", id="up-window", compact=True)
-            yield Button("+ add", id="add-window", compact=True)
-            yield Button("− remove", id="remove-window", compact=True)
+        # The preset comes first after the label (one Tab), the buttons for more windows after
+        # the window's fields: Tab runs down the form in the order an operator fills it.
+        yield Label(self._window_title(), id="window-title")
         yield Select(KINDS, value=self.values["kind"], allow_blank=False, id="kind")
         yield Label(
             "Between (HH:MM-HH:MM; an end before the start crosses midnight)",
@@ -193,6 +189,12 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         yield Input(value=self.values["cron"], id="cron", classes="field cron")
         yield Label("Duration (2h, 90m, 1h30m, 45s, 1d)", classes="field cron")
         yield Input(value=self.values["duration"], id="duration", classes="field cron")
+        with Horizontal(id="window-bar"):
+            yield Button("◀", id="prev-window", compact=True)
+            yield Button("▶", id="next-window", compact=True)
+            yield Button("▲ earlier", id="up-window", compact=True)
+            yield Button("+ add", id="add-window", compact=True)
+            yield Button("− remove", id="remove-window", compact=True)
         yield Static("", id="preview")
         yield ImpactPanel(id="dialog-impact")
 

@@ -58,9 +58,13 @@ PLACE_HINT = (
 
 
 def check_place_name(text: str) -> str | None:
-    from tvo_core.schedules.schedule import ID_PATTERN
+    from tvo_core.schedules.schedule import PLACE_NAME_PATTERN
 
-    return None if ID_PATTERN.match(text.strip()) else "a name of letters, digits, '-', '_' or '.'"
+    return (
+        None
+        if PLACE_NAME_PATTERN.match(text.strip())
+        else "a name of letters, digits, '-', '_' or '.', words one space apart (Mail room)"
+    )
 
 
 class ConsoleScreen(ClosureKeys, ClockKeys, Screen):

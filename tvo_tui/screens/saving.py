@@ -75,7 +75,8 @@ class SaveFlow:
         try:
             written = self.session.doc.save(path, overwrite=overwrite)
         except ConflictError as exc:
-            choices = [("overwrite", "Overwrite it"), ("saveas", "Save as…"), ("cancel", "Cancel")]
+            # Save as… first, the default: overwriting would keep someone's hand edit only in .bak.
+            choices = [("saveas", "Save as…"), ("overwrite", "Overwrite it"), ("cancel", "Cancel")]
             self.screen.app.push_screen(
                 Choose("Not saved: the file changed on disk", choices, str(exc)),
                 lambda choice: self._conflict(choice, path, then),

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from datetime import datetime, tzinfo
+from datetime import datetime, timezone, tzinfo
 from pathlib import Path
 
 from rich.text import Text
@@ -11,11 +11,14 @@ from textual.widget import Widget
 
 from tvo_core.serve.status import ServiceState, find_service
 
+from ..formatting import clock_text
+
 POLL_S = 2.0  # how often it looks for the service's state.json
 
 
-def describe(found: ServiceState | None, tz: tzinfo) -> tuple[str, str]:
-    """(style, words) for the panel: running and applied, refused an edit, stopped, or none."""
+def describe(found: ServiceState | None, tz: tzinfo, now: datetime) -> tuple[str, str]:
+    """(style, words) for the panel: running and applied, refused an edit, stopped, or none;
+    when it applied is said from ``now`` (``since 09:30``, ``since Fri 18 Dec 09:30``)."""
     if found is None:
         return "dim", "Robots: no tvo serve applies this file"
     state = found.state
@@ -23,7 +26,7 @@ def describe(found: ServiceState | None, tz: tzinfo) -> tuple[str, str]:
     since = ""
     if state.get("at"):
         try:
-            since = f" since {datetime.fromisoformat(state['at']).astimezone(tz):%H:%M}"
+            since = f" since {clock_text(datetime.fromisoformat(state['at']), now, tz, past=True)}"
         except ValueError:
             since = ""
     if not found.running:
@@ -58,5 +61,6 @@ class ServeStatus(Widget):
             self.found = find_service(self.path)
 
     def render(self) -> Text:
-        style, words = describe(self.found, self.tz) if self.tz is not None else ("dim", "")
+        now = datetime.now(timezone.utc)  # the service acts in real time, whatever the console's clock says
+        style, words = describe(self.found, self.tz, now) if self.tz is not None else ("dim", "")
         return Text(words, style=style)
