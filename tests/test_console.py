@@ -15,6 +15,7 @@ from tvo_tui.widgets.map_view import MapView
 from tvo_tui.widgets.timeline import Timeline
 
 from .console_helpers import at, demo_app, settle, site_copy, until
+from .helpers import MAPS_REAL, needs_real_maps
 
 SIZE = (120, 40)
 
@@ -232,9 +233,18 @@ async def test_running_the_robot_moves_it_along_the_route():
         assert not screen.clock.running
 
 
-def test_downsampling_keeps_thin_walls_and_narrow_doors():
-    import numpy as np
+def _wall_eighths(codes):
+    """The wall share (in eighths) each drawn square shows, read back from its code."""
+    from tvo_tui import palette as P
 
+    back = np.zeros(256, np.int64)
+    for wall in range(P.LEVELS + 1):
+        for unknown in range(P.LEVELS + 1 - wall):
+            back[P.MIXED[wall, unknown]] = wall
+    return back[codes]
+
+
+def test_zoomed_out_a_square_is_as_dark_as_the_wall_it_holds():
     from tvo_core.maps.grid import OccupancyGrid
     from tvo_tui import palette as P
     from tvo_tui.widgets.map_view import downsample
@@ -246,12 +256,35 @@ def test_downsampling_keeps_thin_walls_and_narrow_doors():
     grid = OccupancyGrid(data, 0.05)
     for scale in (2, 4, 8):
         codes = downsample(grid, scale)
-        column = codes[:, 30 // scale]
-        door_squares = -(-6 // scale) + 1
-        assert (column == P.WALL).sum() >= len(column) - door_squares, f"the wall shows at scale {scale}"
-        if scale <= 6:
-            assert column[22 // scale] == P.FREE, f"the door shows at scale {scale}"
-        assert codes[5 // scale, 5 // scale] == P.FREE, "a speckle does not darken a square"
+        column = _wall_eighths(codes[:, 30 // scale])
+        solid = [i for i in range(len(column)) if not (20 // scale <= i <= 25 // scale)]
+        assert (column[solid] == round(8 * (1 / scale) ** 0.5)).all(), f"the wall shows, by its share, at scale {scale}"
+        if scale <= 4:
+            assert column[22 // scale] == 0 and codes[22 // scale, 30 // scale] == P.FREE, f"the door at {scale}"
+    assert _wall_eighths(downsample(grid, 8)[0, 0]) == 1, "a speckle (1 of 64 cells) is the faintest grey"
+    assert downsample(grid, 8)[0, 2] == P.FREE
+    assert P.WALLISH[downsample(grid, 2)[0, 30 // 2]], "half a square of wall: a closure over it is over a wall"
+
+
+@needs_real_maps
+@pytest.mark.parametrize("name", ["tum_kitchen/tum_kitchen.yaml", "uos_cic/cic.yaml"])
+def test_zoomed_out_real_maps_look_like_their_image_shrunk(name):
+    """Every square's wall is the map's wall image averaged over that square (PIL's box
+    reduction), on the square-root scale, to the nearest eighth: rooms stay rooms, no thin wall
+    fills a square."""
+    from PIL import Image
+
+    from tvo_core.maps.mapio import load_map
+    from tvo_tui.widgets.map_view import downsample
+
+    grid = load_map(MAPS_REAL / name)
+    walls = Image.fromarray(((grid.data >= 100) * 255).astype(np.uint8))
+    for scale in (4, 8, 16):
+        h, w = grid.height // scale, grid.width // scale  # whole squares: PIL shrinks the edge ones otherwise
+        share = np.asarray(walls.reduce(scale), np.float64)[:h, :w] / 255
+        drawn = _wall_eighths(downsample(grid, scale))[:h, :w]
+        assert np.abs(drawn - 8 * np.sqrt(share)).max() <= 0.5 + 0.1, f"{name} at scale {scale}"
+        assert (drawn == 8).mean() <= (share > 0.99).mean() + 0.01, "a full wall square is one the image shows full"
 
 
 async def test_the_laser_layer_shows_the_current_scan():

@@ -6,6 +6,7 @@ must be told apart (free / unknown / occupied, active / later / disabled) stays 
 
 from __future__ import annotations
 
+import numpy as np
 from rich.color import Color
 from rich.style import Style
 
@@ -17,7 +18,7 @@ SELECTED, PATH, START, GOAL, ROBOT, CURSOR, BOX, SCAN, SWEPT = 9, 10, 11, 12, 13
 HEX = {
     FREE: "#e4e4dc",
     WALL: "#1a1a1a",
-    UNKNOWN: "#7c7c7c",
+    UNKNOWN: "#6f7b8f",  # blue-grey: apart from the greys of part-wall squares zoomed out
     ACTIVE: "#e0413c",
     ACTIVE_WALL: "#7a1f1c",
     LATER: "#f0a030",
@@ -34,6 +35,39 @@ HEX = {
     SCAN: "#b8ff3c",
     SWEPT: "#c9a6ee",  # the ground the robot's body sweeps along the route
 }
+#: Zoomed out, a square holding some wall, some unknown and some free cells is drawn in the mix of
+#: their colours, in eighths: unknown by its share, wall by the square root of its share (a
+#: one-pixel wall across a square of 16 is a mid grey, not a black square and not nothing), so
+#: rooms, corridors and doors read at every zoom.
+LEVELS = 8
+MIX = 32  # codes MIX + wall * (LEVELS + 1) + unknown: wall and unknown in eighths, the rest free
+
+
+def _blend(wall: int, unknown: int) -> str:
+    free = LEVELS - wall - unknown
+    channels = [
+        round((free * int(HEX[FREE][i : i + 2], 16) + wall * int(HEX[WALL][i : i + 2], 16)
+               + unknown * int(HEX[UNKNOWN][i : i + 2], 16)) / LEVELS)
+        for i in (1, 3, 5)
+    ]  # fmt: skip
+    return "#" + "".join(f"{c:02x}" for c in channels)
+
+
+#: (wall eighths, unknown eighths) -> the code that draws that mix; the pure ones are the classes.
+MIXED = np.zeros((LEVELS + 1, LEVELS + 1), np.uint8)
+for _wall in range(LEVELS + 1):
+    for _unknown in range(LEVELS + 1 - _wall):
+        _code = {(0, 0): FREE, (LEVELS, 0): WALL, (0, LEVELS): UNKNOWN}.get(
+            (_wall, _unknown), MIX + _wall * (LEVELS + 1) + _unknown
+        )
+        MIXED[_wall, _unknown] = _code
+        if _code >= MIX:
+            HEX[_code] = _blend(_wall, _unknown)
+#: Codes that are mostly wall (half or more): a closure over them is drawn as over a wall.
+WALLISH = np.zeros(256, bool)
+WALLISH[WALL] = True
+WALLISH[[int(MIXED[w, u]) for w in range(LEVELS // 2, LEVELS + 1) for u in range(LEVELS + 1 - w)]] = True
+
 COLORS = {code: Color.parse(value) for code, value in HEX.items()}
 
 #: What each colour on the map means, for the help screen's legend (in the map's own colours).

@@ -42,7 +42,10 @@ ARROWS = "→↗↑↖←↙↓↘"
 
 
 def downsample(grid: OccupancyGrid, scale: int) -> np.ndarray:
-    """Base codes (FREE / WALL / UNKNOWN) at ``scale`` pixels per square."""
+    """Base codes at ``scale`` pixels per square: FREE, WALL or UNKNOWN where a square holds one
+    class, else the mix of them in eighths (:data:`palette.MIXED`): unknown by its share of the
+    square, wall by the square root of its share (the map's image shrunk by averaging, with its
+    thin walls brought up to be seen)."""
     h, w = grid.shape
     hh, ww = math.ceil(h / scale), math.ceil(w / scale)
     data = grid.data
@@ -51,15 +54,13 @@ def downsample(grid: OccupancyGrid, scale: int) -> np.ndarray:
         out[data < 0] = P.UNKNOWN
         out[data >= 100] = P.WALL
         return out
-    padded = np.full((hh * scale, ww * scale), -1, np.int8)
+    padded = np.full((hh * scale, ww * scale), -1, np.int8)  # past the map's edge: unknown
     padded[:h, :w] = data
     blocks = padded.reshape(hh, scale, ww, scale)
-    wall = (blocks >= 100).sum(axis=(1, 3)) >= scale
-    unknown = (blocks < 0).sum(axis=(1, 3)) * 2 > scale * scale
-    out = np.full((hh, ww), P.FREE, np.uint8)
-    out[unknown] = P.UNKNOWN
-    out[wall] = P.WALL
-    return out
+    cells = scale * scale
+    wall = np.rint(np.sqrt((blocks >= 100).sum(axis=(1, 3)) / cells) * P.LEVELS).astype(np.intp)
+    unknown = np.rint((blocks < 0).sum(axis=(1, 3)) * (P.LEVELS / cells)).astype(np.intp)
+    return P.MIXED[wall, np.minimum(unknown, P.LEVELS - wall)]
 
 
 def fit_scale(grid: OccupancyGrid, width: int, height: int, area: Rect | None = None) -> int:
@@ -390,13 +391,13 @@ class MapView(ScrollView, can_focus=True):
             block = codes[y1:y2, x1:x2]
             under = base[y1:y2, x1:x2]
             block[:] = fill
-            block[under == P.WALL] = wall
+            block[P.WALLISH[under]] = wall
             return
         x0, y0, mask = self._squares(shape)
         h, w = mask.shape
         block, under = codes[y0 : y0 + h, x0 : x0 + w], base[y0 : y0 + h, x0 : x0 + w]
         block[mask] = fill
-        block[mask & (under == P.WALL)] = wall
+        block[mask & P.WALLISH[under]] = wall
 
     def _edges(self, codes: np.ndarray, points: list[tuple[float, float]], code: int, *, closed: bool) -> None:
         """Straight lines between ``points`` (pixels), in squares."""
