@@ -278,3 +278,14 @@ def test_the_status_bar_gives_way_least_important_first():
         "no route: the goal (760, 1255) is inside active closure 'cafeteria'", "TurtleBot r 0.187 m",
     )  # fmt: skip
     assert "no route: the goal (760, 1255) is inside active closure 'cafeteria'" in said(blocked, 120)
+
+
+def test_the_routes_ends_are_kept_with_the_schedule_as_places_s_and_g(tmp_path):
+    session = session_at(tmp_path, 12)
+    assert session.start == (499, 82)
+    session.set_end("start", (152, 1187))
+    assert session.start == (152, 1187) and session.places["S"] == (152, 1187) and session.dirty
+    session.set_end("goal", (300, 300))
+    path = session.doc.save()
+    assert load_schedule(path).places["G"] == (300, 300)
+    assert session.undo() == "put the route's goal (G) at 300, 300" and session.goal == (760, 1255)

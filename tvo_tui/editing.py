@@ -11,6 +11,7 @@ import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from datetime import datetime, timedelta, tzinfo
+from typing import ClassVar
 
 import numpy as np
 
@@ -65,9 +66,6 @@ class EditSession:
         self._saved_at: int | None = 0  # len(history) when saved; None once no undo or redo returns there
         self.selected: str | None = None
         self.reshaping: str | None = None  # the closure whose box is being redrawn
-        places = doc.schedule.places
-        self.start: Cell | None = places.get("S")
-        self.goal: Cell | None = places.get("G")
         #: Bumped on every edit, so cached plans, forecasts and the ledger know they are stale.
         self.generation = 0
         self._ledger: Ledger | None = None
@@ -100,6 +98,26 @@ class EditSession:
         if self._saved_at is None:
             return max(1, len(self.history))
         return max(1, abs(len(self.history) - self._saved_at))
+
+    #: The places that hold the route's ends, so they are kept with the schedule (and are the
+    #: ``--start S --goal G`` of the command line).
+    ROUTE_ENDS: ClassVar[dict[str, str]] = {"start": "S", "goal": "G"}
+
+    @property
+    def start(self) -> Cell | None:
+        return self.places.get(self.ROUTE_ENDS["start"])
+
+    @property
+    def goal(self) -> Cell | None:
+        return self.places.get(self.ROUTE_ENDS["goal"])
+
+    def set_end(self, which: str, cell: Cell) -> None:
+        """Put the route's ``start`` or ``goal`` on ``cell``: the place S or G, an undoable edit."""
+        name = self.ROUTE_ENDS[which]
+        if self.places.get(name) != (int(cell[0]), int(cell[1])):
+            self._edit(
+                lambda: self.doc.set_place(name, cell), f"put the route's {which} ({name}) at {cell[0]}, {cell[1]}"
+            )
 
     def put_place(self, name: str, cell: Cell) -> None:
         """Add a named place at ``cell``, or move the one of that name there."""

@@ -266,8 +266,8 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
         self.app.push_screen(prompt, named)
 
     def set_end(self, which: str, cell: tuple[int, int]) -> None:
-        """Put the route's ``start`` or ``goal`` on ``cell``."""
-        setattr(self.session, which, cell)
+        """Put the route's ``start`` or ``goal`` on ``cell`` (the place S or G, kept with the schedule)."""
+        self.session.set_end(which, cell)
         self.update_all()
 
     def action_help(self) -> None:
