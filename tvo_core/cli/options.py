@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from datetime import datetime, tzinfo
 from typing import TYPE_CHECKING
@@ -34,6 +35,26 @@ def add_robot(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--robot", default=DEFAULT_ROBOT, choices=sorted(PRESETS), help=f"the robot preset (default {DEFAULT_ROBOT})"
     )
+
+
+def planning_radius(args: argparse.Namespace) -> tuple[float, str]:
+    """The body every planning command plans for, and its words: ``--radius M`` (0: a point, as
+    the paper plans), else ``--robot``, else the default robot, as the console and ``tvo
+    simulate`` do: one default everywhere."""
+    radius = getattr(args, "radius", None)
+    if radius is not None:
+        if not (math.isfinite(radius) and radius >= 0):
+            raise UsageError(f"--radius must be a number of metres, zero or more, got {radius}")
+        return radius, "a point" if radius == 0 else f"a disc of {radius:g} m"
+    robot = PRESETS[getattr(args, "robot", None) or DEFAULT_ROBOT]
+    return robot.planning_radius, f"{robot.name}, r {robot.radius:.3f} m + 1 cm"
+
+
+BODY_HELP = (
+    f"plan for this robot's body: its radius plus a 1 cm margin (default {DEFAULT_ROBOT}, as the console and "
+    "simulate do)"
+)
+RADIUS_HELP = "plan for a disc of M metres instead (0: a point, as the paper plans)"
 
 
 def output_prefix(text: str, flag: str = "-o") -> str:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 from datetime import datetime
 from pathlib import Path
 
@@ -17,7 +16,7 @@ from ...schedules.checking import check_schedule, declared
 from ...schedules.closure import Closure
 from ...schedules.schedule import Schedule
 from ..clocks import WallClock
-from ..options import add_json, add_nav2
+from ..options import BODY_HELP, RADIUS_HELP, add_json, add_nav2, planning_radius
 from ..output import EXIT_BAD_INPUT, EXIT_OK, Outcome
 
 
@@ -31,8 +30,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="also warn, at each closure's line, what it does to the routes between the places over the next 24 h",
     )
     body = check.add_mutually_exclusive_group()
-    body.add_argument("--robot", choices=sorted(PRESETS), help="with --impact: for this robot's body")
-    body.add_argument("--radius", type=float, metavar="M", help="with --impact: for a disc of M metres")
+    body.add_argument("--robot", choices=sorted(PRESETS), help=f"with --impact: {BODY_HELP}")
+    body.add_argument("--radius", type=float, metavar="M", help=f"with --impact: {RADIUS_HELP}")
     add_nav2(check)
     add_json(check)
     check.set_defaults(run=run)
@@ -105,9 +104,7 @@ def run(args: argparse.Namespace) -> Outcome:
     if args.impact and schedule is not None and not any(p.severity == "error" for p in problems):
         if grid is None:
             raise UsageError(f"--impact needs the map: {args.schedule} names none, give --map MAP.yaml")
-        radius_m = PRESETS[args.robot].planning_radius if args.robot else (args.radius or 0.0)
-        if not (math.isfinite(radius_m) and radius_m >= 0):
-            raise UsageError(f"--radius must be a number of metres, zero or more, got {args.radius}")
+        radius_m, _ = planning_radius(args)
         now = args.now or WallClock().now()
         problems = problems + impact_problems(schedule, grid, radius_m, now)
     errors = [p for p in problems if p.severity == "error"]

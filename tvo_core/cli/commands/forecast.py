@@ -9,7 +9,7 @@ from typing import Any
 from ...errors import UsageError
 from ...planning.points import parse_point
 from ...schedules.timeparse import iso
-from ..options import TIME_HELP, add_json, add_nav2, span
+from ..options import BODY_HELP, RADIUS_HELP, TIME_HELP, add_json, add_nav2, span
 from ..output import Outcome
 from .impact import site
 from .plan import POINT_HELP
@@ -26,8 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     fc.add_argument("--from", dest="t_from", metavar="TIME", help=f"{TIME_HELP} (default: now)")
     fc.add_argument("--to", dest="t_to", metavar="TIME", help="as --from (default: 24 hours after --from)")
     body = fc.add_mutually_exclusive_group()
-    body.add_argument("--robot", choices=sorted(PRESETS), help="for this robot's body (radius plus a 1 cm margin)")
-    body.add_argument("--radius", type=float, metavar="M", help="for a disc of M metres (default 0: a point)")
+    body.add_argument("--robot", choices=sorted(PRESETS), help=BODY_HELP)
+    body.add_argument("--radius", type=float, metavar="M", help=RADIUS_HELP)
     add_nav2(fc)
     add_json(fc)
     fc.set_defaults(run=run)

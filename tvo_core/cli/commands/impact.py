@@ -13,7 +13,7 @@ from ...maps.nav2_rules import in_force
 from ...schedules.checking import declared, load_schedule
 from ...schedules.schedule import Schedule
 from ...schedules.timeparse import iso
-from ..options import TIME_HELP, add_json, add_nav2, span
+from ..options import BODY_HELP, RADIUS_HELP, TIME_HELP, add_json, add_nav2, planning_radius, span
 from ..output import Outcome
 
 
@@ -26,8 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     impact.add_argument("--from", dest="t_from", metavar="TIME", help=f"{TIME_HELP} (default: now)")
     impact.add_argument("--to", dest="t_to", metavar="TIME", help="as --from (default: 24 hours after --from)")
     body = impact.add_mutually_exclusive_group()
-    body.add_argument("--robot", choices=sorted(PRESETS), help="for this robot's body (radius plus a 1 cm margin)")
-    body.add_argument("--radius", type=float, metavar="M", help="for a disc of M metres (default 0: a point)")
+    body.add_argument("--robot", choices=sorted(PRESETS), help=BODY_HELP)
+    body.add_argument("--radius", type=float, metavar="M", help=RADIUS_HELP)
     impact.add_argument(
         "--pairs", default="all", metavar="all|A-B,C-D", help="which pairs of places (default: every pair)"
     )
@@ -60,11 +60,7 @@ def parse_pairs(text: str, names: set[str]) -> list[tuple[str, str]] | None:
 
 def site(args: argparse.Namespace) -> tuple[Schedule, OccupancyGrid, float]:
     """The schedule, its map and the robot's radius in metres, as the options say."""
-    from ...robot.model import PRESETS
-
-    radius_m = PRESETS[args.robot].planning_radius if args.robot else (args.radius or 0.0)
-    if not (math.isfinite(radius_m) and radius_m >= 0):
-        raise UsageError(f"--radius must be a number of metres, zero or more, got {args.radius}")
+    radius_m, _ = planning_radius(args)
     said = declared(args.schedule)
     map_path = args.map or said.map_path
     if map_path is None:

@@ -3,14 +3,24 @@
 from __future__ import annotations
 
 import argparse
-import math
 import time
 from typing import Any
 
 from ...errors import UsageError
 from ...planning.points import parse_point
 from ...robot.model import PRESETS
-from ..options import TIME_HELP, add_json, add_nav2, add_site, site_files, site_map, when
+from ..options import (
+    BODY_HELP,
+    RADIUS_HELP,
+    TIME_HELP,
+    add_json,
+    add_nav2,
+    add_site,
+    planning_radius,
+    site_files,
+    site_map,
+    when,
+)
 from ..output import Outcome
 
 POINT_HELP = "X,Y in pixels, Xm,Ym in world metres (write --start=-1m,2m for negatives), or a place name"
@@ -22,18 +32,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     plan.add_argument("--start", required=True, help=POINT_HELP)
     plan.add_argument("--goal", required=True, help="as --start")
     body = plan.add_mutually_exclusive_group()
-    body.add_argument(
-        "--radius",
-        type=float,
-        default=None,
-        metavar="M",
-        help="keep a disc of M metres clear of walls and closures (default 0: a point)",
-    )
-    body.add_argument(
-        "--robot",
-        choices=sorted(PRESETS),
-        help="plan for this robot's body: its radius plus a 1 cm margin, as simulate and the console do",
-    )
+    body.add_argument("--radius", type=float, default=None, metavar="M", help=RADIUS_HELP)
+    body.add_argument("--robot", choices=sorted(PRESETS), help=BODY_HELP)
     plan.add_argument("--allow-unknown", action="store_true", help="let the path cross unknown cells")
     plan.add_argument("--at", metavar="TIME", help=f"with --schedule: the time to plan at, {TIME_HELP} (default: now)")
     add_nav2(plan)
@@ -44,9 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> Outcome:
     from ...planning.planner import blocked_for, explain_endpoint, plan
 
-    radius_m = PRESETS[args.robot].planning_radius if args.robot else (args.radius or 0.0)
-    if not (math.isfinite(radius_m) and radius_m >= 0):
-        raise UsageError(f"--radius must be a number of metres, zero or more, got {args.radius}")
+    radius_m, body_words = planning_radius(args)
     site_files(args, need_schedule=False)
     if args.at and not args.schedule:
         raise UsageError("--at needs a schedule: give SCHEDULE.yaml, or MAP.yaml --schedule FILE")
@@ -96,13 +94,14 @@ def run(args: argparse.Namespace) -> Outcome:
             "elapsed_ms": round(path.elapsed_ms, 3),
             "plan_ms": round(plan_ms, 3),
             "radius_m": radius_m,
+            "body": body_words,
             "path": path.as_list(),
         }
     )
 
     def text() -> str:
         lines = [
-            f"path from {start} to {goal}: {path.length:.1f} cells, "
+            f"path from {start} to {goal} for {body_words}: {path.length:.1f} cells, "
             f"{path.length * grid.resolution:.2f} m, {len(path.cells)} cells on the path",
             f"  expanded {path.expanded:,} cells in {path.elapsed_ms:.1f} ms",
         ]
