@@ -149,7 +149,7 @@ def main() -> None:
             start, goal = far_pair(blocked)
             schedule, closed = schedule_for(map_path, blocked, start, goal, Path(folder))
             argv = ["plan", str(map_path), "--schedule", str(schedule), "--at", "2026-12-16T12:00",
-                    "--start", f"{start[0]},{start[1]}", "--goal", f"{goal[0]},{goal[1]}", "--json"]  # fmt: skip
+                    "--start", f"{start[0]},{start[1]}", "--goal", f"{goal[0]},{goal[1]}", "--radius", "0", "--json"]  # fmt: skip
             tvo_plan_ms(argv)
             tvo_ms = min(tvo_plan_ms(argv)[0] for _ in range(3))
             length = tvo_plan_ms(argv)[1]
@@ -161,7 +161,7 @@ def main() -> None:
                          f"{peer_ms:.1f}", f"{peer_ms / tvo_ms:.1f}x", "yes" if exact else "NO"])  # fmt: skip
             print(f"  done: {name}", file=sys.stderr, flush=True)
     demo = ["plan", "maps/building.yaml", "--schedule", "schedules/lunch.yaml", "--start", "S", "--goal", "G",
-            "--at", "2026-12-16T12:00"]  # fmt: skip
+            "--at", "2026-12-16T12:00", "--radius", "0"]  # fmt: skip
     compile_bytecode()
     with tempfile.TemporaryDirectory() as cache:
         cached, off = with_cache(cache), with_cache("off")

@@ -43,7 +43,7 @@ def test_map_info_json(tmp_path):
 
 def test_plan_json_and_exit_codes(tmp_path):
     path = small_map(tmp_path)
-    out = run_tvo("plan", str(path), "--start", "2,2", "--goal", "25,2", "--json")
+    out = run_tvo("plan", "--radius", "0", str(path), "--start", "2,2", "--goal", "25,2", "--json")
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout)
     assert set(result) >= {"length", "length_m", "cells", "expanded", "elapsed_ms", "path"}
@@ -53,14 +53,14 @@ def test_plan_json_and_exit_codes(tmp_path):
     assert result["length"] > 23  # it must go down through the gap
 
     # The goal on the unknown column: exit 1 with the reason.
-    out = run_tvo("plan", str(path), "--start", "2,2", "--goal", "29,2")
+    out = run_tvo("plan", "--radius", "0", str(path), "--start", "2,2", "--goal", "29,2")
     assert out.returncode == 1
     assert "goal (29, 2) is on an unknown cell" in out.stderr and "Traceback" not in out.stderr
-    out = run_tvo("plan", str(path), "--start", "2,2", "--goal", "29,2", "--allow-unknown")
+    out = run_tvo("plan", "--radius", "0", str(path), "--start", "2,2", "--goal", "29,2", "--allow-unknown")
     assert out.returncode == 0, out.stderr
 
     # Metres: the lower-left pixel's corner is the origin (-1, 2).
-    out = run_tvo("plan", str(path), "--start=-0.75m,3.75m", "--goal", "2,2", "--json")
+    out = run_tvo("plan", "--radius", "0", str(path), "--start=-0.75m,3.75m", "--goal", "2,2", "--json")
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout)["path"][0] == [2, 2]
 
@@ -83,7 +83,7 @@ def test_the_body_never_leaves_the_map(tmp_path):
         "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
     )
     plan = ("plan", str(tmp_path / "strip.yaml"), "--start", "2,0", "--goal", "37,0")
-    assert run_tvo(*plan).returncode == 0
+    assert run_tvo(*plan, "--radius", "0").returncode == 0
     body = run_tvo(*plan, "--robot", "turtlebot")
     assert body.returncode == 1 and "map's edge" in body.stderr
     near_edge = run_tvo("plan", str(small_map(tmp_path)), "--start", "2,2", "--goal", "7,8", "--radius", "0.3")
@@ -149,3 +149,20 @@ def test_a_reader_that_goes_away_ends_the_output_quietly(tmp_path):
     )
     out = subprocess.run(["bash", "-c", command], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0 and out.stderr == "" and out.stdout.count("\n") == 1
+
+
+def test_every_planning_command_plans_for_the_consoles_robot_unless_told():
+    """One default body: the console's TurtleBot, said by tvo plan; --radius 0 is the paper's point."""
+    from tvo_core.data import SCHEDULES
+
+    lunch = str(SCHEDULES / "lunch.yaml")
+    base = ("plan", lunch, "--start", "S", "--goal", "G", "--at", "2026-12-14T11:00")
+    default, turtlebot, point = (run_tvo(*base, *extra) for extra in ((), ("--robot", "turtlebot"), ("--radius", "0")))
+    assert "for TurtleBot 2 (Kobuki), r 0.177 m + 1 cm: 2053.9 cells" in default.stdout
+    assert default.stdout.splitlines()[1] == turtlebot.stdout.splitlines()[1]
+    assert "for a point: 2038.3 cells" in point.stdout
+    forecast = run_tvo(
+        "forecast", lunch, "--start", "S", "--goal", "G", "--from", "2026-12-14T11:00", "--to", "11:10", "--json"
+    )
+    stretch = json.loads(forecast.stdout)["stretches"][0]
+    assert forecast.returncode == 0 and round(stretch["length"], 1) == 2053.9

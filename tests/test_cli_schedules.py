@@ -89,7 +89,19 @@ def test_timeline_json(tmp_path):
 
 def test_plan_with_schedule_adds_active_and_detours(tmp_path):
     map_path, sched = site(tmp_path)
-    args = ("plan", str(map_path), "--start", "0,8", "--goal", "0,0", "--schedule", str(sched), "--json")
+    args = (
+        "plan",
+        "--radius",
+        "0",
+        str(map_path),
+        "--start",
+        "0,8",
+        "--goal",
+        "0,0",
+        "--schedule",
+        str(sched),
+        "--json",
+    )
     free = json.loads(run_tvo(*args, "--at", "2026-12-14T10:00").stdout)
     assert free["active"] == [] and free["length"] == 8
     lunch = run_tvo(*args, "--at", "2026-12-14T12:00")
@@ -98,6 +110,8 @@ def test_plan_with_schedule_adds_active_and_detours(tmp_path):
     around = json.loads(
         run_tvo(
             "plan",
+            "--radius",
+            "0",
             str(map_path),
             "--start",
             "3,9",
@@ -158,7 +172,7 @@ def test_a_place_named_like_a_point_or_with_spaces_is_warned_of_and_the_point_wi
     said = checked.stdout + checked.stderr
     assert checked.returncode == 0, said
     assert "has a comma" in said and "spaces at its ends" in said
-    plan = ("plan", str(map_path), "--schedule", str(sched), "--at", "2026-12-14T10:00")
+    plan = ("plan", "--radius", "0", str(map_path), "--schedule", str(sched), "--at", "2026-12-14T10:00")
     out = run_tvo(*plan, "--start", "8,6", "--goal", "sp", "--json")
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout)
@@ -168,11 +182,15 @@ def test_a_place_named_like_a_point_or_with_spaces_is_warned_of_and_the_point_wi
 
 def test_a_schedule_where_the_map_goes_brings_its_map(tmp_path):
     schedule = str(site(tmp_path)[1])
-    planned = run_tvo("plan", schedule, "--start", "3,9", "--goal", "9,5", "--at", "2026-12-14T12:00", "--json")
+    planned = run_tvo(
+        "plan", "--radius", "0", schedule, "--start", "3,9", "--goal", "9,5", "--at", "2026-12-14T12:00", "--json"
+    )
     assert planned.returncode == 0, planned.stderr
     assert json.loads(planned.stdout)["active"] == ["left"]
     same = run_tvo(
         "plan",
+        "--radius",
+        "0",
         str(tmp_path / "site.yaml"),
         "--schedule",
         schedule,
@@ -191,7 +209,7 @@ def test_a_schedule_where_the_map_goes_brings_its_map(tmp_path):
     assert simulated.returncode in (0, 1) and "Traceback" not in simulated.stderr, simulated.stderr
     needs = run_tvo("export", str(tmp_path / "site.yaml"), "-o", str(tmp_path / "ko2"))
     assert needs.returncode == 2 and "a schedule is needed: give SCHEDULE.yaml" in needs.stderr
-    now = run_tvo("plan", schedule, "--start", "3,9", "--goal", "9,5", "--json")
+    now = run_tvo("plan", "--radius", "0", schedule, "--start", "3,9", "--goal", "9,5", "--json")
     assert (
         now.returncode == 0
         and "." not in json.loads(now.stdout)["at"]

@@ -281,7 +281,7 @@ def test_tvo_check_impact_warns_at_the_closures_line(tmp_path):
         f"version: 1\ntimezone: UTC\nmap: wing.yaml\nplaces:\n{places_yaml}closures:\n"
         f"  - id: door\n    rect: [{cx}, {cy}, {cx + 1}, {cy + 1}]\n    windows:\n      - always: true\n"
     )
-    out = run_tvo("check", str(tmp_path / "site.yaml"), "--impact", "--json")
+    out = run_tvo("check", str(tmp_path / "site.yaml"), "--impact", "--radius", "0", "--json")
     assert out.returncode == 0, out.stderr
     warnings = [p for p in json.loads(out.stdout)["problems"] if p["severity"] == "warning"]
     assert any(p["line"] == 10 and "cuts off E" in p["message"] and "by door" in p["message"] for p in warnings)

@@ -47,8 +47,24 @@ def test_the_console_and_the_light_commands_load_no_numba():
 @pytest.mark.parametrize(
     "command, shown",
     [
-        (["plan", "{map}", "--schedule", "{schedule}", "--start", "S", "--goal", "G", "--at", "12:00"], "2451"),
-        (["impact", "{schedule}", "--from", "11:00", "--to", "14:00"], "S to G +20.3 %"),
+        (
+            [
+                "plan",
+                "{map}",
+                "--schedule",
+                "{schedule}",
+                "--start",
+                "S",
+                "--goal",
+                "G",
+                "--at",
+                "12:00",
+                "--radius",
+                "0",
+            ],
+            "2451",
+        ),
+        (["impact", "{schedule}", "--from", "11:00", "--to", "14:00", "--radius", "0"], "S to G +20.3 %"),
     ],
 )
 def test_plans_and_site_impact_in_a_fresh_process_load_no_numba_when_the_install_compiled_them(command, shown):

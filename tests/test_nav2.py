@@ -81,8 +81,10 @@ def test_uos_cic_is_read_as_current_nav2_reads_it_and_planned_on_those_cells():
     # Counted from the real GraphicsMagick's grey (tests/oracles/gm_grey.cpp): RGBA, alpha 255 throughout.
     assert (current["free"], current["unknown"]) == (525_910, 896_284)
     assert (humble["free"], humble["unknown"]) == (1_421_455, 1_147)
-    now = run_tvo("plan", str(path), "--start", "603,193", "--goal", "56,1325", "--json")
-    before = run_tvo("plan", str(path), "--start", "603,193", "--goal", "56,1325", "--json", "--nav2", "humble")
+    now = run_tvo("plan", "--radius", "0", str(path), "--start", "603,193", "--goal", "56,1325", "--json")
+    before = run_tvo(
+        "plan", "--radius", "0", str(path), "--start", "603,193", "--goal", "56,1325", "--json", "--nav2", "humble"
+    )
     assert json.loads(now.stdout)["length"] == pytest.approx(1520.0, abs=0.05)
     assert json.loads(before.stdout)["length"] == pytest.approx(1368.9, abs=0.05)
     info = run_tvo("map", "info", str(path))
@@ -236,7 +238,18 @@ def test_a_schedule_names_the_nav2_rules_of_its_site(tmp_path):
     body = "version: 1\ntimezone: UTC\nmap: m.yaml\n{nav2}closures: []\n"
     schedule = tmp_path / "s.yaml"
     schedule.write_text(body.format(nav2="nav2: humble\n"))
-    plan = ("plan", str(tmp_path / "m.yaml"), "--start", "2,10", "--goal", "27,10", "--schedule", str(schedule))
+    plan = (
+        "plan",
+        "--radius",
+        "0",
+        str(tmp_path / "m.yaml"),
+        "--start",
+        "2,10",
+        "--goal",
+        "27,10",
+        "--schedule",
+        str(schedule),
+    )
     assert run_tvo(*plan).returncode == 1  # Humble: the grey wall is unknown, no way across
     assert run_tvo(*plan, "--nav2", "current").returncode == 0  # the flag wins over the file
     schedule.write_text(body.format(nav2=""))

@@ -328,10 +328,10 @@ def test_tvo_plan_warns_about_a_leaking_closure(tmp_path):
         "--goal",
         "B",
     ]
-    text = run_tvo(*args)
+    text = run_tvo(*args, "--radius", "0")
     assert text.returncode == 0
     assert "warning: closure 'works' leaves a 0.10 m gap at its north end; the route passes through it" in text.stderr
-    data_out = json.loads(run_tvo(*args, "--json").stdout)
+    data_out = json.loads(run_tvo(*args, "--radius", "0", "--json").stdout)
     assert data_out["gaps"] == [{"closure": "works", "side": "north", "width_m": 0.1, "sealed": [40, 10, 44, 21]}]
     # The TurtleBot does not fit through 10 cm: for its body the corridor is closed.
     robot = run_tvo(*args, "--robot", "turtlebot")
