@@ -1011,3 +1011,61 @@ def test_a_place_may_be_named_with_spaces_and_is_found_by_that_name(tmp_path):
 
     out = run_tvo("plan", str(path), "--start", "Mail room", "--goal", "G", "--at", "2026-12-14T09:00")
     assert out.returncode == 0 and "path from (499, 90)" in out.stdout, out.stderr
+
+
+async def test_a_boxs_corners_can_be_typed_in_pixels_metres_or_as_places():
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+
+        async def go_to(text: str) -> None:
+            await pilot.press("colon")
+            await pilot.pause()
+            assert isinstance(app.screen, AskText)
+            app.screen.query_one("#ask-input").value = text
+            await pilot.press("enter")
+            await pilot.pause()
+
+        await go_to("n1")
+        assert screen.map_view.cursor == (152, 1187)
+        await go_to("576,1161")
+        await pilot.press("n")
+        x, y = app.grid.cell_centre_world(596, 1213)
+        await go_to(f"{x}m,{y}m")  # the far corner in metres
+        assert screen.map_view.cursor == (596, 1213)
+        assert screen.map_view.box is not None and screen.map_view.box.as_list() == [576, 1161, 597, 1214]
+        await pilot.press("colon")
+        await pilot.pause()
+        app.screen.query_one("#ask-input").value = "99999,3"
+        await pilot.pause()
+        assert "off the map" in str(app.screen.query_one("#ask-error").render())
+        await pilot.press("escape")
+        await pilot.pause()
+        assert screen.map_view.cursor == (596, 1213), "a refused point moves nothing"
+
+
+async def test_keys_typed_after_tab_on_a_busy_machine_go_to_the_next_field():
+    """Keys that arrive faster than the console handles them (a busy machine): each is given to
+    the widget focused when it is read, so a Tab handled late sent what followed into the field
+    it left ("0 9 * * 1-53h"). The dialog moves the focus as Tab is read."""
+    from textual import events
+
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        await pilot.press("n", "right", "right", "enter")
+        await pilot.pause()
+        dialog = app.screen
+        dialog.query_one("#kind").value = "cron"
+        await pilot.pause()
+        cron = dialog.query_one("#cron")
+        cron.focus()
+        cron.value = ""
+        await pilot.pause()
+        for key in [*"0 9 * * 1", "tab", "3", "h"]:
+            name = {" ": "space", "*": "asterisk", "tab": "tab"}.get(key, key)
+            app.post_message(events.Key(name, None if key == "tab" else key))  # all at once, unpaced
+        await until(pilot, lambda: dialog.query_one("#duration").value.endswith("3h") or cron.value.endswith("3h"))
+        assert cron.value == "0 9 * * 1"
+        assert dialog.query_one("#duration").value.endswith("3h")

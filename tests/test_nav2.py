@@ -566,3 +566,31 @@ def test_vector_object_points_carry_no_floating_point_dust():
         params = vector_objects(grid, [closure], grow_m=grow)["vector_object_server"]["ros__parameters"]
         points = params["closure_a"]["points"]
         assert points and all(len(repr(p).split(".")[-1]) <= 6 for p in points), points
+
+
+def test_the_readmes_fleet_hook_loads_every_robot_and_fails_when_one_did_not(tmp_path):
+    text = (ROOT / "README.md").read_text()
+    start = text.index("#!/bin/sh\n# /usr/local/bin/tvo-fleet-hook")
+    script = tmp_path / "fleet-hook"
+    script.write_text(text[start : text.index("```", start)])
+    script.chmod(0o755)
+    single = tmp_path / "one-robot"
+    single.write_text(
+        '#!/bin/sh\necho "$TVO_LOAD_MAP_SERVICE $TVO_KEEPOUT" >> "$LOG"\n'
+        'case "$TVO_LOAD_MAP_SERVICE" in /robot2/*) [ -n "$ROBOT2_DOWN" ] && exit 1;; esac\nexit 0\n'
+    )
+    single.chmod(0o755)
+    env = {
+        **os.environ,
+        "TVO_KEEPOUT_HOOK": str(single),
+        "TVO_KEEPOUT": "/srv/tvo/keepout.yaml",
+        "LOG": str(tmp_path / "log"),
+    }
+    ok = subprocess.run([str(script)], env=env, capture_output=True, text=True, timeout=60)
+    assert ok.returncode == 0, ok.stderr
+    assert (tmp_path / "log").read_text().split("\n")[:3] == [
+        f"/robot{n}/keepout_filter_mask_server/load_map /srv/tvo/keepout.yaml" for n in (1, 2, 3)
+    ]
+    down = subprocess.run([str(script)], env={**env, "ROBOT2_DOWN": "1"}, capture_output=True, text=True, timeout=60)
+    assert down.returncode == 1 and "robot2 did not load /srv/tvo/keepout.yaml" in down.stderr
+    assert len((tmp_path / "log").read_text().split("\n")) == 7, "robot3 is still loaded when robot2 fails"

@@ -62,6 +62,7 @@ CONSOLE: list[Binding] = [
     Binding("s", "set_end('start')", "Start", id="set_start"),
     Binding("g", "set_end('goal')", "Goal", id="set_goal"),
     Binding("p", "place", "Place", show=False, id="place"),
+    Binding("colon", "go_to", "Go to", show=False, key_display=":", id="go_to"),
     # One key, two words: the footer says what space will do now (see check_action).
     Binding("space", "run_pause", "Run", id="run_pause"),
     Binding("space", "pause", "Pause", id="pause"),
@@ -104,6 +105,7 @@ GROUPS = [
             "set_start",
             "set_goal",
             "place",
+            "go_to",
             "clock_back",
             "clock_forward",
             "jump_time",

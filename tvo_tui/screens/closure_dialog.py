@@ -124,6 +124,11 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
     BINDINGS = [
         Binding("escape", "cancel", "Cancel", id="dialog_cancel"),
         Binding("ctrl+s", "submit", "Save closure", id="dialog_submit"),
+        # Priority: the app moves the focus as it reads Tab, before it hands on the keys typed
+        # after it. Textual gives each key to the widget focused when the key is read, so on a
+        # busy machine a Tab handled later by the field would send what follows to the old field.
+        Binding("tab", "next_field", "Next field", show=False, priority=True, id="dialog_next_field"),
+        Binding("shift+tab", "previous_field", "Previous field", show=False, priority=True, id="dialog_previous_field"),
     ]
 
     def __init__(
@@ -157,7 +162,9 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         title = f"Edit closure '{self.existing.id}'" if self.existing else "New closure"
         with Vertical(id="dialog"):
             yield Label(title, id="dialog-title", markup=False)
-            with VerticalScroll(id="dialog-form"):  # scrolls on a small terminal; the buttons stay
+            form = VerticalScroll(id="dialog-form")  # scrolls on a small terminal; the buttons stay
+            form.can_focus = False  # Tab goes from field to field, never to the form itself
+            with form:
                 yield from self._form()
             with Horizontal(id="dialog-buttons"):
                 yield Button("Save", variant="primary", id="ok")
@@ -342,6 +349,12 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
 
     def action_cancel(self) -> None:
         self.dismiss(None)
+
+    def action_next_field(self) -> None:
+        self.focus_next()
+
+    def action_previous_field(self) -> None:
+        self.focus_previous()
 
     def action_submit(self) -> None:
         if not self._validate():

@@ -239,6 +239,35 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
             self.notify(f"at place {place}", title="Snapped", markup=False)
         self.set_end(which, cell)
 
+    def action_go_to(self) -> None:
+        """Move the cursor to a typed point: ``X,Y`` pixels, ``Xm,Ym`` metres or a place. Drawing,
+        it places the box's corner or the polygon's next vertex there: corners by typing."""
+        from tvo_core.errors import PointError
+        from tvo_core.planning.points import parse_point
+
+        places = self.session.places
+
+        def cell_of(text: str) -> tuple[int, int] | str:
+            try:
+                x, y = parse_point(text, self.grid, places, "the point")
+            except PointError as exc:
+                return str(exc)
+            if not (0 <= x < self.grid.width and 0 <= y < self.grid.height):
+                return f"({x}, {y}) is off the map ({self.grid.width} x {self.grid.height} pixels)"
+            return x, y
+
+        def check(text: str) -> str | None:
+            found = cell_of(text) if text.strip() else None
+            return found if isinstance(found, str) else None
+
+        def chosen(text: str | None) -> None:
+            found = cell_of(text) if text and text.strip() else None
+            if isinstance(found, tuple):
+                self.map_view.move_to(found)
+
+        hint = "X,Y in pixels (576,1161), Xm,Ym in metres (23.8m,4.3m) or a place name"
+        self.app.push_screen(AskText("Go to", "", check, hint=hint), chosen)
+
     def action_place(self) -> None:
         """Name a place at the cursor (a name already used moves that place here)."""
         cursor = self.map_view.cursor
