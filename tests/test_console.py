@@ -1069,3 +1069,20 @@ async def test_keys_typed_after_tab_on_a_busy_machine_go_to_the_next_field():
         await until(pilot, lambda: dialog.query_one("#duration").value.endswith("3h") or cron.value.endswith("3h"))
         assert cron.value == "0 9 * * 1"
         assert dialog.query_one("#duration").value.endswith("3h")
+
+
+@pytest.mark.parametrize("size", [(80, 24), (120, 40), (200, 60)])
+async def test_at_every_size_the_status_bar_keeps_the_route_and_the_cursor(size):
+    app = demo_app(12)
+    async with app.run_test(size=size) as pilot:
+        await settle(pilot)
+        await pilot.press("c")
+        await settle(pilot)
+        bar = app.main_screen.query_one("#status")
+        said = str(bar.render())
+        assert len(said) <= size[0], said
+        assert (
+            "SELECTED cafeteria" in said
+            and "2478 px" in said
+            and "586,1187" in said.replace("x 586 y 1187", "586,1187")
+        )

@@ -6,6 +6,7 @@ no animation, no cursor blink, and no toasts in these scenarios.
 
 from __future__ import annotations
 
+import pytest
 from textual.widgets import Input
 
 from .console_helpers import demo_app, settle
@@ -119,3 +120,43 @@ def test_help_screen_legend(snap_compare):
         await pilot.pause()
 
     assert snap_compare(demo_app(12), terminal_size=(120, 40), run_before=run_before)
+
+
+SIZES = [(80, 24), (120, 40), (200, 60)]
+
+
+async def _selected(pilot) -> None:
+    await settle(pilot)
+    await pilot.press("c")  # a closure selected: the status bar's longest line
+    await settle(pilot)
+
+
+async def _dialog(pilot) -> None:
+    await settle(pilot)
+    await pilot.press("c", "e")
+    await settle(pilot)
+    _no_blink(pilot.app)
+
+
+async def _quit_prompt(pilot) -> None:
+    await settle(pilot)
+    await pilot.press("c", "x", "q")
+    await settle(pilot)
+
+
+async def _save_prompt(pilot) -> None:
+    await settle(pilot)
+    await pilot.press("c", "x", "ctrl+s")
+    await settle(pilot)
+    pilot.app.screen.query_one("#ask-input").value = "/srv/tvo/lunch.yaml"  # not this checkout's path
+    _no_blink(pilot.app)
+    await pilot.pause()
+
+
+SCREENS = {"console": _selected, "dialog": _dialog, "quit": _quit_prompt, "save_as": _save_prompt}
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+@pytest.mark.parametrize("screen", list(SCREENS))
+def test_every_screen_at_every_size(snap_compare, screen, size):
+    assert snap_compare(demo_app(12), terminal_size=size, run_before=SCREENS[screen])
