@@ -153,7 +153,13 @@ async def _save_prompt(pilot) -> None:
     await pilot.pause()
 
 
-SCREENS = {"console": _selected, "dialog": _dialog, "quit": _quit_prompt, "save_as": _save_prompt}
+async def _help(pilot) -> None:
+    await settle(pilot)
+    await pilot.press("question_mark")
+    await settle(pilot)
+
+
+SCREENS = {"console": _selected, "dialog": _dialog, "quit": _quit_prompt, "save_as": _save_prompt, "help": _help}
 
 
 @pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
