@@ -788,3 +788,101 @@ def test_clients_that_hang_up_early_leave_no_traceback_and_a_public_address_is_s
         _, stderr = proc.communicate(timeout=60)
     assert "Traceback" not in stderr and "BrokenPipe" not in stderr
     assert "anyone who can reach it" in stderr
+
+
+def test_a_schedule_written_in_two_chunks_is_applied_once_whole(tmp_path):
+    """An editor rewrites the file in two chunks, the first a valid schedule by itself (it ends
+    before the lift repair). Applied at once, the robots would be told the lift is open until the
+    second chunk comes; the service waits until the file has stayed the same for --edit-settle."""
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    before = schedule.read_text().rstrip() + "\n" + LIFT_REPAIR
+    schedule.write_text(before)
+    after = before + LIFT_REPAIR.replace("lift-repair", "spill").replace("[10, 10, 40, 30]", "[50, 10, 60, 30]")
+    cut = after.index("  - id: lift-repair")
+    settle = 6.0
+    with serving(str(schedule), "--out", str(out), "--clock-start", "2026-12-14T12:00", "--edit-settle", str(settle)):
+        wait_for(lambda: log_lines(out), what="the start")
+        assert log_lines(out)[-1]["active"] == ["cafeteria", "lift-repair"]
+        with schedule.open("w") as f:  # in place, as an editor writing in chunks does
+            f.write(after[:cut])
+            f.flush()
+            wait_for(lambda: state(out).get("edit_settling"), what="the first chunk seen")
+            written = time.monotonic()
+            f.write(after[cut:])
+        gap = time.monotonic() - written
+        edit = wait_for(lambda: [l for l in log_lines(out) if l["reason"] == "edit"], what="the edit")
+        if gap >= settle:  # the machine stalled longer than the settle time between two writes
+            pytest.skip(f"the two chunks were {gap:.1f} s apart, longer than --edit-settle {settle}")
+        assert [l["active"] for l in edit] == [["cafeteria", "lift-repair", "spill"]], "no half file applied"
+        assert not state(out)["edit_settling"]
+
+
+def test_healthz_fails_while_the_hook_keeps_failing_and_says_why(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    port = _free_port()
+    fixed = tmp_path / "fleet-is-back"
+    hook = write_hook(
+        tmp_path / "fleet.py",
+        f"""\
+        import pathlib, sys
+        if not pathlib.Path({str(fixed)!r}).exists():
+            print("fleet manager unreachable", file=sys.stderr)
+            sys.exit(4)
+        """,
+    )
+    args = ["--out", str(out), "--hook", str(hook), "--hook-retry", "0.05", "--http", f"127.0.0.1:{port}"]
+    with serving(str(schedule), *args, "--clock-start", "2026-12-14T12:00"):
+        base = f"http://127.0.0.1:{port}"
+        wait_for(lambda: _reachable(base + "/state"), what="the http server")
+        wait_for(lambda: len(log_lines(out)) >= 3, what="three failed attempts")
+
+        def health() -> tuple[int, dict]:
+            try:
+                with urllib.request.urlopen(base + "/healthz", timeout=30) as response:
+                    return response.status, json.loads(response.read())
+            except urllib.error.HTTPError as refused:
+                return refused.code, json.loads(refused.read())
+
+        status, said = wait_for(lambda: (lambda h: h if h[0] == 503 else None)(health()), what="a failing /healthz")
+        assert said["ok"] is False and any("the hook has failed" in w and "exited 4" in w for w in said["why"])
+        fixed.touch()
+        wait_for(lambda: health()[0] == 200, what="/healthz healthy again once the hook succeeds")
+        wait_for(lambda: log_lines(out)[-1]["hook"]["exit"] == 0, what="the success written down")
+        lines = log_lines(out)
+        assert len({l["seq"] for l in lines}) == 1, "retries of one application keep its TVO_SEQ"
+        assert lines[-1]["hook"]["exit"] == 0 and lines[-1]["applied_at"].startswith("2026-12-14T12:0")
+
+
+def test_hooks_get_a_growing_seq_and_the_log_rotates_and_says_what_passed_unapplied(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    seen = tmp_path / "seen.txt"
+    hook = write_hook(
+        tmp_path / "seq.py",
+        f"""\
+        import os, time
+        with open({str(seen)!r}, "a") as f:
+            f.write(os.environ["TVO_SEQ"] + " " + os.environ["TVO_AT"] + "\\n")
+        if os.environ["TVO_AT"].startswith("2026-12-15T11:30"):
+            time.sleep(4)  # a slow hook: over a day passes (36000x) while it runs
+        """,
+    )
+    common = ["--out", str(out), "--hook", str(hook), "--log-max-bytes", "1024", "--clock-speed", "36000"]
+    with serving(str(schedule), *common, "--clock-start", "2026-12-14T09:00", "--until", "2026-12-20T00:00") as proc:
+        assert proc.wait(timeout=600) == 0, proc.stderr.read() if proc.stderr else ""
+    numbers = [int(line.split()[0]) for line in seen.read_text().splitlines()]
+    assert numbers == list(range(1, len(numbers) + 1)), "TVO_SEQ grows by one with every application"
+    rotated = sorted(out.glob("applied.jsonl.*"))
+    assert 1 <= len(rotated) <= 5 and all(p.stat().st_size < 2048 for p in [out / "applied.jsonl", *rotated])
+    everything = [
+        json.loads(l) for p in [*reversed(rotated), out / "applied.jsonl"] for l in p.read_text().splitlines()
+    ]
+    merged = [l for l in everything if l["reason"] == "merged"]
+    assert merged, "a state that passed while the slow hook ran is written down"
+    assert all(l["applied_at"] is None and l["until"] > l["at"] for l in merged)
+    # A restart carries the numbering on from the log, across its rotation.
+    with serving(str(schedule), *common, "--clock-start", "2026-12-18T12:00", "--until", "2026-12-18T12:10") as proc:
+        assert proc.wait(timeout=600) == 0
+    assert int(seen.read_text().splitlines()[-1].split()[0]) == numbers[-1] + 1

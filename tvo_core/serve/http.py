@@ -38,8 +38,8 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
             if url.path == "/state":
                 self._send(200, service.state())
             elif url.path == "/healthz":
-                ok = service.ready and not service.stopping.is_set()
-                self._send(200 if ok else 503, {"ok": ok, "error": service.state()["error"]})
+                ok, why = service.health()
+                self._send(200 if ok else 503, {"ok": ok, "why": why, "error": service.state()["error"]})
             elif url.path == "/timeline":
                 self._timeline(parse_qs(url.query))
             else:

@@ -43,6 +43,7 @@ from ..schedules.closure import Closure
 from ..schedules.schedule import Schedule
 from ..schedules.timeline import active, next_change, timeline
 from ..schedules.timeparse import iso
+from .audit import MAX_LOG_BYTES, AuditLog
 from .hook import HookResult, run_hook, system_reason
 
 #: How far back the service looks for the instant the current state began (for ``at``): an hour
@@ -53,6 +54,8 @@ LOOKBACKS = (timedelta(hours=1), timedelta(days=1), timedelta(days=8), timedelta
 SINCE_EVER = datetime(2000, 1, 1, tzinfo=timezone.utc)
 #: Hook retries wait ``hook_retry_s``, then twice as long each time, at most this long.
 MAX_BACKOFF_S = 300.0
+#: /healthz fails once the hook has failed this many times running for the state applied now.
+UNHEALTHY_AFTER = 3
 
 
 class Clock(Protocol):
@@ -74,6 +77,7 @@ class Applied:
     reason: str  # start, schedule, edit, restart, retry
     next_change: datetime | None
     hook: HookResult | None = None
+    seq: int = 0  # grows with every application (a retry keeps its number): TVO_SEQ
 
 
 @dataclass
@@ -90,6 +94,11 @@ class ServeOptions:
     nav2: Rules | None = None
     #: Closures grown by this many metres in the keepout mask (a robot's body kept out).
     grow_m: float = 0.0
+    #: An edited schedule is applied once its bytes have stayed the same this long (real seconds):
+    #: an editor that writes in two chunks, the first a valid schedule itself, is not applied half-way.
+    edit_settle_s: float = 1.0
+    #: applied.jsonl is rotated at this size (the last ``audit.LOG_KEEP`` kept).
+    log_max_bytes: int = MAX_LOG_BYTES
 
 
 def file_sha256(data: bytes) -> str:
@@ -137,6 +146,9 @@ class Service:
         self.error: str | None = None
         self.last: Applied | None = None
         self._retry: tuple[float, int] | None = None  # (monotonic deadline, attempt) of a failed hook
+        self._settling: tuple[str, float] | None = None  # (sha256, monotonic time first seen) of an edit
+        self.audit = AuditLog(options.out / "applied.jsonl", options.log_max_bytes)
+        self._failures = 0  # hook failures running for the state applied now
         self.loaded = self._load_or_raise()
 
     # -- the schedule and its map -------------------------------------------------------------
@@ -246,6 +258,7 @@ class Service:
             "TVO_EFFECTIVE": str(effective.resolve()) if effective else "",
             "TVO_NEXT_CHANGE": iso(applied.next_change, tz) if applied.next_change else "",
             "TVO_SCHEDULE": str(self.options.schedule.resolve()),
+            "TVO_SEQ": str(applied.seq),  # hooks run at least once: this lets one tell a repeat
         }
 
     def apply(
@@ -255,9 +268,11 @@ class Service:
 
         If the maps cannot be written (a full disk, a folder gone), that is logged, recorded as the
         state's ``error`` and retried like a failed hook: the service stays up."""
+        last = self.last
+        seq = last.seq if reason == "retry" and last is not None else self.audit.next_seq()
         try:
             keepout, effective = self._write_maps(ids)
-            applied = Applied(at, ids, reason, following)
+            applied = Applied(at, ids, reason, following, seq=seq)
             with self.lock:
                 self.last = applied
                 if self.error is not None and self.error.startswith("cannot write the maps"):
@@ -267,7 +282,7 @@ class Service:
             backoff = self._backoff(attempt)
             why = f"cannot write the maps into {self.options.out}: {system_reason(exc)}"
             self.log(f"{why}; retrying in {backoff:.3g} s")
-            applied = Applied(at, ids, reason, following)
+            applied = Applied(at, ids, reason, following, seq=seq)
             with self.lock:
                 self.last, self.error = applied, why
             self._retry = (time.monotonic() + backoff, attempt + 1)
@@ -289,9 +304,10 @@ class Service:
                 self.log(
                     f"hook {what} after {hook.seconds:.1f} s; retrying in {backoff:.3g} s: {hook.stderr.strip()[-200:]}"
                 )
-        applied = Applied(at, ids, reason, following, hook)
+        applied = Applied(at, ids, reason, following, hook, seq)
         with self.lock:
             self.last = applied
+            self._failures = 0 if hook is None or hook.ok else (self._failures + 1 if reason == "retry" else 1)
         self._append_log(applied, attempt)
         self._record_state()
         self.on_apply(applied)
@@ -299,22 +315,59 @@ class Service:
 
     def _append_log(self, applied: Applied, attempt: int) -> None:
         tz = self.loaded.schedule.tz
-        line = {
-            "at": iso(applied.at, tz),
-            "active": list(applied.active),
-            "reason": applied.reason,
-            "next_change": iso(applied.next_change, tz) if applied.next_change else None,
-            "schedule": self.loaded.sha256,
-            "attempt": attempt,
-            "hook": applied.hook.as_json() if applied.hook else None,
-        }
+        self._audit(
+            {
+                "seq": applied.seq,
+                "at": iso(applied.at, tz),
+                "active": list(applied.active),
+                "reason": applied.reason,
+                "next_change": iso(applied.next_change, tz) if applied.next_change else None,
+                "applied_at": iso(self.clock.now(), tz),
+                "schedule": self.loaded.sha256,
+                "attempt": attempt,
+                "hook": applied.hook.as_json() if applied.hook else None,
+            }
+        )
+
+    def _log_merged(self, start: datetime, end: datetime) -> None:
+        """The states that held from ``start`` to ``end`` and passed before the service could act
+        (it was busy with a slow hook, or asleep): never applied, but written down."""
+        tz = self.loaded.schedule.tz
+        for stretch in timeline(self.loaded.schedule.closures, start, end, tz):
+            self._audit(
+                {
+                    "at": iso(stretch.start, tz),
+                    "until": iso(stretch.end, tz),
+                    "active": list(stretch.active),
+                    "reason": "merged",
+                    "applied_at": None,
+                    "schedule": self.loaded.sha256,
+                }
+            )
+
+    def _audit(self, line: dict[str, Any]) -> None:
         try:
-            with open(self.options.out / "applied.jsonl", "a", encoding="utf-8") as handle:
-                handle.write(json.dumps(line) + "\n")
-                handle.flush()
-                os.fsync(handle.fileno())
+            self.audit.append(line)
         except OSError as exc:  # the folder taken away since the maps went in: say so, stay up
-            self.log(f"cannot append to {self.options.out / 'applied.jsonl'}: {system_reason(exc)}: {json.dumps(line)}")
+            self.log(f"cannot append to {self.audit.path}: {system_reason(exc)}: {json.dumps(line)}")
+
+    def health(self) -> tuple[bool, list[str]]:
+        """Whether the robots hold what the schedule says now, and if not why: nothing applied
+        yet, stopping, an edit on disk refused, maps that cannot be written, or a hook that has
+        failed ``UNHEALTHY_AFTER`` times running (the robots may not have the closures)."""
+        with self.lock:
+            last, error, failures = self.last, self.error, self._failures
+        why = []
+        if not self.ready:
+            why.append("nothing applied yet")
+        if self.stopping.is_set():
+            why.append("stopping")
+        if error:
+            why.append(error)
+        if failures >= UNHEALTHY_AFTER and last is not None and last.hook is not None:
+            what = "timed out" if last.hook.timed_out else f"exited {last.hook.exit}"
+            why.append(f"the hook has failed {failures} times running for the state applied now (last: {what})")
+        return not why, why
 
     def state(self) -> dict[str, Any]:
         """What ``state.json`` and ``GET /state`` say."""
@@ -329,6 +382,7 @@ class Service:
             "schedule": {"path": str(self.options.schedule.resolve()), "sha256": loaded.sha256},
             "error": error,
             "hook": last.hook.as_json() if last and last.hook else None,
+            "edit_settling": self._settling is not None,  # an edit seen, waiting for the file to stay the same
             "pid": os.getpid(),
         }
 
@@ -357,8 +411,7 @@ class Service:
         out = self.options.out
         try:
             state = json.loads((out / "state.json").read_text(encoding="utf-8"))
-            lines = (out / "applied.jsonl").read_text(encoding="utf-8").splitlines()
-            last = json.loads(lines[-1]) if lines else None
+            last = self.audit.last()
             image = (out / "keepout.yaml").read_text(encoding="utf-8").split("image:", 1)[1].split()[0]
         except (OSError, ValueError, IndexError):
             return False
@@ -395,10 +448,32 @@ class Service:
         else:
             self.apply(began, ids, following, "start")
 
+    def _settled(self, data: bytes | None) -> bool:
+        """Whether these bytes have stayed the same for ``edit_settle_s``; if not, the time to look
+        again is kept (``settle_deadline``) and the change waits."""
+        sha = file_sha256(data) if data is not None else "unreadable"
+        now = time.monotonic()
+        if self._settling is None or self._settling[0] != sha:
+            self._settling = (sha, now)
+        if now - self._settling[1] >= self.options.edit_settle_s:
+            self._settling = None
+            return True
+        return False
+
+    @property
+    def settle_deadline(self) -> float | None:
+        """When (monotonic) a changing schedule file is looked at again, or None."""
+        return self._settling[1] + self.options.edit_settle_s if self._settling else None
+
     def check_edit(self) -> None:
-        """Apply the schedule file if it changed and passes; else keep the last good one."""
+        """Apply the schedule file if it changed, has stayed the same for the settle time, and
+        passes; else keep the last good one."""
         data, unreadable = self._bytes()
         if data is not None and file_sha256(data) == self.loaded.sha256 and self.error is None:
+            self._settling = None  # changed and changed back: nothing to apply
+            return
+        if not self._settled(data):
+            self._record_state()
             return
         loaded, why = self._read(data) if data is not None else (None, unreadable)
         if loaded is None:
@@ -430,17 +505,21 @@ class Service:
                 return
             following = self.last.next_change if self.last else None
             targets = [t for t in (following, until) if t is not None]
-            timeout = max(0.0, self._retry[0] - time.monotonic()) if self._retry else None
+            deadlines = [d for d in (self._retry[0] if self._retry else None, self.settle_deadline) if d is not None]
+            timeout = max(0.0, min(deadlines) - time.monotonic()) if deadlines else None
             self.clock.wait(min(targets) if targets else None, self.wake, timeout)
             if self.stopping.is_set():
                 return
-            if self.wake.is_set():
+            settle = self.settle_deadline
+            if self.wake.is_set() or (settle is not None and time.monotonic() >= settle):
                 self.wake.clear()
                 self.check_edit()
             now = self.clock.now()
             following = self.last.next_change if self.last else None
             if following is not None and now >= following:
                 began, ids, after = self.state_at(now)  # the latest state, even if we woke late
+                if began > following:
+                    self._log_merged(following, began)
                 self.apply(began, ids, after, "schedule")
             elif self._retry is not None and time.monotonic() >= self._retry[0] and self.last is not None:
                 last = self.last

@@ -15,6 +15,7 @@ from ...maps.mapio import load_map
 from ...maps.nav2_rules import in_force
 from ...schedules.checking import declared, load_schedule
 from ...schedules.timeparse import iso, parse_when
+from ...serve.audit import LOG_KEEP, MAX_LOG_BYTES
 from ...serve.http import serve_http
 from ...serve.service import MAX_BACKOFF_S, Applied, Clock, ServeOptions, Service
 from ...serve.watch import Watcher
@@ -27,6 +28,7 @@ from ..output import EXIT_OK, Outcome
 MAX_CLOCK_SPEED = 1e6
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 MAX_HOOK_TIMEOUT_S = 86_400.0
+MAX_EDIT_SETTLE_S = 3600.0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -48,6 +50,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=2.0,
         metavar="S",
         help="a failed hook is retried after S seconds, then twice as long each time (default 2)",
+    )
+    serve.add_argument(
+        "--edit-settle",
+        type=float,
+        default=1.0,
+        metavar="S",
+        help="apply an edited schedule once it has stayed the same for S seconds (default 1)",
+    )
+    serve.add_argument(
+        "--log-max-bytes",
+        type=int,
+        default=MAX_LOG_BYTES,
+        metavar="N",
+        help=f"rotate applied.jsonl at N bytes, keeping the last {LOG_KEEP} (default 16 MiB)",
     )
     serve.add_argument("--http", metavar="HOST:PORT", help="serve read-only JSON: /state, /healthz, /timeline")
     serve.add_argument("--clock-start", metavar="ISO", help="run a simulated clock from this instant (trials, tests)")
@@ -100,9 +116,12 @@ def run(args: argparse.Namespace) -> Outcome:
     for flag, value, low, high in (
         ("--hook-timeout", args.hook_timeout, 0.01, MAX_HOOK_TIMEOUT_S),
         ("--hook-retry", args.hook_retry, 0.01, MAX_BACKOFF_S),
+        ("--edit-settle", args.edit_settle, 0.0, MAX_EDIT_SETTLE_S),
     ):
         if not (math.isfinite(value) and low <= value <= high):
             raise UsageError(f"{flag} must be from {low:g} to {high:g} seconds, got {value}")
+    if not 1024 <= args.log_max_bytes <= 1 << 40:
+        raise UsageError(f"--log-max-bytes must be from 1024 to {1 << 40}, got {args.log_max_bytes}")
     reference = now or WallClock().now()
     clock: Clock = (
         ScaledClock(parse_when(args.clock_start, tz, reference), args.clock_speed) if args.clock_start else WallClock()
@@ -134,6 +153,8 @@ def run(args: argparse.Namespace) -> Outcome:
         args.hook_retry,
         args.nav2,
         grow_metres(args.grow),
+        args.edit_settle,
+        args.log_max_bytes,
     )
 
     def log(text: str) -> None:
