@@ -886,3 +886,70 @@ def test_hooks_get_a_growing_seq_and_the_log_rotates_and_says_what_passed_unappl
     with serving(str(schedule), *common, "--clock-start", "2026-12-18T12:00", "--until", "2026-12-18T12:10") as proc:
         assert proc.wait(timeout=600) == 0
     assert int(seen.read_text().splitlines()[-1].split()[0]) == numbers[-1] + 1
+
+
+class _SettableClock:
+    """The wall clock as an operator (or NTP) may set it: real elapsed time from a settable
+    reading, waiting a tick at a time as the wall clock waits its nap."""
+
+    speed = 1.0
+
+    def __init__(self, start) -> None:
+        self.set(start)
+
+    def set(self, reading) -> None:
+        self._reading, self._since = reading, time.monotonic()
+
+    def now(self):
+        from datetime import timedelta
+
+        return self._reading + timedelta(seconds=time.monotonic() - self._since)
+
+    def wait(self, until, wake, timeout_s=None) -> None:
+        wake.wait(min(0.05, timeout_s) if timeout_s is not None else 0.05)
+
+
+@pytest.mark.parametrize("to_hour, closed", [(9, []), (12, ["cafeteria"])])
+def test_a_clock_set_back_or_forward_applies_the_state_at_the_new_time(tmp_path, to_hour, closed):
+    import threading
+    from datetime import datetime
+
+    from tvo_core.schedules.timeparse import zone
+    from tvo_core.serve.service import ServeOptions, Service
+
+    tokyo = zone("Asia/Tokyo")
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    start = (11, 35) if to_hour == 9 else (10, 0)
+    clock = _SettableClock(datetime(2026, 12, 14, *start, tzinfo=tokyo))
+    said: list[str] = []
+    service = Service(ServeOptions(schedule=schedule, out=out), clock, log=said.append)
+    runner = threading.Thread(target=service.run, daemon=True)
+    runner.start()
+    try:
+        wait_for(lambda: service.last is not None, what="the start")
+        assert list(service.last.active) == (["cafeteria"] if to_hour == 9 else [])
+        clock.set(datetime(2026, 12, 14, to_hour, 0, tzinfo=tokyo))
+        applied = wait_for(lambda: service.last if service.last.reason == "clock" else None, what="the jump noticed")
+        assert list(applied.active) == closed
+        assert any("the clock jumped" in line for line in said)
+        assert log_lines(out)[-1]["reason"] == "clock"
+    finally:
+        service.stop()
+        runner.join(timeout=60)
+
+
+def test_a_simulated_clock_runs_on_elapsed_time_across_a_dst_night():
+    """--clock-start on the autumn night in Berlin: an hour of simulated time is an hour,
+    the repeated hour included (an aware start plus a timedelta was wall-clock arithmetic)."""
+    from datetime import datetime, timedelta
+
+    from tvo_core.cli.clocks import ScaledClock
+    from tvo_core.schedules.timeparse import zone
+
+    berlin = zone("Europe/Berlin")
+    clock = ScaledClock(datetime(2026, 10, 25, 1, 40, tzinfo=berlin), 1.0)
+    clock._t0 -= 3600  # an hour of real time has passed
+    elapsed = clock.now() - datetime(2026, 10, 25, 1, 40, tzinfo=berlin)
+    assert abs(elapsed - timedelta(hours=1)).total_seconds() < 5
+    assert clock.now().astimezone(berlin).strftime("%H:%M%z").startswith("02:4")

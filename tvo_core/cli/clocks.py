@@ -10,13 +10,15 @@ import threading
 import time
 from datetime import datetime, timedelta, timezone
 
-#: Never sleep longer than this in one go, so a clock that jumps (NTP, a suspended laptop) is
-#: noticed within a minute.
-MAX_NAP_S = 60.0
+#: Never sleep longer than this in one go, so a clock that jumps (NTP, an operator, a suspended
+#: laptop) is noticed within two seconds.
+MAX_NAP_S = 2.0
 
 
 class WallClock:
     """Real time, at real speed."""
+
+    speed = 1.0
 
     def now(self) -> datetime:
         return datetime.now(timezone.utc)
@@ -27,10 +29,11 @@ class WallClock:
 
 
 class ScaledClock:
-    """Simulated time from ``start``, running ``speed`` times as fast as real time."""
+    """Simulated time from ``start``, running ``speed`` times as fast as real time: elapsed time,
+    counted in UTC, so a night of a DST change has its repeated or missing hour like any other."""
 
     def __init__(self, start: datetime, speed: float = 1.0) -> None:
-        self.start = start
+        self.start = start.astimezone(timezone.utc)  # aware + timedelta in a zone is wall-clock arithmetic
         self.speed = speed
         self._t0 = time.monotonic()
 

@@ -56,10 +56,16 @@ SINCE_EVER = datetime(2000, 1, 1, tzinfo=timezone.utc)
 MAX_BACKOFF_S = 300.0
 #: /healthz fails once the hook has failed this many times running for the state applied now.
 UNHEALTHY_AFTER = 3
+#: A clock that moves this many seconds more or less than the real time elapsed (NTP stepping
+#: it, an operator setting it back, a laptop waking) has jumped: the state at the new time is applied.
+CLOCK_JUMP_S = 2.0
 
 
 class Clock(Protocol):
-    """Where the service's "now" comes from, and how it waits for a later one."""
+    """Where the service's "now" comes from, and how it waits for a later one; ``speed`` is how
+    many of its seconds pass in one real second (1 for the wall clock)."""
+
+    speed: float
 
     def now(self) -> datetime: ...
 
@@ -74,7 +80,7 @@ class Applied:
 
     at: datetime
     active: tuple[str, ...]
-    reason: str  # start, schedule, edit, restart, retry
+    reason: str  # start, schedule, edit, restart, retry, clock
     next_change: datetime | None
     hook: HookResult | None = None
     seq: int = 0  # grows with every application (a retry keeps its number): TVO_SEQ
@@ -149,6 +155,7 @@ class Service:
         self._settling: tuple[str, float] | None = None  # (sha256, monotonic time first seen) of an edit
         self.audit = AuditLog(options.out / "applied.jsonl", options.log_max_bytes)
         self._failures = 0  # hook failures running for the state applied now
+        self._clock_read = (clock.now(), time.monotonic())  # the clock and real time, read together
         self.loaded = self._load_or_raise()
 
     # -- the schedule and its map -------------------------------------------------------------
@@ -510,6 +517,7 @@ class Service:
             self.clock.wait(min(targets) if targets else None, self.wake, timeout)
             if self.stopping.is_set():
                 return
+            self._notice_jump()
             settle = self.settle_deadline
             if self.wake.is_set() or (settle is not None and time.monotonic() >= settle):
                 self.wake.clear()
@@ -524,6 +532,20 @@ class Service:
             elif self._retry is not None and time.monotonic() >= self._retry[0] and self.last is not None:
                 last = self.last
                 self.apply(last.at, last.active, last.next_change, "retry", attempt=self._retry[1])
+
+    def _notice_jump(self) -> None:
+        """Apply the state that holds now if the clock jumped since it was last read (either way:
+        set back from 11:35 to 09:00, the lunch closure is lifted again at once)."""
+        now, real = self.clock.now(), time.monotonic()
+        (before, then), self._clock_read = self._clock_read, (now, real)
+        drift = (now - before).total_seconds() - (real - then) * self.clock.speed
+        if abs(drift) <= CLOCK_JUMP_S * self.clock.speed or self.last is None:
+            return
+        self.log(f"the clock jumped {drift:+.0f} s; applying the state at {iso(now, self.loaded.schedule.tz)}")
+        began, ids, following = self.state_at(now)
+        last = self.last
+        if (began, ids) != (last.at, last.active) or following != last.next_change:
+            self.apply(began, ids, following, "clock")
 
     def stop(self) -> None:
         self.stopping.set()
