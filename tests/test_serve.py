@@ -953,3 +953,30 @@ def test_a_simulated_clock_runs_on_elapsed_time_across_a_dst_night():
     elapsed = clock.now() - datetime(2026, 10, 25, 1, 40, tzinfo=berlin)
     assert abs(elapsed - timedelta(hours=1)).total_seconds() < 5
     assert clock.now().astimezone(berlin).strftime("%H:%M%z").startswith("02:4")
+
+
+def test_idle_clients_hold_no_thread_each_and_are_let_go(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    port = _free_port()
+    with serving(str(schedule), "--out", str(out), "--http", f"127.0.0.1:{port}", "--clock-start", "2026-12-14T12:00") as proc:
+        base = f"http://127.0.0.1:{port}"
+        wait_for(lambda: _reachable(base + "/state"), what="the http server")
+
+        def threads() -> int:
+            return len(os.listdir(f"/proc/{proc.pid}/task"))
+
+        idle = [socket.create_connection(("127.0.0.1", port), timeout=60) for _ in range(60)]
+        try:
+            wait_for(lambda: threads() > 1, what="the workers")
+            time.sleep(0.5)  # let any thread-per-connection server make its threads (none should come)
+            from tvo_core.serve.http import HTTP_THREADS
+
+            assert threads() <= 8 + HTTP_THREADS, f"{threads()} threads for 60 idle sockets"
+            for sock in idle:  # each is let go after the client timeout, not held forever
+                assert sock.recv(1) == b""
+        finally:
+            for sock in idle:
+                sock.close()
+        with urllib.request.urlopen(base + "/state", timeout=60) as response:
+            assert json.loads(response.read())["active"] == ["cafeteria"]

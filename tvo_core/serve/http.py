@@ -6,6 +6,7 @@ import json
 import math
 import sys
 import threading
+from concurrent.futures import ThreadPoolExecutor
 from datetime import timedelta
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
@@ -18,10 +19,44 @@ from .service import Service
 
 #: The longest ``/timeline?hours=`` answered: a month.
 MAX_TIMELINE_HOURS = 24 * 31
+#: Requests answered at once; more wait in the listen backlog (``BACKLOG``) instead of each
+#: holding a thread of its own.
+HTTP_THREADS = 8
+BACKLOG = 128
+#: A client gets this long (seconds) to send its request and read the answer: an idle or slow
+#: connection cannot hold a worker for long.
+CLIENT_TIMEOUT_S = 2.0
+#: Timelines answered are kept for the schedule version and the minute they were asked in.
+TIMELINE_CACHE = 32
 
 
 def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServer:
+    cache: dict[tuple[str, float, str], dict[str, Any]] = {}
+    cache_lock = threading.Lock()
+
+    def timeline_json(hours: float) -> dict[str, Any]:
+        """The timeline from now for ``hours``, worked out once per schedule version and minute."""
+        loaded = service.loaded
+        tz, start = loaded.schedule.tz, service.clock.now().replace(second=0, microsecond=0)
+        key = (loaded.sha256, hours, start.isoformat())
+        with cache_lock:
+            found = cache.get(key)
+        if found is None:
+            segments = timeline(loaded.schedule.closures, start, start + timedelta(hours=hours), tz)
+            found = {
+                "intervals": [
+                    {"start": iso(s.start, tz), "end": iso(s.end, tz), "active": list(s.active)} for s in segments
+                ]
+            }
+            with cache_lock:
+                if len(cache) >= TIMELINE_CACHE:
+                    cache.clear()
+                cache[key] = found
+        return found
+
     class Handler(BaseHTTPRequestHandler):
+        timeout = CLIENT_TIMEOUT_S
+
         def _send(self, status: int, payload: Any) -> None:
             body = json.dumps(payload, indent=2).encode("utf-8") + b"\n"
             try:
@@ -53,17 +88,7 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
             if not (0 < hours <= MAX_TIMELINE_HOURS):
                 self._send(400, {"error": f"hours must be a number above 0 and at most {MAX_TIMELINE_HOURS}"})
                 return
-            loaded = service.loaded
-            tz, start = loaded.schedule.tz, service.clock.now()
-            segments = timeline(loaded.schedule.closures, start, start + timedelta(hours=hours), tz)
-            self._send(
-                200,
-                {
-                    "intervals": [
-                        {"start": iso(s.start, tz), "end": iso(s.end, tz), "active": list(s.active)} for s in segments
-                    ]
-                },
-            )
+            self._send(200, timeline_json(hours))
 
         def _refuse(self) -> None:
             self._send(405, {"error": "read-only: only GET"})
@@ -74,7 +99,14 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
             pass
 
     class Server(ThreadingHTTPServer):
+        """Requests on a pool of ``HTTP_THREADS`` (not a thread each), a deep backlog."""
+
         daemon_threads = True
+        request_queue_size = BACKLOG
+        pool = ThreadPoolExecutor(max_workers=HTTP_THREADS, thread_name_prefix="tvo-http")
+
+        def process_request(self, request: Any, client_address: Any) -> None:
+            self.pool.submit(self.process_request_thread, request, client_address)
 
         def handle_error(self, request: Any, client_address: Any) -> None:
             if not isinstance(sys.exc_info()[1], ConnectionError):  # a client gone is no error of ours
