@@ -980,3 +980,23 @@ def test_idle_clients_hold_no_thread_each_and_are_let_go(tmp_path):
                 sock.close()
         with urllib.request.urlopen(base + "/state", timeout=60) as response:
             assert json.loads(response.read())["active"] == ["cafeteria"]
+
+
+def test_a_schedule_swapped_for_a_link_to_a_private_file_is_not_quoted_into_the_state(tmp_path):
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    secret = tmp_path / "secret.yaml"
+    secret.write_text("version: 1\ntimezone: UTC\nclosures: []\ndb_password: hunter2\n")
+    secret.chmod(0o600)
+    with serving(str(schedule), "--out", str(out), "--clock-start", "2026-12-14T12:00", "--edit-settle", "0") as proc:
+        wait_for(lambda: log_lines(out), what="the start")
+        link = schedule.with_name("link.yaml")
+        link.symlink_to(secret)
+        link.replace(schedule)  # the schedule is now a link to a file only its owner may read
+        error = wait_for(lambda: state(out).get("error"), what="the refusal")
+        text = (out / "state.json").read_text()
+        assert "hunter2" not in text and "db_password" not in text and "not readable by all" in error
+        assert state(out)["active"] == ["cafeteria"], "the last good schedule stays in force"
+        proc.send_signal(signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=60)
+    assert "db_password" in stderr, "the whole reason is in the service's own log"

@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import stat
 import threading
 import time
 from collections.abc import Callable
@@ -358,6 +359,22 @@ class Service:
         except OSError as exc:  # the folder taken away since the maps went in: say so, stay up
             self.log(f"cannot append to {self.audit.path}: {system_reason(exc)}: {json.dumps(line)}")
 
+    def _said(self, error: str | None) -> str | None:
+        """``error`` as state.json and HTTP may say it: a refusal quotes the schedule's lines, so
+        for a schedule others may not read (mode 0600, or a link to such a file) only that there
+        is one; the whole reason is on the service's stderr."""
+        if error is None:
+            return None
+        try:
+            private = not (self.options.schedule.stat().st_mode & stat.S_IROTH)
+        except OSError:
+            private = False
+        return (
+            "the schedule on disk is refused (it is not readable by all: the reason is in the service's log)"
+            if private
+            else error
+        )
+
     def health(self) -> tuple[bool, list[str]]:
         """Whether the robots hold what the schedule says now, and if not why: nothing applied
         yet, stopping, an edit on disk refused, maps that cannot be written, or a hook that has
@@ -370,7 +387,7 @@ class Service:
         if self.stopping.is_set():
             why.append("stopping")
         if error:
-            why.append(error)
+            why.append(self._said(error) or error)
         if failures >= UNHEALTHY_AFTER and last is not None and last.hook is not None:
             what = "timed out" if last.hook.timed_out else f"exited {last.hook.exit}"
             why.append(f"the hook has failed {failures} times running for the state applied now (last: {what})")
@@ -387,7 +404,7 @@ class Service:
             "active": list(last.active) if last else [],
             "next_change": iso(last.next_change, tz) if last and last.next_change else None,
             "schedule": {"path": str(self.options.schedule.resolve()), "sha256": loaded.sha256},
-            "error": error,
+            "error": self._said(error),
             "hook": last.hook.as_json() if last and last.hook else None,
             "edit_settling": self._settling is not None,  # an edit seen, waiting for the file to stay the same
             "pid": os.getpid(),
