@@ -1000,3 +1000,28 @@ def test_a_schedule_swapped_for_a_link_to_a_private_file_is_not_quoted_into_the_
         proc.send_signal(signal.SIGTERM)
         _, stderr = proc.communicate(timeout=60)
     assert "db_password" in stderr, "the whole reason is in the service's own log"
+
+
+def test_an_edit_no_watcher_reported_is_still_applied(tmp_path):
+    """The watcher's inotify watch is set up in its own thread: an edit made before it is in place
+    (or one it missed) is found by the service's own look at the file on every wake-up."""
+    import threading
+    from datetime import datetime
+
+    from tvo_core.schedules.timeparse import zone
+    from tvo_core.serve.service import ServeOptions, Service
+
+    schedule = site_copy(tmp_path)
+    out = tmp_path / "out"
+    clock = _SettableClock(datetime(2026, 12, 14, 9, 0, tzinfo=zone("Asia/Tokyo")))
+    service = Service(ServeOptions(schedule=schedule, out=out, edit_settle_s=0.0), clock)  # no Watcher at all
+    runner = threading.Thread(target=service.run, daemon=True)
+    runner.start()
+    try:
+        wait_for(lambda: service.last is not None, what="the start")
+        schedule.write_text(schedule.read_text().rstrip() + "\n" + LIFT_REPAIR)
+        applied = wait_for(lambda: service.last if service.last.reason == "edit" else None, what="the edit")
+        assert list(applied.active) == ["lift-repair"]
+    finally:
+        service.stop()
+        runner.join(timeout=60)

@@ -157,6 +157,7 @@ class Service:
         self.audit = AuditLog(options.out / "applied.jsonl", options.log_max_bytes)
         self._failures = 0  # hook failures running for the state applied now
         self._clock_read = (clock.now(), time.monotonic())  # the clock and real time, read together
+        self._file_seen = self._file_stamp()  # the schedule as last looked at (see follow)
         self.loaded = self._load_or_raise()
 
     # -- the schedule and its map -------------------------------------------------------------
@@ -489,9 +490,17 @@ class Service:
         """When (monotonic) a changing schedule file is looked at again, or None."""
         return self._settling[1] + self.options.edit_settle_s if self._settling else None
 
+    def _file_stamp(self) -> tuple[int, int, int] | None:
+        try:
+            found = os.stat(self.options.schedule)
+        except OSError:
+            return None
+        return found.st_ino, found.st_size, found.st_mtime_ns
+
     def check_edit(self) -> None:
         """Apply the schedule file if it changed, has stayed the same for the settle time, and
         passes; else keep the last good one."""
+        self._file_seen = self._file_stamp()
         data, unreadable = self._bytes()
         if data is not None and file_sha256(data) == self.loaded.sha256 and self.error is None:
             self._settling = None  # changed and changed back: nothing to apply
@@ -536,7 +545,10 @@ class Service:
                 return
             self._notice_jump()
             settle = self.settle_deadline
-            if self.wake.is_set() or (settle is not None and time.monotonic() >= settle):
+            # The file is also looked at on every wake-up (at most 2 s apart): an edit made before
+            # the watcher's inotify watch was in place, or one it missed, is not lost.
+            touched = self._file_stamp() != self._file_seen
+            if self.wake.is_set() or touched or (settle is not None and time.monotonic() >= settle):
                 self.wake.clear()
                 self.check_edit()
             now = self.clock.now()
