@@ -20,7 +20,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks._common import ROOT, table  # noqa: E402
+from benchmarks._common import ROOT, table, write_json_if_asked  # noqa: E402
 
 FIRST_FRAME = """
 import time, asyncio
@@ -175,3 +175,4 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+    write_json_if_asked()

@@ -17,7 +17,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks._common import ROOT, table  # noqa: E402
+from benchmarks._common import ROOT, table, write_json_if_asked  # noqa: E402
 from tests.references import T0, TZ, random_closures  # noqa: E402
 from tvo_core.errors import NoPathError  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
@@ -67,3 +67,4 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+    write_json_if_asked()

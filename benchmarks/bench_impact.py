@@ -20,7 +20,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks._common import ROOT, table  # noqa: E402
+from benchmarks._common import ROOT, table, write_json_if_asked  # noqa: E402
 from tests.references import T0, TZ  # noqa: E402
 from tvo_core.errors import NoPathError  # noqa: E402
 from tvo_core.maps.geometry import Rect  # noqa: E402
@@ -108,3 +108,4 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+    write_json_if_asked()

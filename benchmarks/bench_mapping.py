@@ -17,7 +17,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks._common import ROOT, best_of, table  # noqa: E402
+from benchmarks._common import ROOT, best_of, table, write_json_if_asked  # noqa: E402
 from tests.references import per_cell  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.sensing.laser import UHG_08LX, scan  # noqa: E402
@@ -48,3 +48,4 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+    write_json_if_asked()

@@ -17,7 +17,7 @@ from PIL import Image, ImageDraw
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks._common import best_of, table  # noqa: E402
+from benchmarks._common import best_of, table, write_json_if_asked  # noqa: E402
 from tvo_core.maps.polygon import Polygon, problem, shape_mask  # noqa: E402
 
 SIZE = 4000
@@ -72,3 +72,4 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+    write_json_if_asked()

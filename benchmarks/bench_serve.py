@@ -27,7 +27,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks._common import table  # noqa: E402
+from benchmarks._common import table, write_json_if_asked  # noqa: E402
 
 PEER = """\
 import sys, time, pathlib
@@ -193,3 +193,4 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+    write_json_if_asked()

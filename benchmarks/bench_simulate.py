@@ -14,7 +14,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks._common import ROOT, best_of, table  # noqa: E402
+from benchmarks._common import ROOT, best_of, table, write_json_if_asked  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
 from tvo_core.planning.planner import plan  # noqa: E402
 from tvo_core.robot.model import PRESETS  # noqa: E402
@@ -61,3 +61,4 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+    write_json_if_asked()
