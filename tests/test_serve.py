@@ -959,7 +959,9 @@ def test_idle_clients_hold_no_thread_each_and_are_let_go(tmp_path):
     schedule = site_copy(tmp_path)
     out = tmp_path / "out"
     port = _free_port()
-    with serving(str(schedule), "--out", str(out), "--http", f"127.0.0.1:{port}", "--clock-start", "2026-12-14T12:00") as proc:
+    with serving(
+        str(schedule), "--out", str(out), "--http", f"127.0.0.1:{port}", "--clock-start", "2026-12-14T12:00"
+    ) as proc:
         base = f"http://127.0.0.1:{port}"
         wait_for(lambda: _reachable(base + "/state"), what="the http server")
 
