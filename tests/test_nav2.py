@@ -594,3 +594,27 @@ def test_the_readmes_fleet_hook_loads_every_robot_and_fails_when_one_did_not(tmp
     down = subprocess.run([str(script)], env={**env, "ROBOT2_DOWN": "1"}, capture_output=True, text=True, timeout=60)
     assert down.returncode == 1 and "robot2 did not load /srv/tvo/keepout.yaml" in down.stderr
     assert len((tmp_path / "log").read_text().split("\n")) == 7, "robot3 is still loaded when robot2 fails"
+
+
+def test_published_images_stay_while_a_slow_reader_may_still_want_them(tmp_path):
+    """Past the last few, an image goes only once it stopped being current over a minute ago
+    (by the files' own times): at 3600x a reader waiting 2 s between the YAML and the image
+    found it gone."""
+    from tvo_core.nav2.publish import GRACE_S, KEEP, publish
+
+    assert (KEEP, GRACE_S) == (3, 60.0)
+
+    def grid(n: int) -> OccupancyGrid:
+        data = np.zeros((10, 10), np.int8)
+        data.flat[n] = 100
+        return OccupancyGrid(data, 0.05)
+
+    made = [publish(grid(n), tmp_path, "keepout").image for n in range(9)]
+    assert all(p.exists() for p in made), "nine states in a moment: every image kept"
+    base = made[-1].stat().st_mtime
+    for age, path in enumerate(reversed(made)):  # each became current 25 s before the next
+        os.utime(path, (base - 25 * age, base - 25 * age))
+    latest = publish(grid(50), tmp_path, "keepout").image
+    # made[-k] stopped being current when made[-k+1] became so: 25 (k - 2) s before made[-1].
+    assert all(p.exists() for p in [latest, *made[-4:]]), "the last three, and one retired 50 s ago"
+    assert not any(p.exists() for p in made[:-4]), "retired 75 s ago or more, past the last three: gone"

@@ -18,8 +18,12 @@ from ..maps.grid import OccupancyGrid
 from ..maps.mapio import encode_pgm, map_yaml
 from ..safe_write import atomic_write
 
-#: Images kept besides the current one, for readers that opened an older YAML.
+#: Images kept besides the current one, for readers that opened an older YAML ...
 KEEP = 3
+#: ... and any image that stopped being current less than this long ago (by the files' own
+#: times), however many there are: a reader that waits between the YAML and the image (a loaded
+#: robot, a slow share) still finds it when the states change fast.
+GRACE_S = 60.0
 
 
 @dataclass(frozen=True)
@@ -56,10 +60,20 @@ def publish(grid: OccupancyGrid, directory: str | os.PathLike, name: str, *, kee
 
 
 def _prune(directory: Path, name: str, *, current: Path, keep: int) -> None:
-    images = sorted(
-        (p for p in directory.glob(f"{name}-*.pgm") if p != current),
-        key=lambda p: p.stat().st_mtime_ns,
-        reverse=True,
-    )
-    for old in images[keep:]:
-        old.unlink(missing_ok=True)
+    """Remove images past the ``keep`` newest that stopped being current over ``GRACE_S`` ago:
+    an image stopped being current when the next newer one became so (its modification time)."""
+
+    def stamp(path: Path) -> int | None:
+        try:
+            return path.stat().st_mtime_ns
+        except OSError:
+            return None
+
+    now = stamp(current)
+    dated = [(t, p) for p in directory.glob(f"{name}-*.pgm") if p != current and (t := stamp(p)) is not None]
+    dated.sort(key=lambda tp: tp[0], reverse=True)
+    retired = [now, *(t for t, _ in dated)]  # image i was retired when image i - 1 became current
+    for i, (_, old) in enumerate(dated):
+        stopped = retired[i]
+        if i >= keep and now is not None and stopped is not None and now - stopped > GRACE_S * 1e9:
+            old.unlink(missing_ok=True)
