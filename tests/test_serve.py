@@ -933,7 +933,7 @@ def test_a_clock_set_back_or_forward_applies_the_state_at_the_new_time(tmp_path,
         applied = wait_for(lambda: service.last if service.last.reason == "clock" else None, what="the jump noticed")
         assert list(applied.active) == closed
         assert any("the clock jumped" in line for line in said)
-        assert log_lines(out)[-1]["reason"] == "clock"
+        wait_for(lambda: log_lines(out)[-1]["reason"] == "clock", what="the jump written down")
     finally:
         service.stop()
         runner.join(timeout=60)
