@@ -103,12 +103,13 @@ def build_app(options: argparse.Namespace) -> TvoApp:
     else:
         schedule = options.schedule
     timezone_name = None
+    asked_zone = getattr(options, "timezone", None)  # tvo web has no --timezone
     if map_path is not None and schedule is None:  # a new schedule: in the operator's zone
         from tvo_core.schedules.timeparse import zone
 
-        timezone_name = getattr(options, "timezone", None) or local_zone()
+        timezone_name = asked_zone or local_zone()
         zone(timezone_name)  # a bad --timezone is refused here, with the name
-    elif getattr(options, "timezone", None):
+    elif asked_zone:
         raise TvoError("--timezone is for a new schedule; an existing one keeps its 'timezone:'")
     running = options.at is None
     if options.at:

@@ -22,7 +22,7 @@ def _mode_forms(mode: str) -> list[str]:
         forms.append(mode.split(" (", 1)[0])
     if ": " in mode:
         forms.append(mode.split(": ", 1)[0])
-    return [f for i, f in enumerate(forms) if f not in forms[:i]]
+    return list(dict.fromkeys(forms))  # each form once, longest first
 
 
 def _route_forms(route: str) -> list[str]:
@@ -32,7 +32,7 @@ def _route_forms(route: str) -> list[str]:
         head, rest = route.split(" (", 1)
         short = head + rest.split(")", 1)[1]
         forms += [short, head]
-    return [f for i, f in enumerate(forms) if f not in forms[:i]]
+    return list(dict.fromkeys(forms))
 
 
 def status_pieces(s: Status, width: int) -> list[Piece]:

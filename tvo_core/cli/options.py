@@ -57,6 +57,13 @@ BODY_HELP = (
 RADIUS_HELP = "plan for a disc of M metres instead (0: a point, as the paper plans)"
 
 
+def add_body(parser: argparse.ArgumentParser, *, prefix: str = "") -> None:
+    """``--robot R`` or ``--radius M``, one or the other: the body :func:`planning_radius` reads."""
+    body = parser.add_mutually_exclusive_group()
+    body.add_argument("--robot", choices=sorted(PRESETS), help=f"{prefix}{BODY_HELP}")
+    body.add_argument("--radius", type=float, metavar="M", help=f"{prefix}{RADIUS_HELP}")
+
+
 def output_prefix(text: str, flag: str = "-o") -> str:
     """``PREFIX`` for ``PREFIX.yaml`` and its image: refused when it names a folder."""
     import os

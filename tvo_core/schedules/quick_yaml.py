@@ -71,8 +71,8 @@ class _Open:
 
     def __init__(self, container: Any, anchor: str | None, mark: tuple[int, int], under: Any) -> None:
         self.container, self.anchor, self.mark, self.under = container, anchor, mark, under
-        self.cap = LIST_CAPS.get(under) if isinstance(container, CommentedSeq) and isinstance(under, str) else None
         self.is_list = isinstance(container, CommentedSeq)
+        self.cap = LIST_CAPS.get(under) if self.is_list and isinstance(under, str) else None
         container._yaml_set_line_col(*mark)
         self.lines: dict[Any, list[int]] = {}
         container.lc.data = self.lines

@@ -360,12 +360,10 @@ class Service:
         except OSError as exc:  # the folder taken away since the maps went in: say so, stay up
             self.log(f"cannot append to {self.audit.path}: {system_reason(exc)}: {json.dumps(line)}")
 
-    def _said(self, error: str | None) -> str | None:
+    def _said(self, error: str) -> str:
         """``error`` as state.json and HTTP may say it: a refusal quotes the schedule's lines, so
         for a schedule others may not read (mode 0600, or a link to such a file) only that there
         is one; the whole reason is on the service's stderr."""
-        if error is None:
-            return None
         try:
             private = not (self.options.schedule.stat().st_mode & stat.S_IROTH)
         except OSError:
@@ -388,7 +386,7 @@ class Service:
         if self.stopping.is_set():
             why.append("stopping")
         if error:
-            why.append(self._said(error) or error)
+            why.append(self._said(error))
         if failures >= UNHEALTHY_AFTER and last is not None and last.hook is not None:
             what = "timed out" if last.hook.timed_out else f"exited {last.hook.exit}"
             why.append(f"the hook has failed {failures} times running for the state applied now (last: {what})")
@@ -405,7 +403,7 @@ class Service:
             "active": list(last.active) if last else [],
             "next_change": iso(last.next_change, tz) if last and last.next_change else None,
             "schedule": {"path": str(self.options.schedule.resolve()), "sha256": loaded.sha256},
-            "error": self._said(error),
+            "error": self._said(error) if error else None,
             "hook": last.hook.as_json() if last and last.hook else None,
             "edit_settling": self._settling is not None,  # an edit seen, waiting for the file to stay the same
             "pid": os.getpid(),

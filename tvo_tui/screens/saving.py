@@ -15,6 +15,7 @@ from textual.screen import Screen
 from tvo_core.errors import ConflictError, TvoError
 
 from ..editing import EditSession
+from ..formatting import plural
 from .prompts import AskText, Choose
 
 Then = Callable[[], object] | None
@@ -105,7 +106,7 @@ class SaveFlow:
             return
         choices = [("save", "Save"), ("discard", "Quit without saving"), ("cancel", "Cancel")]
         count = self.session.unsaved_changes
-        said = f"{count} unsaved change{'s' if count != 1 else ''} to the closures and places since the last save."
+        said = f"{plural(count, 'unsaved change', 'unsaved changes')} to the closures and places since the last save."
         app.push_screen(
             Choose("Save changes before quitting?", choices, said),
             self._quit_choice,

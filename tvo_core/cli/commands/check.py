@@ -11,12 +11,11 @@ from ...maps.geometry import Rect
 from ...maps.grid import OccupancyGrid
 from ...maps.mapio import load_map
 from ...maps.nav2_rules import Rules, in_force
-from ...robot.model import PRESETS
 from ...schedules.checking import check_schedule, declared
 from ...schedules.closure import Closure
 from ...schedules.schedule import Schedule
 from ..clocks import WallClock
-from ..options import BODY_HELP, RADIUS_HELP, add_json, add_nav2, planning_radius
+from ..options import add_body, add_json, add_nav2, planning_radius
 from ..output import EXIT_BAD_INPUT, EXIT_OK, Outcome
 
 
@@ -29,9 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="also warn, at each closure's line, what it does to the routes between the places over the next 24 h",
     )
-    body = check.add_mutually_exclusive_group()
-    body.add_argument("--robot", choices=sorted(PRESETS), help=f"with --impact: {BODY_HELP}")
-    body.add_argument("--radius", type=float, metavar="M", help=f"with --impact: {RADIUS_HELP}")
+    add_body(check, prefix="with --impact: ")
     add_nav2(check)
     add_json(check)
     check.set_defaults(run=run)

@@ -9,14 +9,13 @@ from typing import Any
 from ...errors import UsageError
 from ...planning.points import parse_point
 from ...schedules.timeparse import iso
-from ..options import BODY_HELP, RADIUS_HELP, TIME_HELP, add_json, add_nav2, span
+from ..options import TIME_HELP, add_body, add_json, add_nav2, span
 from ..output import Outcome
 from .impact import site
 from .plan import POINT_HELP
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from ...robot.model import PRESETS
 
     fc = sub.add_parser("forecast", help="the route between two points over a span of time, stretch by stretch")
     fc.add_argument("schedule", metavar="FILE")
@@ -25,9 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     fc.add_argument("--goal", required=True, help="as --start")
     fc.add_argument("--from", dest="t_from", metavar="TIME", help=f"{TIME_HELP} (default: now)")
     fc.add_argument("--to", dest="t_to", metavar="TIME", help="as --from (default: 24 hours after --from)")
-    body = fc.add_mutually_exclusive_group()
-    body.add_argument("--robot", choices=sorted(PRESETS), help=BODY_HELP)
-    body.add_argument("--radius", type=float, metavar="M", help=RADIUS_HELP)
+    add_body(fc)
     add_nav2(fc)
     add_json(fc)
     fc.set_defaults(run=run)

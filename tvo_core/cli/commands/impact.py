@@ -13,21 +13,18 @@ from ...maps.nav2_rules import in_force
 from ...schedules.checking import declared, load_schedule
 from ...schedules.schedule import Schedule
 from ...schedules.timeparse import iso
-from ..options import BODY_HELP, RADIUS_HELP, TIME_HELP, add_json, add_nav2, planning_radius, span
+from ..options import TIME_HELP, add_body, add_json, add_nav2, planning_radius, span
 from ..output import Outcome
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from ...robot.model import PRESETS
 
     impact = sub.add_parser("impact", help="what the closures do to every route between the site's places")
     impact.add_argument("schedule", metavar="FILE")
     impact.add_argument("--map", metavar="MAP.yaml", help="the map (default: the one the schedule names)")
     impact.add_argument("--from", dest="t_from", metavar="TIME", help=f"{TIME_HELP} (default: now)")
     impact.add_argument("--to", dest="t_to", metavar="TIME", help="as --from (default: 24 hours after --from)")
-    body = impact.add_mutually_exclusive_group()
-    body.add_argument("--robot", choices=sorted(PRESETS), help=BODY_HELP)
-    body.add_argument("--radius", type=float, metavar="M", help=RADIUS_HELP)
+    add_body(impact)
     impact.add_argument(
         "--pairs", default="all", metavar="all|A-B,C-D", help="which pairs of places (default: every pair)"
     )

@@ -8,11 +8,9 @@ from typing import Any
 
 from ...errors import UsageError
 from ...planning.points import parse_point
-from ...robot.model import PRESETS
 from ..options import (
-    BODY_HELP,
-    RADIUS_HELP,
     TIME_HELP,
+    add_body,
     add_json,
     add_nav2,
     add_site,
@@ -31,9 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_site(plan, schedule_help="apply the closures of this schedule")
     plan.add_argument("--start", required=True, help=POINT_HELP)
     plan.add_argument("--goal", required=True, help="as --start")
-    body = plan.add_mutually_exclusive_group()
-    body.add_argument("--radius", type=float, default=None, metavar="M", help=RADIUS_HELP)
-    body.add_argument("--robot", choices=sorted(PRESETS), help=BODY_HELP)
+    add_body(plan)
     plan.add_argument("--allow-unknown", action="store_true", help="let the path cross unknown cells")
     plan.add_argument("--at", metavar="TIME", help=f"with --schedule: the time to plan at, {TIME_HELP} (default: now)")
     add_nav2(plan)
