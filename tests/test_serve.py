@@ -442,7 +442,10 @@ def test_a_port_in_use_is_refused_before_anything_is_applied(tmp_path):
 def test_an_output_folder_that_goes_away_is_logged_and_retried(tmp_path):
     schedule = site_copy(tmp_path)
     out = tmp_path / "out"
-    with serving(str(schedule), "--out", str(out), "--hook-retry", "0.2", "--clock-start", "2026-12-14T09:00") as proc:
+    settle = ("--edit-settle", "0")  # the edit below is applied at once, while the folder is gone
+    with serving(
+        str(schedule), "--out", str(out), "--hook-retry", "0.2", "--clock-start", "2026-12-14T09:00", *settle
+    ) as proc:
         wait_for(lambda: log_lines(out), what="the start")
         # state.json follows the log line: taking the folder away before it lands races the
         # service's own write (which may make the folder again before the file below).
@@ -968,15 +971,22 @@ def test_idle_clients_hold_no_thread_each_and_are_let_go(tmp_path):
         def threads() -> int:
             return len(os.listdir(f"/proc/{proc.pid}/task"))
 
-        idle = [socket.create_connection(("127.0.0.1", port), timeout=60) for _ in range(60)]
-        try:
-            wait_for(lambda: threads() > 1, what="the workers")
-            time.sleep(0.5)  # let any thread-per-connection server make its threads (none should come)
-            from tvo_core.serve.http import HTTP_THREADS
+        from tvo_core.serve.http import HTTP_THREADS
 
-            assert threads() <= 8 + HTTP_THREADS, f"{threads()} threads for 60 idle sockets"
+        idle = [socket.create_connection(("127.0.0.1", port), timeout=60) for _ in range(60)]
+        most, stop = 0, time.monotonic() + 120  # the limit only stops a broken build from hanging
+        try:
             for sock in idle:  # each is let go after the client timeout, not held forever
-                assert sock.recv(1) == b""
+                sock.settimeout(0.05)
+                while True:  # the threads counted all the while the sixty are being let go
+                    assert time.monotonic() < stop, f"idle sockets held ({most} threads)"
+                    most = max(most, threads())
+                    try:
+                        assert sock.recv(1) == b""
+                        break
+                    except TimeoutError:
+                        continue
+            assert most <= 8 + HTTP_THREADS, f"{most} threads for 60 idle sockets"
         finally:
             for sock in idle:
                 sock.close()
