@@ -30,11 +30,15 @@ CLIENT_TIMEOUT_S = 2.0
 TIMELINE_CACHE = 32
 
 
+def body_of(payload: Any) -> bytes:
+    return json.dumps(payload, indent=2).encode("utf-8") + b"\n"
+
+
 def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServer:
-    cache: dict[tuple[str, float, str], dict[str, Any]] = {}
+    cache: dict[tuple[str, float, str], bytes] = {}
     cache_lock = threading.Lock()
 
-    def timeline_json(hours: float) -> dict[str, Any]:
+    def timeline_body(hours: float) -> bytes:
         """The timeline from now for ``hours``, worked out once per schedule version and minute."""
         loaded = service.loaded
         tz, start = loaded.schedule.tz, service.clock.now().replace(second=0, microsecond=0)
@@ -43,11 +47,13 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
             found = cache.get(key)
         if found is None:
             segments = timeline(loaded.schedule.closures, start, start + timedelta(hours=hours), tz)
-            found = {
-                "intervals": [
-                    {"start": iso(s.start, tz), "end": iso(s.end, tz), "active": list(s.active)} for s in segments
-                ]
-            }
+            found = body_of(
+                {
+                    "intervals": [
+                        {"start": iso(s.start, tz), "end": iso(s.end, tz), "active": list(s.active)} for s in segments
+                    ]
+                }
+            )
             with cache_lock:
                 if len(cache) >= TIMELINE_CACHE:
                     cache.clear()
@@ -56,15 +62,22 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
 
     class Handler(BaseHTTPRequestHandler):
         timeout = CLIENT_TIMEOUT_S
+        # The answer leaves in one segment, headers and body together, at once: written as two
+        # unbuffered sends, Nagle's algorithm held the second back for the client's delayed ACK.
+        disable_nagle_algorithm = True
+        wbufsize = 1 << 16
 
         def _send(self, status: int, payload: Any) -> None:
-            body = json.dumps(payload, indent=2).encode("utf-8") + b"\n"
+            self._send_body(status, body_of(payload))
+
+        def _send_body(self, status: int, body: bytes) -> None:
             try:
                 self.send_response(status)
                 self.send_header("Content-Type", "application/json")
                 self.send_header("Content-Length", str(len(body)))
                 self.end_headers()
                 self.wfile.write(body)
+                self.wfile.flush()
             except ConnectionError:
                 pass  # the client went away before reading its answer: nothing to say to anyone
 
@@ -88,7 +101,7 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
             if not (0 < hours <= MAX_TIMELINE_HOURS):
                 self._send(400, {"error": f"hours must be a number above 0 and at most {MAX_TIMELINE_HOURS}"})
                 return
-            self._send(200, timeline_json(hours))
+            self._send_body(200, timeline_body(hours))
 
         def _refuse(self) -> None:
             self._send(405, {"error": "read-only: only GET"})

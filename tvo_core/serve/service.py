@@ -119,6 +119,7 @@ class _Loaded:
     sha256: str
     rules: Rules = DEFAULT_RULES
     map_stamp: tuple[int, ...] | None = None  # the map's YAML and image as they were when read
+    resolved: str = ""  # the schedule's path, links followed, as it was when read (what /state names)
 
 
 def map_stamp(map_path: Path) -> tuple[int, ...] | None:
@@ -200,7 +201,7 @@ class Service:
         if schedule is None:
             errors = [str(p) for p in problems if p.severity == "error"]
             return None, "; ".join(errors) or f"{path}: not a valid schedule"
-        return _Loaded(schedule, grid, file_sha256(data), rules, stamp), None
+        return _Loaded(schedule, grid, file_sha256(data), rules, stamp, str(self.options.schedule.resolve())), None
 
     def _same_map(self, map_path: Path, rules: Rules, stamp: tuple[int, ...] | None) -> bool:
         loaded = getattr(self, "loaded", None)
@@ -402,7 +403,7 @@ class Service:
             "at": iso(last.at, tz) if last else None,
             "active": list(last.active) if last else [],
             "next_change": iso(last.next_change, tz) if last and last.next_change else None,
-            "schedule": {"path": str(self.options.schedule.resolve()), "sha256": loaded.sha256},
+            "schedule": {"path": loaded.resolved, "sha256": loaded.sha256},
             "error": self._said(error) if error else None,
             "hook": last.hook.as_json() if last and last.hook else None,
             "edit_settling": self._settling is not None,  # an edit seen, waiting for the file to stay the same
