@@ -86,6 +86,29 @@ def test_one_door_closed_cuts_off_the_room_and_names_the_door():
     assert not findings.inside and not findings.longer
 
 
+def test_what_one_closure_adds_comes_as_kinds_and_numbers_and_the_console_says_it():
+    from datetime import datetime, timedelta, timezone
+
+    from tvo_core.planning.impact import effects_of
+    from tvo_tui.presenting import effect_words, impact_summary
+
+    blocked, places = wing_site()
+    a, b = closure("door-a", *find(WING, "a")), closure("door-b", *find(WING, "b"))
+    t0 = datetime(2026, 12, 14, tzinfo=timezone.utc)
+    impact = SiteImpact(blocked, places, [a, b])
+    effects = effects_of(impact, "door-b", t0, t0 + timedelta(hours=1), timezone.utc)
+    kinds = {(e.kind, e.places) for e in effects}
+    assert ("cut_off", ("W", "R")) in kinds and ("unreachable", ("S", "W")) in kinds
+    assert all(e.percent is None for e in effects if e.kind != "longer")
+    assert "cuts off W, R" in [effect_words(e) for e in effects]
+    alone = effects_of(SiteImpact(blocked, places, [a]), "door-a", t0, t0 + timedelta(hours=1), timezone.utc)
+    [longer, *_] = [e for e in alone if e.kind == "longer"]
+    assert longer.percent is not None and longer.percent > 0
+    assert effect_words(longer) == f"{longer.places[0]} to {longer.places[1]} {longer.percent:+.1f} %"
+    style, line = impact_summary(effects, timezone.utc)[0]
+    assert style == "bold red" and line == "cuts off W, R 00:00-01:00"  # the worst first, with when
+
+
 def test_two_doors_that_only_together_seal_a_wing():
     blocked, places = wing_site()
     a, b = closure("door-a", *find(WING, "a")), closure("door-b", *find(WING, "b"))

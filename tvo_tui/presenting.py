@@ -13,6 +13,7 @@ import numpy as np
 
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.maps.polygon import Shape
+from tvo_core.planning.impact import Effect
 from tvo_core.robot.simulate import EventKind, Frame
 
 from .editing import Change, EditSession
@@ -148,3 +149,29 @@ def change_news(change: Change, tz: tzinfo) -> list[Note]:
     return [(f"'{cid}' is closed from {at}", "Window opened", "information") for cid in change.opened] + [
         (f"'{cid}' is open again from {at}", "Window closed", "information") for cid in change.closed
     ]
+
+
+def effect_words(effect: Effect) -> str:
+    """What one effect of a closure is, as the impact panel says it."""
+    places = effect.places
+    if effect.kind == "inside":
+        return f"{places[0]} is inside it"
+    if effect.kind == "cut_off":
+        return f"cuts off {', '.join(places)}"
+    if effect.kind == "unreachable":
+        return f"no route from {places[0]} to {places[1]}"
+    return f"{places[0]} to {places[1]} {effect.percent or 0.0:+.1f} %"
+
+
+def impact_summary(effects: Sequence[Effect], tz: tzinfo, *, spans: bool = True) -> list[tuple[str, str]]:
+    """(style, line) per distinct effect, worst first, with when it first happens (``spans``)."""
+    rank = {"inside": 0, "cut_off": 1, "unreachable": 2, "longer": 3}
+    seen: dict[str, Effect] = {}
+    for effect in sorted(effects, key=lambda e: (rank[e.kind], e.start)):
+        seen.setdefault(effect_words(effect), effect)
+    out = []
+    for words, e in seen.items():
+        style = "bold red" if e.kind in ("inside", "cut_off", "unreachable") else "yellow"
+        when = f" {e.start.astimezone(tz):%H:%M}-{e.end.astimezone(tz):%H:%M}" if spans else ""
+        out.append((style, words + when))
+    return out

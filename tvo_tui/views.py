@@ -7,11 +7,13 @@ unit-tested without a terminal.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from datetime import datetime
+from datetime import datetime, tzinfo
 
 import numpy as np
 
 from tvo_core.maps.polygon import Shape
+from tvo_core.planning.footprint import BodyGrid
+from tvo_core.schedules.closure import Closure
 
 
 @dataclass(frozen=True)
@@ -57,3 +59,16 @@ class Status:
     mode: str = ""  # "BOX 12 x 4 px", "ROBOT driving 0.70 m/s"
     route: str = ""
     robot: str = ""  # the robot planned for: its name and radius
+
+
+@dataclass(frozen=True)
+class Site:
+    """What the panel needs to know of the site: the robot's body on the map, the places, the
+    closures already there, the schedule's zone and the span of time to look at."""
+
+    body: BodyGrid
+    places: dict[str, tuple[int, int]]
+    closures: tuple[Closure, ...]
+    tz: tzinfo
+    start: datetime
+    end: datetime

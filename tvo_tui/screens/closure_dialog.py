@@ -31,7 +31,8 @@ from tvo_core.schedules.windows import (
 )
 
 from ..formatting import shape_text
-from ..widgets.impact_panel import ImpactPanel, Site
+from ..views import Site
+from ..widgets.impact_panel import ImpactPanel
 from .prompts import Choose
 
 KINDS = [

@@ -17,8 +17,9 @@ from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.windows import AlwaysWindow
 
 from ..formatting import windows_text
+from ..views import Site
 from ..widgets.closure_list import ClosureList
-from ..widgets.impact_panel import ImpactPanel, Site
+from ..widgets.impact_panel import ImpactPanel
 from ..widgets.map_view import MapView
 from .closure_dialog import ClosureDialog, DialogResult
 from .console_parts import ConsoleParts

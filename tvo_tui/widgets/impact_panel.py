@@ -8,9 +8,9 @@ answer in words and keeps it in ``effects`` (``None`` while it is being worked o
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Sequence
+from collections.abc import Hashable
 from dataclasses import dataclass
-from datetime import datetime, tzinfo
+from datetime import tzinfo
 
 from rich.text import Text
 from textual import work
@@ -19,38 +19,13 @@ from textual.reactive import reactive
 from textual.widget import Widget
 
 from tvo_core.errors import CapError
-from tvo_core.planning.footprint import BodyGrid
-from tvo_core.planning.impact import Effect, SiteImpact, effects_of, square_metre_cells
+from tvo_core.planning.impact import Effect, SiteImpact, effects_of
 from tvo_core.schedules.closure import Closure
 
+from ..presenting import impact_summary
+from ..views import Site
+
 SHOWN = 6  # lines of effects; the rest are counted
-
-
-@dataclass(frozen=True)
-class Site:
-    """What the panel needs to know of the site: the robot's body on the map, the places, the
-    closures already there, the schedule's zone and the span of time to look at."""
-
-    body: BodyGrid
-    places: dict[str, tuple[int, int]]
-    closures: tuple[Closure, ...]
-    tz: tzinfo
-    start: datetime
-    end: datetime
-
-
-def summary(effects: Sequence[Effect], tz: tzinfo, *, spans: bool = True) -> list[tuple[str, str]]:
-    """(style, line) per distinct effect, worst first, with when it first happens (``spans``)."""
-    rank = {"inside": 0, "cut_off": 1, "unreachable": 2, "longer": 3}
-    seen: dict[str, Effect] = {}
-    for effect in sorted(effects, key=lambda e: (rank[e.kind], e.start)):
-        seen.setdefault(effect.words, effect)
-    out = []
-    for words, e in seen.items():
-        style = "bold red" if e.kind in ("inside", "cut_off", "unreachable") else "yellow"
-        when = f" {e.start.astimezone(tz):%H:%M}-{e.end.astimezone(tz):%H:%M}" if spans else ""
-        out.append((style, words + when))
-    return out
 
 
 class ImpactPanel(Widget):
@@ -87,13 +62,7 @@ class ImpactPanel(Widget):
         others = tuple(c for c in site.closures if c.id != candidate.id)
         body = site.body
         try:
-            impact = SiteImpact(
-                body.base(),
-                site.places,
-                (*others, candidate),
-                grow=body.radius_cells,
-                min_area_cells=square_metre_cells(body.grid.resolution),
-            )
+            impact = SiteImpact.for_body(body, site.places, (*others, candidate))
         except CapError as exc:  # too many places to weigh every pair: say so, weigh nothing
             self.app.call_from_thread(self.notify, str(exc), title="Impact not weighed", severity="warning")
             self.post_message(self.Ready(key, ()))
@@ -123,7 +92,7 @@ class ImpactPanel(Widget):
             return Text(f"{heading} working it out…", style="dim")
         if not self.effects:
             return Text(f"{heading} no route longer, nothing cut off", style="green")
-        lines = summary(self.effects, self.tz, spans=not self.now)
+        lines = impact_summary(self.effects, self.tz, spans=not self.now)
         text = Text(heading, style="bold")
         for style, line in lines[:SHOWN]:
             text.append("\n  " + line, style=style)

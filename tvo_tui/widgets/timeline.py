@@ -82,7 +82,7 @@ class Timeline(Widget):
     @work(thread=True, exclusive=True, group="site")
     def _site(self, key, body, places, closures, start, end, tz) -> None:  # noqa: ANN001 - as request_site
         from tvo_core.errors import CapError
-        from tvo_core.planning.impact import SiteImpact, square_metre_cells
+        from tvo_core.planning.impact import SiteImpact
         from tvo_core.schedules.timeline import timeline
 
         # Kept while the schedule, places and body stay: the day shown moves on the hour, and
@@ -90,13 +90,7 @@ class Timeline(Widget):
         same = (key[0], body)
         if self._impact is None or self._impact[0] != same:
             try:
-                impact = SiteImpact(
-                    body.base(),
-                    places,
-                    closures,
-                    grow=body.radius_cells,
-                    min_area_cells=square_metre_cells(body.grid.resolution),
-                )
+                impact = SiteImpact.for_body(body, places, closures)
             except CapError:  # too many places to weigh: the lanes show no shut-in spans (the panel says why)
                 return
             self._impact = (same, impact)

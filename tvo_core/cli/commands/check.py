@@ -67,17 +67,10 @@ def impact_problems(schedule: Schedule, grid: OccupancyGrid, radius_m: float, no
     from datetime import timedelta
 
     from ...planning.footprint import BodyGrid
-    from ...planning.impact import SiteImpact, square_metre_cells
+    from ...planning.impact import SiteImpact
     from .impact import findings_by_closure, stretch_json
 
-    body = BodyGrid(grid, radius_m)
-    impact = SiteImpact(
-        body.base(),
-        schedule.places,
-        schedule.closures,
-        grow=body.radius_cells,
-        min_area_cells=square_metre_cells(grid.resolution),
-    )
+    impact = SiteImpact.for_body(BodyGrid(grid, radius_m), schedule.places, schedule.closures)
     lines = {c.id: c.line for c in schedule.closures}
     seen: set[tuple[int | None, str]] = set()
     out = []

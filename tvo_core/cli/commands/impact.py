@@ -80,13 +80,8 @@ def run(args: argparse.Namespace) -> Outcome:
     pairs = parse_pairs(args.pairs, set(schedule.places))
     body = BodyGrid(grid, radius_m)
     res = grid.resolution
-    impact = SiteImpact(
-        body.base(),
-        schedule.places,
-        schedule.closures,
-        grow=body.radius_cells,
-        pairs=pairs,
-        min_area_cells=math.ceil(args.min_area / (res * res)),
+    impact = SiteImpact.for_body(
+        body, schedule.places, schedule.closures, pairs=pairs, min_area_cells=math.ceil(args.min_area / (res * res))
     )
     stretches = impact.over(t0, t1, schedule.tz)
     segments = [stretch_json(s, res, schedule.tz) for s in stretches]
