@@ -12,6 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
 
+from tvo_core.data import SCHEDULES
 from tvo_core.schedules.checking import check_text
 from tvo_core.schedules.limits import MAX_TOTAL_VERTICES, MAX_VALUES
 from tvo_core.schedules.parsing import parse_text, round_trip_yaml
@@ -224,3 +225,28 @@ def test_a_file_too_large_for_ruamel_says_what_libyaml_found_with_its_line(tmp_p
     assert [(p.line, p.message) for p in problems] == [
         (3 + 3 * 20_000 + 3, "a duplicate key ('rect'), in a file too large to read otherwise")
     ]
+
+
+def test_a_schedule_is_parsed_once_from_its_map_to_its_check_and_again_if_it_changed(tmp_path, monkeypatch):
+    """The map is read before the closures are checked; the check takes the tree the map was read
+    from (handed over explicitly, as ``Declared.parsed``), unless the bytes changed meanwhile."""
+    from tvo_core.cli.main import main
+    from tvo_core.schedules import checking, parsing
+
+    calls: list[bytes] = []
+    real = parsing._parse_uncached
+
+    def counted(path, data, comments):
+        calls.append(data)
+        return real(path, data, comments)
+
+    monkeypatch.setattr(parsing, "_parse_uncached", counted)
+    assert main(["check", str(SCHEDULES / "lunch.yaml")]) == 0
+    assert len(calls) == 1
+    said = checking.declared(SCHEDULES / "lunch.yaml")
+    edited = said.parsed.data.replace(b"11:30-13:30", b"11:30-14:00")
+    copy = tmp_path / "lunch.yaml"
+    copy.write_bytes(edited)
+    calls.clear()
+    schedule = checking.load_schedule(copy, parsed=said.parsed)  # another file's tree: not taken
+    assert len(calls) == 1 and schedule.closures[0].windows[0].end.hour == 14

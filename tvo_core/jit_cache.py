@@ -20,10 +20,13 @@ from __future__ import annotations
 import os
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from .private_folder import private_folder
+
+Kernel = TypeVar("Kernel", bound=Callable[..., Any])
 
 _done = False
 
@@ -85,10 +88,12 @@ def _load_array_support_without_blas() -> None:
             del sys.modules["scipy.linalg"]
 
 
-def njit(*args: Any, **kwargs: Any) -> Any:
-    """numba's ``njit``, with the cache folder chosen and the array support loaded first."""
+def njit(**options: Any) -> Callable[[Kernel], Kernel]:
+    """numba's ``njit(**options)``, with the cache folder chosen and the array support loaded
+    first. Typed as giving back the function it compiles: a dispatcher is called the same way."""
     ensure()
     _load_array_support_without_blas()
     from numba import njit as numba_njit
 
-    return numba_njit(*args, **kwargs)
+    decorate: Callable[[Kernel], Kernel] = numba_njit(**options)
+    return decorate

@@ -31,7 +31,7 @@ def _kind(mode: int) -> str:
     return "not a regular file"
 
 
-def check_regular(path: str | os.PathLike, cap: int) -> int:
+def check_regular(path: str | os.PathLike[str], cap: int) -> int:
     """The size of ``path`` if it is a regular file (after symlinks) of at most ``cap`` bytes."""
     try:
         info = os.stat(path)
@@ -46,7 +46,7 @@ def check_regular(path: str | os.PathLike, cap: int) -> int:
     return info.st_size
 
 
-def read_regular(path: str | os.PathLike, cap: int) -> bytes:
+def read_regular(path: str | os.PathLike[str], cap: int) -> bytes:
     """The bytes of ``path``, a regular file of at most ``cap`` bytes; :class:`ReadError` else."""
     check_regular(path, cap)
     try:

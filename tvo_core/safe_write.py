@@ -35,7 +35,7 @@ def fingerprint_bytes(path: Path, data: bytes) -> Fingerprint:
     return Fingerprint(info.st_size, info.st_mtime_ns, hashlib.sha256(data).hexdigest())
 
 
-def fingerprint(path: str | os.PathLike) -> Fingerprint | None:
+def fingerprint(path: str | os.PathLike[str]) -> Fingerprint | None:
     """The file's fingerprint now, or None if it does not exist."""
     path = Path(path)
     data = _existing_bytes(path)
@@ -146,7 +146,7 @@ def locked(path: Path) -> Iterator[None]:
 
 
 def atomic_write(
-    path: str | os.PathLike,
+    path: str | os.PathLike[str],
     data: bytes,
     *,
     expected: Fingerprint | None = None,

@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from .app import TvoApp
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     console = sub.add_parser("console", help="open the operator console (the default command)")
     console.add_argument("file", nargs="?", help="a map YAML or a schedule YAML (default: the bundled demo)")
     console.add_argument("--schedule", metavar="FILE", help="with a map: the schedule to edit (created on save)")

@@ -18,7 +18,7 @@ from tvo_core.errors import TvoError, UsageError
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     web = sub.add_parser("web", help="the console in a web browser (textual-serve)")
     web.add_argument("file", nargs="?", help="a map YAML or a schedule YAML (default: the bundled demo)")
     web.add_argument("--schedule", metavar="FILE", help="with a map: the schedule to edit (created on save)")

@@ -20,6 +20,7 @@ import sys
 from collections.abc import Callable, Sequence
 from datetime import datetime
 from pathlib import Path
+from typing import cast
 
 from .. import __version__
 from ..errors import NoPathError, TvoError
@@ -44,7 +45,7 @@ COMMANDS = (
 )
 DEFAULT_COMMAND = "console"
 ONE_SHOT_GC_THRESHOLD = 200_000  # allocations between young collections (Python: 700)
-Register = Callable[[argparse._SubParsersAction], None]
+Register = Callable[["argparse._SubParsersAction[argparse.ArgumentParser]"], None]
 
 
 class _Help(argparse.Action):
@@ -71,7 +72,7 @@ class _Help(argparse.Action):
         parser.exit()
 
 
-def _register(name: str, sub: argparse._SubParsersAction) -> None:
+def _register(name: str, sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     importlib.import_module(f"{__package__}.commands.{name}").register(sub)
 
 
@@ -87,7 +88,10 @@ def build_parser(extra: Sequence[Register] = (), only: str | None = None) -> Par
     )
     parser.add_argument("-h", "--help", action=_Help)
     parser.add_argument("--version", action="version", version=f"tvo {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    sub = cast(
+        "argparse._SubParsersAction[argparse.ArgumentParser]",
+        parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser),
+    )
     for register in extra or ():
         register(sub)
     for name in COMMANDS:

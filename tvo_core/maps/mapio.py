@@ -16,7 +16,7 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import yaml
@@ -69,7 +69,7 @@ def _as_number(value: object) -> float | None:
 _NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
 
 
-def _number(path: Path, doc: dict, key: str) -> float:
+def _number(path: Path, doc: dict[str, Any], key: str) -> float:
     value = _as_number(doc[key])
     if value is None:
         raise MapError(path, f"'{key}' must be a number, got {brief(doc[key])}")
@@ -89,7 +89,7 @@ def _load_yaml(text: str) -> object:
         return yaml.safe_load(re.sub(r"\t+(?=#|$)", " ", text, flags=re.M))
 
 
-def read_map_yaml(yaml_path: str | os.PathLike) -> MapMeta:
+def read_map_yaml(yaml_path: str | os.PathLike[str]) -> MapMeta:
     """Parse and validate a map YAML; raises :class:`MapError` naming the file and the field."""
     path = Path(yaml_path)
     try:
@@ -235,14 +235,16 @@ def _open_image(meta: MapMeta, data: bytes) -> Image.Image:
 BAND_PIXELS = 1 << 20
 
 
-def _band_cells(pixels: np.ndarray, mode: str, meta: MapMeta, rules: Rules, tables: dict) -> np.ndarray:
+def _band_cells(
+    pixels: np.ndarray, mode: str, meta: MapMeta, rules: Rules, tables: dict[Any, np.ndarray]
+) -> np.ndarray:
     """Cell values for one band of rows of an image in Pillow's ``mode``, by ``rules``."""
     if rules == "current":
         return _band_current(pixels, mode, meta, tables)
     return _band_humble(pixels, mode, meta, tables)
 
 
-def _band_current(pixels: np.ndarray, mode: str, meta: MapMeta, tables: dict) -> np.ndarray:
+def _band_current(pixels: np.ndarray, mode: str, meta: MapMeta, tables: dict[Any, np.ndarray]) -> np.ndarray:
     if "current" not in tables:
         tables["current"] = current_table(meta.mode, meta.negate, meta.occupied_thresh, meta.free_thresh)
     alpha = None
@@ -258,40 +260,40 @@ def _band_current(pixels: np.ndarray, mode: str, meta: MapMeta, tables: dict) ->
     cells = tables["current"][grey]
     if alpha is not None and meta.mode != "raw":
         cells[alpha < 255] = UNKNOWN
-    return cells
+    return np.asarray(cells)
 
 
-def _band_humble(pixels: np.ndarray, mode: str, meta: MapMeta, tables: dict) -> np.ndarray:
+def _band_humble(pixels: np.ndarray, mode: str, meta: MapMeta, tables: dict[Any, np.ndarray]) -> np.ndarray:
     trinary = meta.mode == "trinary"
 
     def table(channels: int, maxval: int) -> np.ndarray:
         key = (channels, maxval)
         if key not in tables:
             tables[key] = humble_table(channels, maxval, meta.mode, meta.negate, meta.occupied_thresh, meta.free_thresh)
-        return tables[key]
+        return np.asarray(tables[key])
 
     if mode in ("L", "I;16", "I;16B", "I;16L", "I"):
         if mode == "L":
-            return table(1, 255)[pixels]
-        return table(1, 65535)[np.clip(pixels, 0, 65535).astype(np.uint16)]
+            return np.asarray(table(1, 255)[pixels])
+        return np.asarray(table(1, 65535)[np.clip(pixels, 0, 65535).astype(np.uint16)])
     if mode == "LA":
         grey = pixels[..., 0].astype(np.uint16)
         alpha = pixels[..., 1]
         if trinary:
             # GraphicsMagick gives R = G = B = L; alpha joins the mean as a fourth channel.
-            return table(4, 255)[grey * 3 + alpha]
+            return np.asarray(table(4, 255)[grey * 3 + alpha])
         cells = table(1, 255)[pixels[..., 0]]
         if meta.mode == "scale":
             cells[alpha != 255] = UNKNOWN
-        return cells
+        return np.asarray(cells)
     rgb_sum = pixels[..., :3].sum(axis=2, dtype=np.uint16)
     if mode == "RGBA" and trinary:
         rgb_sum += pixels[..., 3]
-        return table(4, 255)[rgb_sum]
+        return np.asarray(table(4, 255)[rgb_sum])
     cells = table(3, 255)[rgb_sum]
     if mode == "RGBA" and meta.mode == "scale":
         cells[pixels[..., 3] != 255] = UNKNOWN
-    return cells
+    return np.asarray(cells)
 
 
 def expanded(image: Image.Image) -> Image.Image:
@@ -317,7 +319,7 @@ def _decode(image: Image.Image, meta: MapMeta, rules: Rules) -> np.ndarray:
     width, height = image.size
     out = np.empty((height, width), dtype=np.int8)
     rows = max(1, BAND_PIXELS // width)
-    tables: dict = {}
+    tables: dict[Any, np.ndarray] = {}
     for y0 in range(0, height, rows):
         y1 = min(height, y0 + rows)
         band = np.asarray(image.crop((0, y0, width, y1)))
@@ -325,7 +327,7 @@ def _decode(image: Image.Image, meta: MapMeta, rules: Rules) -> np.ndarray:
     return out
 
 
-def load_map(yaml_path: str | os.PathLike, *, rules: Rules = DEFAULT_RULES) -> OccupancyGrid:
+def load_map(yaml_path: str | os.PathLike[str], *, rules: Rules = DEFAULT_RULES) -> OccupancyGrid:
     """Load a ROS map (YAML + image) as an :class:`OccupancyGrid`, its cells read by the ``rules``
     of the Nav2 the site runs (:mod:`.nav2_rules`); raises :class:`MapError`."""
     meta = read_map_yaml(yaml_path)
@@ -414,7 +416,7 @@ def encode_map(grid: OccupancyGrid, image_name: str) -> tuple[str, bytes]:
     return map_yaml(grid, image_name), encode_pgm(grid)
 
 
-def save_map(grid: OccupancyGrid, prefix: str | os.PathLike) -> tuple[Path, Path]:
+def save_map(grid: OccupancyGrid, prefix: str | os.PathLike[str]) -> tuple[Path, Path]:
     """Write ``PREFIX.pgm`` and ``PREFIX.yaml`` (trinary), loadable by map_server and by tvo.
 
     Each file is replaced atomically, the image first, so a reader never sees a torn file."""

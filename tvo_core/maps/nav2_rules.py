@@ -72,12 +72,12 @@ def grey_of_rgb(rgb: np.ndarray) -> np.ndarray:
     total = (tr[rgb[..., 0]] + tg[rgb[..., 1]]).astype(np.float32)
     total = (total + tb[rgb[..., 2]]).astype(np.float32)
     quantum = np.floor(np.minimum(total.astype(np.float64) + 0.5, Q16))
-    return (quantum.astype(np.uint32) // 257).astype(np.uint8)
+    return np.asarray((quantum.astype(np.uint32) // 257).astype(np.uint8))
 
 
 def grey_of_16bit(values: np.ndarray) -> np.ndarray:
     """The 8-bit grey of 16-bit grey samples (``ScaleQuantumToChar``: divided by 257, truncated)."""
-    return (np.clip(values, 0, Q16).astype(np.uint32) // 257).astype(np.uint8)
+    return np.asarray((np.clip(values, 0, Q16).astype(np.uint32) // 257).astype(np.uint8))
 
 
 def current_table(mode: str, negate: bool, occupied_thresh: float, free_thresh: float) -> np.ndarray:

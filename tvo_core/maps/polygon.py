@@ -107,7 +107,7 @@ def _number(v: float) -> float | int:
 def _side(px: np.ndarray, cy: np.ndarray, ax: np.ndarray, ay: np.ndarray, bx: np.ndarray, by: np.ndarray) -> np.ndarray:
     """> 0 where (px, cy) is right of the edge's crossing of row ``cy``, 0 on it, < 0 left of it.
     Exact for coordinates that are multiples of 1/2^k of moderate size (products, not a division)."""
-    return ((px - ax) * (by - ay) - (cy - ay) * (bx - ax)) * np.sign(by - ay)
+    return np.asarray(((px - ax) * (by - ay) - (cy - ay) * (bx - ax)) * np.sign(by - ay))
 
 
 def _coverage(xs: np.ndarray, ys: np.ndarray, block: Rect) -> np.ndarray:
@@ -228,7 +228,7 @@ def _point(vertex: Vertex) -> str:
 def _orient(
     ax: np.ndarray, ay: np.ndarray, bx: np.ndarray, by: np.ndarray, cx: np.ndarray, cy: np.ndarray
 ) -> np.ndarray:
-    return np.sign((bx - ax) * (cy - ay) - (by - ay) * (cx - ax))
+    return np.asarray(np.sign((bx - ax) * (cy - ay) - (by - ay) * (cx - ax)))
 
 
 def _self_crossing(xs: np.ndarray, ys: np.ndarray) -> tuple[int, int] | None:

@@ -50,7 +50,7 @@ def export_at(
     closures: Sequence[Closure],
     at: datetime,
     tz: tzinfo,
-    prefix: str | os.PathLike,
+    prefix: str | os.PathLike[str],
     *,
     effective: bool = False,
     grow_m: float = 0.0,

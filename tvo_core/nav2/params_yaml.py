@@ -15,7 +15,7 @@ class _Dumper(yaml.SafeDumper):
         return True
 
 
-def _flow_list(dumper: yaml.SafeDumper, value: list) -> yaml.Node:
+def _flow_list(dumper: yaml.SafeDumper, value: list[Any]) -> yaml.Node:
     return dumper.represent_sequence("tag:yaml.org,2002:seq", value, flow_style=True)
 
 

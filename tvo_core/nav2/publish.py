@@ -43,7 +43,7 @@ def published_name(grid: OccupancyGrid, name: str) -> str:
     return image_name(name, encode_pgm(grid))
 
 
-def publish(grid: OccupancyGrid, directory: str | os.PathLike, name: str, *, keep: int = KEEP) -> Published:
+def publish(grid: OccupancyGrid, directory: str | os.PathLike[str], name: str, *, keep: int = KEEP) -> Published:
     """Write ``directory/NAME.yaml`` and a fresh image for ``grid``; returns both paths."""
     directory = Path(directory)
     data = encode_pgm(grid)

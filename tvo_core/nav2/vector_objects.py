@@ -117,18 +117,18 @@ def vector_objects_text(grid: OccupancyGrid, closures: Sequence[Closure], *, gro
 
 
 def write_vector_objects(
-    grid: OccupancyGrid, closures: Sequence[Closure], path: str | os.PathLike, *, grow_m: float = 0.0
+    grid: OccupancyGrid, closures: Sequence[Closure], path: str | os.PathLike[str], *, grow_m: float = 0.0
 ) -> Path:
     return write_text(vector_objects_text(grid, closures, grow_m=grow_m), path)
 
 
-def write_text(text: str, path: str | os.PathLike) -> Path:
+def write_text(text: str, path: str | os.PathLike[str]) -> Path:
     out = Path(path)
     atomic_write(out, text.encode("utf-8"), check=False, backup=False)  # an export: replaced, as the mask is
     return out
 
 
-def read_vector_objects(path: str | os.PathLike, grid: OccupancyGrid) -> list[Polygon]:
+def read_vector_objects(path: str | os.PathLike[str], grid: OccupancyGrid) -> list[Polygon]:
     """The polygons a Vector Object parameter file holds, back in ``grid``'s pixel corners."""
     data = yaml.safe_load(read_regular(Path(path), MAX_SCHEDULE_BYTES))
     try:

@@ -67,9 +67,11 @@ def build(output_dir: Path) -> Path:
     """Compile the kernels into ``output_dir`` (this imports numba: for the install only)."""
     from unittest import mock
 
-    from numba.pycc import CC, compiler
+    pycc: Any = importlib.import_module("numba.pycc")  # untyped: its names are Any here
+    CC, compiler = pycc.CC, pycc.compiler
+    Flags: Any = compiler.Flags
 
-    class KernelFlags(compiler.Flags):
+    class KernelFlags(Flags):
         """As the kernels' own ``njit`` flags: the GIL released (the console plans in a worker
         while it draws) and numpy's error model. pycc takes no flags, so its own are replaced."""
 

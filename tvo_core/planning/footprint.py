@@ -38,7 +38,7 @@ def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
     if radius_cells > SHIFT_RADIUS:
         from scipy.ndimage import distance_transform_edt  # only for bodies this large
 
-        return distance_transform_edt(~around) <= radius_cells
+        return np.asarray(distance_transform_edt(~around) <= radius_cells)
     return _dilate_disc(around, radius_cells)
 
 

@@ -12,6 +12,7 @@ import math
 import threading
 import time
 from dataclasses import dataclass, replace
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -46,7 +47,8 @@ class Path:
         return int(self.cells[-1, 0]), int(self.cells[-1, 1])
 
     def as_list(self) -> list[list[int]]:
-        return self.cells.tolist()
+        cells: list[list[int]] = self.cells.tolist()
+        return cells
 
 
 def path_length(cells: np.ndarray) -> float:
@@ -77,7 +79,7 @@ ALGORITHMS = ("jps", "astar")
 FOUND, NOT_FOUND, HEAP_FULL = 1, 0, -1  # the kernels' status codes (see astar_kernel)
 
 
-def _kernels():
+def _kernels() -> tuple[ModuleType, ModuleType]:
     """The just-in-time search modules, imported on first use: numba's import and cache load
     cost a few hundred milliseconds that a console should not spend before its first frame."""
     from . import _astar as astar_kernel

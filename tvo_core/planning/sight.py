@@ -6,10 +6,12 @@ segments between waypoints, each through free cells only (see :mod:`._sight`).
 
 from __future__ import annotations
 
+from types import ModuleType
+
 import numpy as np
 
 
-def _kernels():
+def _kernels() -> ModuleType:
     """The compiled module, imported on first use: importing this one (the robot's simulation
     does) should not load numba before a console has drawn its first frame."""
     from . import _sight
@@ -30,4 +32,4 @@ def waypoints(blocked: np.ndarray, cells: np.ndarray, start: tuple[float, float]
     centres = cells.astype(np.float64) + 0.5
     grid = np.ascontiguousarray(blocked, dtype=np.bool_)
     index = _kernels().pull(grid, centres[:, 0].copy(), centres[:, 1].copy(), float(start[0]), float(start[1]))
-    return centres[index]
+    return np.asarray(centres[index])

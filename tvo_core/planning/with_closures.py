@@ -37,7 +37,7 @@ def closed(base: np.ndarray, closures: Sequence[Closure], grow: float = 0.0) -> 
     closures keeps the cells the other covers, because each grid is built anew."""
     if not closures:
         return base
-    return base | grown_mask(base.shape, [c.shape for c in closures], grow)
+    return np.asarray(base | grown_mask(base.shape, [c.shape for c in closures], grow))
 
 
 def to_blame(active_set: Sequence[Closure], opens: Callable[[list[Closure]], bool]) -> list[str]:

@@ -46,7 +46,7 @@ def profile(distance: float, top: float, accel: float, dt: float) -> np.ndarray:
         else:
             lo = mid
     out = speeds(hi)
-    return out * (distance / (out.sum() * dt))
+    return np.asarray(out * (distance / (out.sum() * dt)))
 
 
 def braking(speed: float, decel: float, dt: float) -> np.ndarray:
@@ -54,7 +54,7 @@ def braking(speed: float, decel: float, dt: float) -> np.ndarray:
     if speed <= 0:
         return np.zeros(0)
     steps = int(math.ceil(speed / (decel * dt) - 1e-12))
-    return np.maximum(0.0, speed - decel * dt * np.arange(1, steps + 1))
+    return np.asarray(np.maximum(0.0, speed - decel * dt * np.arange(1, steps + 1)))
 
 
 def braking_distance(speed: float, decel: float, dt: float) -> float:

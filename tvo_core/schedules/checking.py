@@ -9,8 +9,8 @@ from __future__ import annotations
 import difflib
 import math
 import os
-from dataclasses import dataclass, replace
-from datetime import datetime, tzinfo
+from dataclasses import dataclass, field, replace
+from datetime import datetime, timedelta, tzinfo
 from pathlib import Path
 from typing import Any
 
@@ -388,7 +388,7 @@ class _Checker:
             self.error(line_of(entry, key) if key else line, str(exc))
             return None
 
-    def _duration(self, entry: CommentedMap):
+    def _duration(self, entry: CommentedMap) -> timedelta:
         try:
             return parse_duration(entry["duration"])
         except TimeFormatError as exc:
@@ -452,10 +452,15 @@ def check_text(
     grid: OccupancyGrid | None = None,
     now: datetime | None = None,
     comments: bool = False,
+    parsed: Parsed | None = None,
 ) -> tuple[Schedule | None, Any, list[Problem]]:
     """Parse and validate; returns (schedule or None, the YAML tree, problems). The tree keeps
-    the file's comments only when asked (for a document that will be saved)."""
-    doc, problems = parse_text(path, data, comments=comments)
+    the file's comments only when asked (for a document that will be saved). ``parsed``: these
+    bytes' tree already (from :func:`declared`), used if it is of the same bytes."""
+    if parsed is not None and parsed.data == data and not comments:
+        doc, problems = parsed.tree, list(parsed.problems)
+    else:
+        doc, problems = parse_text(path, data, comments=comments)
     if problems:
         return None, None, problems
     checker = _Checker(path, map_size or ((grid.width, grid.height) if grid is not None else None), grid, now)
@@ -473,20 +478,32 @@ def check_text(
 
 
 def check_schedule(
-    path: str | os.PathLike,
+    path: str | os.PathLike[str],
     *,
     map_size: tuple[int, int] | None = None,
     grid: OccupancyGrid | None = None,
     now: datetime | None = None,
+    parsed: Parsed | None = None,
 ) -> tuple[Schedule | None, list[Problem]]:
-    """Validate a schedule file; every problem comes back, errors and warnings."""
+    """Validate a schedule file; every problem comes back, errors and warnings. ``parsed``: as
+    :func:`check_text` (the file read again: what is checked is what is on disk now)."""
     path = Path(path)
     try:
         data = read_schedule_bytes(path)
     except ScheduleError as exc:
         return None, exc.problems
-    schedule, _, problems = check_text(path, data, map_size=map_size, grid=grid, now=now)
+    schedule, _, problems = check_text(path, data, map_size=map_size, grid=grid, now=now, parsed=parsed)
     return schedule, problems
+
+
+@dataclass(frozen=True, eq=False)
+class Parsed:
+    """A schedule's bytes and what they parse to: the map is read before the closures can be
+    checked, and the check then takes this tree instead of parsing the same bytes again."""
+
+    data: bytes
+    tree: Any
+    problems: tuple[Problem, ...]
 
 
 @dataclass(frozen=True)
@@ -496,9 +513,10 @@ class Declared:
     map_path: Path | None = None
     nav2: Rules | None = None
     is_schedule: bool = False  # a mapping with version or closures and no image: not a map's YAML
+    parsed: Parsed | None = field(default=None, compare=False, repr=False)  # for check_text
 
 
-def declared(path: str | os.PathLike) -> Declared:
+def declared(path: str | os.PathLike[str]) -> Declared:
     """The map and Nav2 rules a schedule file names, even if the rest of the file is invalid
     (the map is loaded by those rules before the closures can be checked against it)."""
     path = Path(path)
@@ -511,27 +529,29 @@ def declared(path: str | os.PathLike) -> Declared:
 
 def declared_in(path: Path, data: bytes) -> Declared:
     """:func:`declared` for the bytes ``data`` of the file at ``path`` (read once by the caller)."""
-    doc, problems = parse_text(path, data, hand_over=True)
+    doc, problems = parse_text(path, data)
+    parsed = Parsed(data, doc, tuple(problems))
     if not isinstance(doc, CommentedMap) or problems:
-        return Declared()
+        return Declared(parsed=parsed)
     value, rules = doc.get("map"), doc.get("nav2")
     found = None
     if isinstance(value, str) and value.strip():
         found = Path(value.strip())
         found = found if found.is_absolute() else path.parent / found
     is_schedule = "image" not in doc and bool({"version", "closures"} & set(doc))
-    return Declared(found, rules if rules in RULES else None, is_schedule)
+    return Declared(found, rules if rules in RULES else None, is_schedule, parsed)
 
 
 def load_schedule(
-    path: str | os.PathLike,
+    path: str | os.PathLike[str],
     *,
     map_size: tuple[int, int] | None = None,
     grid: OccupancyGrid | None = None,
     now: datetime | None = None,
+    parsed: Parsed | None = None,
 ) -> Schedule:
     """A valid schedule, or :class:`ScheduleError` listing every error."""
-    schedule, problems = check_schedule(path, map_size=map_size, grid=grid, now=now)
+    schedule, problems = check_schedule(path, map_size=map_size, grid=grid, now=now, parsed=parsed)
     if schedule is None:
         raise ScheduleError([p for p in problems if p.severity == "error"])
     return schedule

@@ -42,7 +42,7 @@ def _merge_windows(seq: CommentedSeq, old: tuple[Window, ...], new: tuple[Window
 
 
 def _same(a: Any, b: Any) -> bool:
-    return plain(a) == plain(b)
+    return bool(plain(a) == plain(b))
 
 
 @dataclass(frozen=True)
@@ -68,7 +68,7 @@ class ScheduleDocument:
     @classmethod
     def open(
         cls,
-        path: str | os.PathLike,
+        path: str | os.PathLike[str],
         *,
         map_size: tuple[int, int] | None = None,
         grid: OccupancyGrid | None = None,
@@ -193,7 +193,7 @@ class ScheduleDocument:
             text = text.replace("\r\n", "\n").replace("\n", "\r\n")
         return (codecs.BOM_UTF8 if self.bom else b"") + text.encode("utf-8")
 
-    def save(self, path: str | os.PathLike | None = None, *, overwrite: bool = False) -> Path:
+    def save(self, path: str | os.PathLike[str] | None = None, *, overwrite: bool = False) -> Path:
         """Write atomically; refuses (ConflictError) if the file changed since it was read, or if
         saving to a new path where a file already exists, unless ``overwrite``."""
         target = Path(path) if path is not None else self.path

@@ -35,9 +35,9 @@ def line_of(node: Any, key: Any = None) -> int | None:
     try:
         if key is not None:
             if isinstance(node, CommentedSeq):
-                return lc.item(key)[0] + 1
-            return lc.key(key)[0] + 1
-        return lc.line + 1
+                return int(lc.item(key)[0] + 1)
+            return int(lc.key(key)[0] + 1)
+        return int(lc.line + 1)
     except (KeyError, IndexError, TypeError, AttributeError):
         return (lc.line + 1) if lc.line is not None else None
 
@@ -50,28 +50,12 @@ def plain(value: Any) -> Any:
     return value
 
 
-_handed_over: tuple[tuple[str, bytes, bool], tuple[Any, list[Problem]]] | None = None
-
-
-def parse_text(
-    path: Path, data: bytes, *, comments: bool = False, hand_over: bool = False
-) -> tuple[Any, list[Problem]]:
+def parse_text(path: Path, data: bytes, *, comments: bool = False) -> tuple[Any, list[Problem]]:
     """The tree of a schedule's bytes, and the problem if it does not parse. Only a document
     that will be edited and saved needs ``comments`` (ruamel's full round trip); every other
     reader takes libyaml's tree (:mod:`.quick_yaml`), where ruamel alone takes tens of seconds
-    on big files. Parsed once where a schedule is first asked for its map and then checked
-    (``tvo check``, ``tvo serve``): ``checking.declared`` parses with ``hand_over``, which leaves
-    the tree for the next parse of the same bytes; that parse takes it and clears it, so a tree
-    that a document then edits is never handed to anyone else."""
-    global _handed_over
-    key = (str(path), data, comments)
-    if _handed_over is not None and _handed_over[0] == key:
-        result = _handed_over[1]
-        _handed_over = None
-        return result
-    result = _parse_uncached(path, data, comments)
-    _handed_over = (key, result) if hand_over else None
-    return result
+    on big files."""
+    return _parse_uncached(path, data, comments)
 
 
 def _parse_uncached(path: Path, data: bytes, comments: bool) -> tuple[Any, list[Problem]]:

@@ -61,7 +61,16 @@ class Scan:
 
 
 @njit(cache=True, nogil=True)
-def _cast(opaque, height, res, ox, oy, angles, max_range, out):
+def _cast(
+    opaque: np.ndarray,
+    height: int,
+    res: float,
+    ox: float,
+    oy: float,
+    angles: np.ndarray,
+    max_range: float,
+    out: np.ndarray,
+) -> None:
     """For each beam from (ox, oy) (map-frame metres) at the given absolute angles, the
     distance to the first opaque cell, walking cells in the order the ray crosses them."""
     h, w = opaque.shape

@@ -188,7 +188,7 @@ class Service:
         map_path = self.options.map_path or said.map_path
         rules = in_force(self.options.nav2, said.nav2)
         if map_path is None:  # a file that does not parse names no map either: say what is wrong with it
-            _, _, problems = check_text(path, data)
+            _, _, problems = check_text(path, data, parsed=said.parsed)
             errors = [str(p) for p in problems if p.severity == "error"]
             return None, "; ".join(errors) or f"{path}: the schedule names no map; pass --map"
         try:
@@ -197,7 +197,7 @@ class Service:
             grid = self.loaded.grid if same else load_map(map_path, rules=rules)
         except TvoError as exc:
             return None, str(exc)
-        schedule, _, problems = check_text(path, data, grid=grid)
+        schedule, _, problems = check_text(path, data, grid=grid, parsed=said.parsed)
         if schedule is None:
             errors = [str(p) for p in problems if p.severity == "error"]
             return None, "; ".join(errors) or f"{path}: not a valid schedule"

@@ -19,7 +19,7 @@ from ..options import add_body, add_json, add_nav2, planning_radius
 from ..output import EXIT_BAD_INPUT, EXIT_OK, Outcome
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     check = sub.add_parser("check", help="validate a schedule file (every problem, with its line)")
     check.add_argument("schedule", metavar="FILE")
     check.add_argument("--map", metavar="MAP.yaml", help="check rects against this map (default: the file's map)")
@@ -49,7 +49,7 @@ def schedule_and_map(
             grid = load_map(map_path, rules=in_force(rules, said.nav2))
         except TvoError as exc:
             problems.append(Problem(str(Path(schedule_path)), None, f"its map cannot be loaded: {exc}"))
-    schedule, found = check_schedule(schedule_path, grid=grid, now=now)
+    schedule, found = check_schedule(schedule_path, grid=grid, now=now, parsed=said.parsed)
     return schedule, grid, problems + found
 
 

@@ -24,7 +24,7 @@ from ..options import (
 from ..output import Outcome
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     export = sub.add_parser("export", help="write a Nav2 keepout mask (or the merged map) for an instant")
     add_site(export)
     export.add_argument("--at", metavar="TIME", help=f"{TIME_HELP} (default: now)")

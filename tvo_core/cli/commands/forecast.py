@@ -15,7 +15,7 @@ from .impact import site
 from .plan import POINT_HELP
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
     fc = sub.add_parser("forecast", help="the route between two points over a span of time, stretch by stretch")
     fc.add_argument("schedule", metavar="FILE")

@@ -17,7 +17,7 @@ from ..options import TIME_HELP, add_body, add_json, add_nav2, planning_radius, 
 from ..output import Outcome
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
     impact = sub.add_parser("impact", help="what the closures do to every route between the site's places")
     impact.add_argument("schedule", metavar="FILE")
@@ -64,7 +64,7 @@ def site(args: argparse.Namespace) -> tuple[Schedule, OccupancyGrid, float]:
         load_schedule(args.schedule, now=args.now)  # a file that does not parse names no map either: say why
         raise UsageError(f"{args.schedule} names no map: give --map MAP.yaml")
     grid = load_map(str(map_path), rules=in_force(args.nav2, said.nav2))
-    return load_schedule(args.schedule, grid=grid, now=args.now), grid, radius_m
+    return load_schedule(args.schedule, grid=grid, now=args.now, parsed=said.parsed), grid, radius_m
 
 
 def run(args: argparse.Namespace) -> Outcome:

@@ -15,7 +15,7 @@ from ..options import Parser, add_json, add_nav2, add_robot, map_rules, output_p
 from ..output import Outcome
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     map_cmd = sub.add_parser("map", help="inspect a map, or build one in simulation")
     actions = map_cmd.add_subparsers(dest="map_command", metavar="ACTION", parser_class=Parser, required=True)
     info = actions.add_parser("info", help="size, resolution, origin and cell counts of a map")

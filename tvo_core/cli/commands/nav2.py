@@ -9,7 +9,7 @@ from ..options import Parser, add_json
 from ..output import Outcome
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from ...nav2.params import DISTROS
 
     nav2 = sub.add_parser("nav2", help="Nav2 parameters and a hook that make the robots obey tvo's masks")

@@ -24,7 +24,7 @@ from ..output import Outcome
 POINT_HELP = "X,Y in pixels, Xm,Ym in world metres (write --start=-1m,2m for negatives), or a place name"
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     plan = sub.add_parser("plan", help="shortest path between two points, optionally at a time")
     add_site(plan, schedule_help="apply the closures of this schedule")
     plan.add_argument("--start", required=True, help=POINT_HELP)
@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> Outcome:
     explain_endpoint(grid, base, start, "start", allow_unknown=args.allow_unknown)
     explain_endpoint(grid, base, goal, "goal", allow_unknown=args.allow_unknown)
     payload: dict[str, Any] = {}
-    gaps: list = []
+    gaps: list[Any] = []
     if schedule is not None:
         from ...planning.with_closures import plan_at
 

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from ..options import add_json
 from ..output import Outcome
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     repro = sub.add_parser("reproduce", help="recompute the paper's two experiments from the shipped files")
     add_json(repro)
     repro.set_defaults(run=run)
@@ -24,7 +25,7 @@ def run(args: argparse.Namespace) -> Outcome:
         paper = e2["paper"]
         arrow = " -> ".join
 
-        def row(name: str, ours: dict, theirs: dict) -> str:
+        def row(name: str, ours: dict[str, Any], theirs: dict[str, Any]) -> str:
             return (
                 f"  {name:<10}{arrow(theirs['nodes']):<31}{theirs['length']:>7}    "
                 f"{arrow(ours['nodes']):<31}{ours['length']:>8.1f}"

@@ -31,7 +31,7 @@ MAX_HOOK_TIMEOUT_S = 86_400.0
 MAX_EDIT_SETTLE_S = 3600.0
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     serve = sub.add_parser(
         "serve",
         help="apply the schedule to running robots: publish the keepout mask at every change and run a hook",
@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> Outcome:
     said = declared(schedule_path)
     map_path = args.map or said.map_path
     grid = load_map(str(map_path), rules=in_force(args.nav2, said.nav2)) if map_path is not None else None
-    schedule = load_schedule(schedule_path, grid=grid)
+    schedule = load_schedule(schedule_path, grid=grid, parsed=said.parsed)
     tz, now = schedule.tz, args.now
     if not (math.isfinite(args.clock_speed) and 0 < args.clock_speed <= MAX_CLOCK_SPEED):
         raise UsageError(

@@ -14,7 +14,7 @@ from ..options import TIME_HELP, add_json, add_nav2, add_robot, add_site, site_f
 from ..output import EXIT_NEGATIVE, EXIT_OK, Outcome
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     sim = sub.add_parser("simulate", help="drive a simulated robot from start to goal on the schedule")
     add_site(sim)
     sim.add_argument("--at", metavar="TIME", help=f"departure: {TIME_HELP} (default: now)")

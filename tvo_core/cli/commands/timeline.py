@@ -6,7 +6,7 @@ import argparse
 from typing import TYPE_CHECKING
 
 from ...errors import TvoError
-from ...schedules.checking import declared, load_schedule
+from ...schedules.checking import Declared, declared, load_schedule
 from ...schedules.timeline import timeline
 from ...schedules.timeparse import iso
 from ..options import TIME_HELP, add_json, span
@@ -16,10 +16,9 @@ if TYPE_CHECKING:
     from ...maps.grid import OccupancyGrid
 
 
-def _declared_grid(args: argparse.Namespace) -> OccupancyGrid | None:
+def _declared_grid(said: Declared) -> OccupancyGrid | None:
     """The schedule's own map, which polygon corners in metres need; None when it names none or it
     cannot be loaded (a timeline of rects needs no map, and says nothing of one)."""
-    said = declared(args.schedule)
     if said.map_path is None:
         return None
     from ...maps.mapio import load_map  # only where a map is named
@@ -31,7 +30,7 @@ def _declared_grid(args: argparse.Namespace) -> OccupancyGrid | None:
         return None
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     tl = sub.add_parser("timeline", help="which closures apply when, over a span of time")
     tl.add_argument("schedule", metavar="FILE")
     tl.add_argument("--from", dest="t_from", metavar="TIME", help=f"{TIME_HELP} (default: now)")
@@ -41,7 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> Outcome:
-    schedule = load_schedule(args.schedule, grid=_declared_grid(args), now=args.now)
+    said = declared(args.schedule)
+    schedule = load_schedule(args.schedule, grid=_declared_grid(said), now=args.now, parsed=said.parsed)
     t0, t1 = span(args.t_from, args.t_to, schedule.tz, args.now)
     segments = timeline(schedule.closures, t0, t1, schedule.tz)
     # Each boundary ends one interval and starts the next: written once, used twice.

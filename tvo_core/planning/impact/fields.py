@@ -34,7 +34,7 @@ class FieldGrid:
     def padded(self, flat: np.ndarray) -> np.ndarray:
         """Flat cell ids of the grid as ids of its padded state."""
         w = self.blocked.shape[1]
-        return (flat // w + 1) * (w + 2) + flat % w + 1
+        return np.asarray((flat // w + 1) * (w + 2) + flat % w + 1)
 
 
 @dataclass(frozen=True, eq=False)

@@ -232,7 +232,7 @@ class SiteImpact:
 
         def cell_of(name: str) -> int:
             x, y = self.usable[name]
-            return y * w + x
+            return int(y * w + x)
 
         touched = set().union(*(self._pairs_touched(cid) for cid in ids))
         unreachable, again = [], []
