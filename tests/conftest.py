@@ -14,3 +14,17 @@ os.environ["TVO_CACHE_DIR"] = "off"
 settings.register_profile("ci", derandomize=True, deadline=None)
 if os.environ.get("CI"):
     settings.load_profile("ci")
+
+
+def pytest_configure(config) -> None:
+    """Compile tvo's own modules once, before any test starts a ``tvo`` process: with
+    ``PYTHONDONTWRITEBYTECODE`` set (as on this machine and CI) no process writes them, so every
+    process the tests start compiled all of tvo from source again (about a second each)."""
+    if hasattr(config, "workerinput"):  # an xdist worker: the controller has done it
+        return
+    import compileall
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    for package in ("tvo_core", "tvo_tui"):
+        compileall.compile_dir(root / package, quiet=1, workers=1)

@@ -247,7 +247,7 @@ def _wall_eighths(codes):
 def test_zoomed_out_a_square_is_as_dark_as_the_wall_it_holds():
     from tvo_core.maps.grid import OccupancyGrid
     from tvo_tui import palette as P
-    from tvo_tui.widgets.map_view import downsample
+    from tvo_tui.raster import downsample
 
     data = np.zeros((64, 64), np.int8)
     data[:, 30] = 100  # a one-pixel wall down the middle
@@ -275,7 +275,7 @@ def test_zoomed_out_real_maps_look_like_their_image_shrunk(name):
     from PIL import Image
 
     from tvo_core.maps.mapio import load_map
-    from tvo_tui.widgets.map_view import downsample
+    from tvo_tui.raster import downsample
 
     grid = load_map(MAPS_REAL / name)
     walls = Image.fromarray(((grid.data >= 100) * 255).astype(np.uint8))

@@ -10,8 +10,8 @@ That folder is used only if it is this user's alone (:mod:`.private_folder`): nu
 what it finds there, so a folder someone else made first is passed over for a fresh one.
 
 The first kernel call loads numba's array support, which asks ``scipy.linalg`` whether a BLAS
-is there: about 200 ms of imports in every fresh process, for linear algebra that no tvo kernel
-does. tvo loads that support with ``scipy.linalg`` hidden, so numba records "no BLAS" and moves
+is there: a fifth of a second of imports in every fresh process (``benchmarks/bench_tricks.py``),
+for linear algebra that no tvo kernel does. tvo loads that support with ``scipy.linalg`` hidden, so numba records "no BLAS" and moves
 on; ``scipy.linalg`` imports normally afterwards for anyone who wants it.
 """
 

@@ -155,8 +155,9 @@ def main(argv: Sequence[str] | None = None, *, now: datetime | None = None, extr
     args.now = now
     if not getattr(args, "long_running", False):
         # A one-shot command builds many small objects and little cyclic garbage (a year's
-        # timeline is 95,000 intervals): collect less often, as mypy does, instead of spending
-        # some 15 % of the run there. The console and the service keep Python's default.
+        # timeline is tens of thousands of intervals): collect less often, as mypy does, instead
+        # of spending a good part of the run there (benchmarks/bench_tricks.py measures what it
+        # buys). The console and the service keep Python's default.
         gc.set_threshold(ONE_SHOT_GC_THRESHOLD, *gc.get_threshold()[1:])
     run: Callable[[argparse.Namespace], Outcome] | None = getattr(args, "run", None)
     if run is None:

@@ -68,7 +68,7 @@ def to_json(payload: Any) -> str:
     """Indented JSON, with lists of plain values (points, ids) kept on one line.
 
     Written in one walk rather than ``json.dumps(indent=2)`` and a pass that folds the short
-    lists back: a year's timeline is 35 MB of JSON, and the fold alone took seconds."""
+    lists back: a year's timeline is tens of megabytes of JSON (benchmarks/bench_tricks.py)."""
     out: list[str] = []
     _encode(payload, 0, out)
     return "".join(out)

@@ -6,7 +6,7 @@ distance to every place at once, which is what a site's impact needs: 20 places 
 searches, not 190. A search may stop once every cell in ``targets`` is settled.
 
 The eight steps are written out one by one, on purpose: folded into a loop over offsets, or
-into an inlined helper, the kernel ran 5 to 7 times slower (measured on the building).
+into an inlined helper, the kernel ran several times slower (docs/performance.md, "Speed tricks").
 
 The open list is a bucket queue (Dial's algorithm with buckets as wide as the cheapest step, so
 no cell in a bucket can improve another in it: exact, and O(1) per step instead of a heap's

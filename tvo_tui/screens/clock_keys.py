@@ -1,9 +1,9 @@
 """The console's clock and robot keys: step, jump, speed, run or pause, drive again; and the
 clock's tick and the robot's news, which end in the same redraws.
 
-A mixin of the console screen (named handlers, so Textual finds them here), as
-:mod:`.closure_keys` is for closures; the screen provides the widgets and the ``update_*``
-methods that push the session down to them.
+One half of the console screen (named handlers, so Textual finds them here), as
+:mod:`.closure_keys` is for closures; both are :class:`.console_view.ConsoleView`, whose
+``update_*`` push the session down to the widgets.
 """
 
 from __future__ import annotations
@@ -15,16 +15,24 @@ from tvo_core.schedules.timeparse import parse_when
 from ..editing import Change
 from ..presenting import change_news, robot_news
 from ..widgets.robot_driver import RobotDriver
-from .console_parts import ConsoleParts
+from .console_view import ConsoleView
 from .prompts import AskTime
 
 NEWS_S = 3.0  # seconds a replan or window toast stays: long enough to read, not to hide the map
 
 
-class ClockKeys(ConsoleParts):
+class ClockKeys(ConsoleView):
     """The clock half of the console's routing."""
 
     _last_tick: float
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        if action in ("run_pause", "pause"):  # space: the word says what it will do
+            return self.space_pauses() == (action == "pause")
+        if action == "again":  # shown once the robot has arrived
+            frame = self.driver.frame
+            return frame is not None and frame.status == "arrived"
+        return super().check_action(action, parameters)
 
     def _tick(self) -> None:
         now = time.monotonic()

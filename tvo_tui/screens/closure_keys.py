@@ -1,8 +1,8 @@
 """The console's closure keys, and the map's drawing messages that end in a closure.
 
 Select, draw, edit, redraw, seal, enable, delete and undo: each turns into a call on the
-:class:`~tvo_tui.editing.EditSession` and a redraw. A mixin of the console screen, which
-provides the widgets and the ``update_*`` methods that push the session down to them.
+:class:`~tvo_tui.editing.EditSession` and a redraw (:class:`.console_view.ConsoleView`'s
+``update_*``, which push the session down to the widgets).
 """
 
 from __future__ import annotations
@@ -22,12 +22,12 @@ from ..widgets.closure_list import ClosureList
 from ..widgets.impact_panel import ImpactPanel
 from ..widgets.map_view import MapView
 from .closure_dialog import ClosureDialog, DialogResult
-from .console_parts import ConsoleParts
+from .console_view import ConsoleView
 
 IMPACT_DELAY_S = 0.3  # the cursor rests this long before the site's impact is worked out
 
 
-class ClosureKeys(ConsoleParts):
+class ClosureKeys(ConsoleView):
     """The closure half of the console's routing (named handlers, so Textual finds them here)."""
 
     _impact_timer: Timer | None = None
@@ -143,12 +143,7 @@ class ClosureKeys(ConsoleParts):
             return True if self.session.undone else None
         if action == "seal":  # shown only when the route slips past a closure
             return bool(self.planner.gaps)
-        if action in ("run_pause", "pause"):  # space: the word says what it will do
-            return self.space_pauses() == (action == "pause")
-        if action == "again":  # shown once the robot has arrived
-            frame = self.driver.frame
-            return frame is not None and frame.status == "arrived"
-        return True
+        return super().check_action(action, parameters)  # the clock's half, then the screen
 
     def go_to_closure(self, closure_id: str) -> None:
         self.session.select(closure_id)

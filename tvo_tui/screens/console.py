@@ -9,32 +9,21 @@ up from them and from the workers.
 from __future__ import annotations
 
 import time
-from datetime import datetime, timedelta
 from typing import ClassVar
 
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
-from textual.screen import Screen
 
 from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.planning.footprint import BodyGrid
-from tvo_core.planning.planner import Path as Route
 from tvo_core.robot.model import PRESETS
 from tvo_core.schedules.document import ScheduleDocument
 
 from .. import keys
 from ..clock import SimClock
 from ..editing import EditSession
-from ..presenting import (
-    closure_rows,
-    day_lanes,
-    map_overlay,
-    mode_text,
-    scan_from,
-    status_line,
-)
 from ..widgets.closure_list import ClosureList
 from ..widgets.footer import FittingFooter
 from ..widgets.impact_panel import ImpactPanel
@@ -67,7 +56,7 @@ def check_place_name(text: str) -> str | None:
     )
 
 
-class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
+class ConsoleScreen(ClosureKeys, ClockKeys):
     """The main screen."""
 
     BINDINGS: ClassVar[list[BindingType]] = [*keys.CONSOLE]
@@ -92,10 +81,6 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
         self.show_scan = False
         self.saving = SaveFlow(self, self.session, self.update_list)
         self._last_tick = time.monotonic()
-
-    @property
-    def robot_frame(self):  # noqa: ANN201 - the frame the robot is at, for the map and the tests
-        return self.driver.frame
 
     def compose(self) -> ComposeResult:
         with Horizontal(id="main"):
@@ -142,71 +127,6 @@ class ConsoleScreen(ClosureKeys, ClockKeys, Screen):
     def _start_planning(self) -> None:
         self._started = True
         self.update_all()
-
-    # -- attributes down ------------------------------------------------------------------------
-
-    def update_all(self) -> None:
-        self.update_map()
-        self.update_list()
-        self.update_timeline()
-        self.update_status()
-        self.request_plan()
-
-    def update_map(self) -> None:
-        frame = self.robot_frame
-        path = frame.path if frame is not None and self.driver.driving else (self.path.cells if self.path else None)
-        scan = scan_from(self.grid, frame, self.session.start) if self.show_scan else None
-        self.map_view.overlay = map_overlay(self.session, path, frame, scan, self.robot.radius / self.grid.resolution)
-
-    def update_list(self) -> None:
-        widget = self.query_one(ClosureList)
-        widget.rows, widget.hidden, widget.title = closure_rows(self.session, self.clock.now)
-        widget.selected, widget.dirty = self.session.selected, self.session.dirty
-        self.query_one(PlaceList).places = tuple((n, x, y) for n, (x, y) in self.session.places.items())
-
-    def _day_shown(self) -> tuple[datetime, datetime]:
-        """The timeline's span: from two hours before now (on the hour), for 24 hours."""
-        start = self.session.day_start(self.clock.now)
-        return start, start + timedelta(hours=24)
-
-    def update_timeline(self) -> None:
-        widget, s = self.query_one(Timeline), self.session
-        start, end = self._day_shown()
-        widget.lanes = day_lanes(s, start, end)
-        widget.start_hour = start.hour
-        widget.now_frac = (self.clock.now - start).total_seconds() / (end - start).total_seconds()
-        # The day's forecast and site wait for the first route: on two cores they would slow it.
-        if self._started and (self._routed or s.start is None or s.goal is None):
-            ends = (s.start, s.goal) if s.start is not None and s.goal is not None else None
-            widget.request_forecast((ends, s.generation), self.body, s.closures, ends, start, end, s.tz)
-            widget.request_site(
-                (s.generation, tuple(s.places.items())), self.body, s.places, s.closures, start, end, s.tz
-            )
-
-    def update_status(self) -> None:
-        view, s = self.map_view, self.session
-        drawn = view.box or view.sketch or view.moved
-        res = self.grid.resolution
-        driver = self.driver
-        moving = view.moving is not None
-        mode = mode_text(s, drawn, self.robot_frame, driver.driving, res, moving=moving, preparing=driver.preparing)
-        robot = f"{self.robot.name} r {self.robot.radius:.3f} m"
-        world = self.grid.cell_centre_world(*view.cursor)
-        self.query_one(StatusBar).status = status_line(s, view.cursor, world, mode, self.route_text(), robot)
-
-    @property
-    def path(self) -> Route | None:
-        return self.planner.path
-
-    def route_text(self) -> str:
-        return self.planner.describe(self.session.start, self.session.goal)
-
-    # -- workers: the route, the day's forecast, the robot ---------------------------------------
-
-    def request_plan(self) -> None:
-        s = self.session
-        if self._started:
-            self.planner.request((s.start, s.goal, s.active_ids, s.generation), s.start, s.goal, s.active_closures())
 
     @on(RoutePlanner.Ready)
     def _route_ready(self, message: RoutePlanner.Ready) -> None:

@@ -50,8 +50,8 @@ class FieldJob:
 def answers(jobs: Iterable[FieldJob]) -> list[list[Answer | None]]:
     """For each job, the length and a shortest route to each target, then to each of ``also``
     (None for those the search had not settled when it stopped). Each
-    worker keeps its state and field buffers from one job to the next (15 MB on the building:
-    allocating and faulting them in cost a sixth of a field)."""
+    worker keeps its state and field buffers from one job to the next (tens of megabytes on a
+    big map: allocating and faulting them in anew cost a good part of a field)."""
     settle, descend = _compiled.kernel("settle"), _compiled.kernel("descend")
     local = threading.local()
 

@@ -28,7 +28,7 @@ class Regions:
 
 def sizes(flat: np.ndarray, wanted: list[int]) -> dict[int, int]:
     """How many cells carry each label in ``wanted``: a pass each for a few (a whole bincount
-    of the building's labels costs 8 ms), one bincount for many."""
+    of a big map's labels costs more than a few passes), one bincount for many."""
     if len(wanted) > 8:
         counts = np.bincount(flat)
         return {label: int(counts[label]) for label in wanted}
