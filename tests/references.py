@@ -226,3 +226,55 @@ def shut_in_brute(blocked: np.ndarray, places: dict, rects: list[Rect]) -> set[s
             if part != np.argmax(np.bincount(parts)):
                 out.add(name)
     return out
+
+
+def escape_heapq(walls: np.ndarray, closed: np.ndarray, cell, goal, slack: float, sectors: int):
+    """The escape as tvo searched it before the kernels: a heapq Dijkstra through the closures
+    that stops at exits, the nearest exit per direction weighed by twice its way out plus the way
+    on. Returns (way out length, exit) of the choice, or None."""
+    import heapq
+
+    from tvo_core.errors import NoPathError
+    from tvo_core.planning.planner import Planner
+
+    h, w = walls.shape
+    dist = {cell: 0.0}
+    heap = [(0.0, cell)]
+    exits = []
+    nearest = math.inf
+    while heap:
+        d, (x, y) = heapq.heappop(heap)
+        if d > dist[(x, y)] or d > nearest + slack:
+            continue
+        if not closed[y, x]:
+            exits.append((d, (x, y)))
+            nearest = min(nearest, d)
+            continue
+        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)):
+            nx, ny = x + dx, y + dy
+            if not (0 <= nx < w and 0 <= ny < h) or walls[ny, nx]:
+                continue
+            if dx and dy and (walls[y, nx] or walls[ny, x]):
+                continue
+            nd = d + (math.sqrt(2.0) if dx and dy else 1.0)
+            if nd < dist.get((nx, ny), math.inf):
+                dist[(nx, ny)] = nd
+                heapq.heappush(heap, (nd, (nx, ny)))
+    if not exits:
+        return None
+    exits.sort()
+    by_direction = {}
+    for d, (ex, ey) in exits:
+        sector = int((math.atan2(ey - cell[1], ex - cell[0]) + math.pi) / (2 * math.pi) * sectors)
+        by_direction.setdefault(sector % sectors, (d, (ex, ey)))
+    planner = Planner(closed)
+    best = None
+    for d, exit_cell in sorted(by_direction.values()):
+        try:
+            onward = planner.plan(exit_cell, goal).length
+        except NoPathError:
+            continue
+        cost = 2.0 * d + onward
+        if best is None or cost < best[0]:
+            best = (cost, d, exit_cell)
+    return (best[1], best[2]) if best is not None else (exits[0][0], exits[0][1])

@@ -847,14 +847,13 @@ async def test_a_closure_with_several_windows_added_reordered_and_removed_in_the
         dialog = app.screen
         assert "window 1 of 1" in str(dialog.query_one("#window-title").render())
         await pilot.click("#add-window")
-        await pilot.pause()
-        assert "window 2 of 2" in str(dialog.query_one("#window-title").render())
+        await until(pilot, lambda: "window 2 of 2" in str(dialog.query_one("#window-title").render()))
         dialog.query_one("#kind").value = "weekdays"
         dialog.query_one("#between").value = "07:00-08:00"
-        await pilot.pause()
+        await settle(pilot)  # the form laid out again for the new kind before the click lands on it
         await pilot.click("#up-window")  # the morning window first
-        await pilot.pause()
-        assert dialog.index == 0 and dialog.query_one("#between").value == "07:00-08:00"
+        await until(pilot, lambda: dialog.index == 0)
+        assert dialog.query_one("#between").value == "07:00-08:00"
         await pilot.press("ctrl+s")
         await settle(pilot)
         cafeteria = screen.session.closure("cafeteria")
@@ -872,7 +871,7 @@ async def test_a_closure_with_several_windows_added_reordered_and_removed_in_the
         await pilot.press("e")
         await settle(pilot)
         await pilot.click("#remove-window")
-        await pilot.pause()
+        await until(pilot, lambda: "window 1 of 1" in str(app.screen.query_one("#window-title").render()))
         await pilot.press("ctrl+s")
         await settle(pilot)
         assert screen.session.closure("cafeteria").windows == (lunch,)

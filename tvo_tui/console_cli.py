@@ -60,16 +60,6 @@ def local_zone() -> str:
     return "UTC"
 
 
-def _is_map_yaml(path: Path) -> bool:
-    import yaml
-
-    try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError):
-        return False
-    return isinstance(doc, dict) and "image" in doc and "resolution" in doc
-
-
 def run(options: argparse.Namespace) -> Outcome:
     build_app(options).run()
     return Outcome(code=EXIT_OK)
@@ -79,6 +69,7 @@ def build_app(options: argparse.Namespace) -> TvoApp:
     """The console the options ask for, its files read and checked (TvoError names what is
     wrong); ``tvo web`` builds one first, so a bad file is said before a page is served."""
     from tvo_core.data import demo_schedule
+    from tvo_core.schedules.checking import declared
     from tvo_core.schedules.timeparse import UTC, parse_when
 
     now: datetime = options.now or datetime.now(timezone.utc)  # the clock starts here unless --at says otherwise
@@ -92,7 +83,7 @@ def build_app(options: argparse.Namespace) -> TvoApp:
         path = Path(options.file)
         if not path.exists():
             raise TvoError(f"{path}: file not found")
-        if _is_map_yaml(path):
+        if declared(path).is_map:
             map_path = path
             schedule = options.schedule
             if schedule is not None and not Path(schedule).exists():

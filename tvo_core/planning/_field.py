@@ -19,7 +19,7 @@ import numpy as np
 
 from ..jit_cache import njit
 from ._astar import _DX, _DY, SQRT2
-from ._field_state import DONE, WALL, WANT
+from ._field_state import DONE, STOP, WALL, WANT
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -80,6 +80,8 @@ def settle(state, dist, pw, start, left):
                 left -= 1
                 if early and left == 0:
                     return
+            if here & STOP:
+                continue
             if n1 + 8 > b1.size:
                 b1 = _grown(b1, n1)
             if n2 + 8 > b2.size:

@@ -8,3 +8,5 @@ from __future__ import annotations
 
 # Bits of a cell's state, one byte a cell: one cache line fewer per step.
 WALL, DONE, WANT = 1, 2, 4
+#: A cell the search reaches and settles but never steps on from: the exits of an escape.
+STOP = 8

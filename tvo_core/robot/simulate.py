@@ -21,7 +21,6 @@ Safety with the robot's body, each tested on traces:
 
 from __future__ import annotations
 
-import heapq
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
@@ -32,8 +31,9 @@ import numpy as np
 
 from ..errors import NoPathError
 from ..maps.grid import OccupancyGrid
+from ..planning.escape import escape_route
 from ..planning.footprint import blocks, inflate_walls
-from ..planning.planner import Planner, Point, plan
+from ..planning.planner import Point, plan
 from ..planning.sight import visible, waypoints
 from ..planning.with_closures import closed, connects, to_blame
 from ..schedules.closure import Closure
@@ -45,7 +45,6 @@ from .model import Pose, RobotModel
 #: in each of a number of directions, by the way out counted this many times plus the way on.
 ESCAPE_REACH_M = 4.0
 ESCAPE_SECTORS = 16
-ESCAPE_WEIGHT = 2.0
 
 
 #: What a mission reports, as types: a kind the core never emits cannot be handled by mistake.
@@ -160,61 +159,9 @@ class Mission:
         return Route(cells, leave, len(leave), float(len(cells)), final=False)
 
     def _escape(self, cell: Point, safe: np.ndarray) -> list[Point]:
-        """The way out of the closures from ``cell``: through cells safe from walls, to the exit
-        (a cell free in ``safe``) that minimises the way out, counted double, plus the way on to
-        the goal. The nearest exit in each direction is weighed, so the robot does not back out
-        of a closure that it could cross towards the goal almost as quickly."""
-        walls = self.safe_walls
+        """The way out of the closures from ``cell`` (see :mod:`tvo_core.planning.escape`)."""
         slack = ESCAPE_REACH_M / self.grid.resolution
-        h, w = walls.shape
-        dist = {cell: 0.0}
-        parent: dict[Point, Point | None] = {cell: None}
-        heap = [(0.0, cell)]
-        exits: list[tuple[float, Point]] = []
-        nearest = math.inf
-        while heap:
-            d, (x, y) = heapq.heappop(heap)
-            if d > dist[(x, y)] or d > nearest + slack:
-                continue
-            if not safe[y, x]:
-                exits.append((d, (x, y)))
-                nearest = min(nearest, d)
-                continue
-            for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)):
-                nx, ny = x + dx, y + dy
-                if not (0 <= nx < w and 0 <= ny < h) or walls[ny, nx]:
-                    continue
-                if dx and dy and (walls[y, nx] or walls[ny, x]):
-                    continue
-                nd = d + (math.sqrt(2.0) if dx and dy else 1.0)
-                if nd < dist.get((nx, ny), math.inf):
-                    dist[(nx, ny)] = nd
-                    parent[(nx, ny)] = (x, y)
-                    heapq.heappush(heap, (nd, (nx, ny)))
-        if not exits:
-            return []
-        exits.sort()
-        by_direction: dict[int, tuple[float, Point]] = {}
-        for d, (ex, ey) in exits:
-            sector = int((math.atan2(ey - cell[1], ex - cell[0]) + math.pi) / (2 * math.pi) * ESCAPE_SECTORS)
-            by_direction.setdefault(sector % ESCAPE_SECTORS, (d, (ex, ey)))
-        planner = Planner(safe)
-        best: tuple[float, Point] | None = None
-        for d, exit_cell in sorted(by_direction.values()):
-            try:
-                onward = planner.plan(exit_cell, self.goal).length
-            except NoPathError:
-                continue
-            cost = ESCAPE_WEIGHT * d + onward
-            if best is None or cost < best[0]:
-                best = (cost, exit_cell)
-        chosen = best[1] if best is not None else exits[0][1]
-        out: list[Point] = []
-        node: Point | None = chosen
-        while node is not None:
-            out.append(node)
-            node = parent[node]
-        return out[::-1]
+        return escape_route(self.safe_walls, safe, cell, self.goal, slack=slack, sectors=ESCAPE_SECTORS)
 
 
 def simulate(

@@ -513,6 +513,7 @@ class Declared:
     map_path: Path | None = None
     nav2: Rules | None = None
     is_schedule: bool = False  # a mapping with version or closures and no image: not a map's YAML
+    is_map: bool = False  # a mapping with an image and a resolution: a map's YAML, not a schedule
     parsed: Parsed | None = field(default=None, compare=False, repr=False)  # for check_text
 
 
@@ -539,7 +540,8 @@ def declared_in(path: Path, data: bytes) -> Declared:
         found = Path(value.strip())
         found = found if found.is_absolute() else path.parent / found
     is_schedule = "image" not in doc and bool({"version", "closures"} & set(doc))
-    return Declared(found, rules if rules in RULES else None, is_schedule, parsed)
+    is_map = "image" in doc and "resolution" in doc
+    return Declared(found, rules if rules in RULES else None, is_schedule, is_map, parsed)
 
 
 def load_schedule(
