@@ -25,6 +25,7 @@ from .. import keys
 from ..clock import SimClock
 from ..editing import EditSession
 from ..widgets.closure_list import ClosureList
+from ..widgets.day_forecaster import DayForecaster
 from ..widgets.footer import FittingFooter
 from ..widgets.impact_panel import ImpactPanel
 from ..widgets.map_view import MapView
@@ -94,6 +95,7 @@ class ConsoleScreen(ClosureKeys, ClockKeys):
         yield StatusBar(id="status")
         yield FittingFooter(compact=True)
         yield RobotDriver(self.grid, self.robot)
+        yield DayForecaster()
         yield RoutePlanner(self.body)
 
     def on_mount(self) -> None:

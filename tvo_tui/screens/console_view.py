@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from datetime import datetime, timedelta
 
+from textual import on
 from textual.screen import Screen
 
 from tvo_core.maps.grid import OccupancyGrid
@@ -22,6 +23,7 @@ from ..clock import SimClock
 from ..editing import EditSession
 from ..presenting import closure_rows, day_lanes, map_overlay, mode_text, scan_from, status_line
 from ..widgets.closure_list import ClosureList
+from ..widgets.day_forecaster import DayForecaster
 from ..widgets.map_view import MapView
 from ..widgets.place_list import PlaceList
 from ..widgets.robot_driver import RobotDriver
@@ -105,10 +107,19 @@ class ConsoleView(Screen[None]):
         # The day's forecast and site wait for the first route: on two cores they would slow it.
         if self._started and (self._routed or s.start is None or s.goal is None):
             ends = (s.start, s.goal) if s.start is not None and s.goal is not None else None
-            widget.request_forecast((ends, s.generation), self.body, s.closures, ends, start, end, s.tz)
-            widget.request_site(
+            days = self.query_one(DayForecaster)
+            days.request_forecast((ends, s.generation), self.body, s.closures, ends, start, end, s.tz)
+            days.request_site(
                 (s.generation, tuple(s.places.items())), self.body, s.places, s.closures, start, end, s.tz
             )
+
+    @on(DayForecaster.ForecastReady)
+    def _day_route_ready(self, message: DayForecaster.ForecastReady) -> None:
+        self.query_one(Timeline).forecast = DayForecaster.fractions(message)
+
+    @on(DayForecaster.SiteReady)
+    def _day_site_ready(self, message: DayForecaster.SiteReady) -> None:
+        self.query_one(Timeline).cut_off = message.spans
 
     def update_status(self) -> None:
         view, s = self.map_view, self.session

@@ -4,24 +4,11 @@ a place off or shut one in."""
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Sequence
-from dataclasses import dataclass
-from datetime import datetime, tzinfo
-from typing import TYPE_CHECKING
+from collections.abc import Sequence
 
 from rich.text import Text
-from textual import work
-from textual.message import Message
 from textual.reactive import reactive
 from textual.widget import Widget
-from textual.worker import get_current_worker
-
-from tvo_core.planning.footprint import BodyGrid
-from tvo_core.planning.forecast import Forecaster, Stretch
-from tvo_core.schedules.closure import Closure
-
-if TYPE_CHECKING:
-    from tvo_core.planning.impact import SiteImpact
 
 from .. import palette as P
 from ..views import Lane
@@ -31,7 +18,9 @@ LABEL = 12
 
 
 class Timeline(Widget):
-    """Set ``lanes``, ``now_frac``, ``hours`` (labels) and ``forecast``; it draws them."""
+    """Set ``lanes``, ``now_frac``, ``start_hour``, ``forecast`` and ``cut_off``; it draws them
+    (the route and the places shut in over the day are worked out by
+    :class:`~tvo_tui.widgets.day_forecaster.DayForecaster`)."""
 
     lanes: reactive[tuple[Lane, ...]] = reactive(tuple, layout=True)
     now_frac: reactive[float] = reactive(0.0)
@@ -41,121 +30,8 @@ class Timeline(Widget):
     #: with the places; None: the site has no places to look after.
     cut_off: reactive[tuple[tuple[float, float, str], ...] | None] = reactive(None, layout=True)
 
-    @dataclass
-    class ForecastReady(Message):
-        """The route over the day came back from the worker; ``key`` names the request."""
-
-        key: Hashable
-        start: datetime
-        end: datetime
-        stretches: list[Stretch]
-
-    _forecast_key: Hashable = None
-    _site_key: Hashable = None
-    _forecaster: tuple[Hashable, Forecaster] | None = None
     _columns_for: tuple[object, int] | None = None
     _columns: dict[tuple[str, tuple[tuple[float, float], ...]], list[bool]]  # set with _columns_for
-    _impact: tuple[Hashable, SiteImpact] | None = None
-
-    @dataclass
-    class SiteReady(Message):
-        key: Hashable
-        spans: tuple[tuple[float, float, str], ...]
-
-    def request_site(
-        self,
-        key: Hashable,
-        body: BodyGrid,
-        places: dict[str, tuple[int, int]],
-        closures: Sequence[Closure],
-        start: datetime,
-        end: datetime,
-        tz: tzinfo,
-    ) -> None:
-        """Find, in a worker, the stretches of ``[start, end)`` when a place is cut off."""
-        if len(places) < 2:
-            self._site_key, self.cut_off = None, None
-        elif (key, start) != self._site_key:
-            self._site_key = (key, start)
-            self._site((key, start), body, dict(places), tuple(closures), start, end, tz)
-
-    @work(thread=True, exclusive=True, group="site")
-    def _site(self, key, body, places, closures, start, end, tz) -> None:  # noqa: ANN001 - as request_site
-        from tvo_core.errors import CapError
-        from tvo_core.planning.impact import SiteImpact
-        from tvo_core.schedules.timeline import timeline
-
-        # Kept while the schedule, places and body stay: the day shown moves on the hour, and
-        # the sets it meets again are answered from what this impact remembers.
-        same = (key[0], body)
-        if self._impact is None or self._impact[0] != same:
-            try:
-                impact = SiteImpact.for_body(body, places, closures)
-            except CapError:  # too many places to weigh: the lanes show no shut-in spans (the panel says why)
-                return
-            self._impact = (same, impact)
-        impact = self._impact[1]
-        span = (end - start).total_seconds()
-        spans = []
-        worker = get_current_worker()
-        for stretch in timeline(closures, start, end, tz):
-            if worker.is_cancelled:
-                return  # a newer request (an edit, another day) replaces this one
-            shut = impact.shut_in(stretch.active)
-            if shut:
-                a = (stretch.start - start).total_seconds() / span
-                b = (stretch.end - start).total_seconds() / span
-                spans.append((a, b, ", ".join(shut)))
-        self.post_message(self.SiteReady(key, tuple(spans)))
-
-    def on_timeline_site_ready(self, message: SiteReady) -> None:
-        message.stop()
-        if message.key == self._site_key:
-            self.cut_off = message.spans
-
-    def request_forecast(
-        self,
-        key: Hashable,
-        body: BodyGrid,
-        closures: Sequence[Closure],
-        ends: tuple[tuple[int, int], tuple[int, int]] | None,
-        start: datetime,
-        end: datetime,
-        tz: tzinfo,
-    ) -> None:
-        """Plan the route for each stretch of ``[start, end)`` in a worker; ``key`` skips repeats."""
-        if ends is None:
-            self._forecast_key, self.forecast = None, ()
-        elif (key, start) != self._forecast_key:
-            self._forecast_key = (key, start)
-            self._forecast((key, start), body, tuple(closures), ends, start, end, tz)
-
-    @work(thread=True, exclusive=True, group="forecast")
-    def _forecast(
-        self,
-        key: tuple[Hashable, datetime],
-        body: BodyGrid,
-        closures: tuple[Closure, ...],
-        ends: tuple[tuple[int, int], tuple[int, int]],
-        start: datetime,
-        end: datetime,
-        tz: tzinfo,
-    ) -> None:
-        same = (key[0], body)  # as for the site: kept while the route's ends and schedule stay
-        if self._forecaster is None or self._forecaster[0] != same:
-            self._forecaster = (same, Forecaster(body.base(), closures, *ends, grow=body.radius_cells))
-        worker = get_current_worker()
-        stretches = self._forecaster[1].over(start, end, tz, stop=lambda: worker.is_cancelled)
-        if stretches is not None:
-            self.post_message(self.ForecastReady(key, start, end, stretches))
-
-    def on_timeline_forecast_ready(self, message: ForecastReady) -> None:
-        message.stop()
-        if message.key == self._forecast_key:
-            span = (message.end - message.start).total_seconds()
-            self.forecast = tuple(
-                ((st.start - message.start).total_seconds() / span, st.length) for st in message.stretches
-            )
 
     def _lane_columns(self, lane: Lane, width: int) -> list[bool]:
         """A lane's columns, kept while the lanes and the width stay: a tick moves only the now line."""
