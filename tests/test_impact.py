@@ -196,6 +196,26 @@ def test_sets_asked_in_any_order_give_the_answers_of_a_fresh_search(site, rng):
         check_against_dijkstra(impact, blocked, places, chosen)
 
 
+@settings(max_examples=fuzz_examples(40), deadline=None)
+@given(little_sites())
+def test_a_site_shared_by_other_closures_answers_as_a_fresh_one(site):
+    """with_closures shares only what holds with nothing closed: the same site with other
+    closures, or one closure moved under the same id (a box being drawn), answers as a fresh
+    SiteImpact would, and the bare site's own answers stay as they were."""
+    blocked, places, closures = site
+    bare = SiteImpact(blocked, places, ())
+    moved = [
+        closure(c.id, c.shape.x1 + 1, c.shape.y1, c.shape.x2 - c.shape.x1, c.shape.y2 - c.shape.y1) for c in closures
+    ]
+    for chosen in (closures, moved, closures[:1]):
+        shared = bare.with_closures(chosen)
+        check_against_dijkstra(shared, blocked, places, chosen)
+        ids = [c.id for c in chosen]
+        fresh = SiteImpact(blocked, places, chosen)
+        assert shared.findings(ids) == fresh.findings(ids)
+    assert bare.findings([]) == SiteImpact(blocked, places, ()).findings([])
+
+
 def _closed(blocked, closures):
     closed = blocked.copy()
     for c in closures:

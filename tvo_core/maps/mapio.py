@@ -6,6 +6,9 @@ by default, ``humble`` when asked). Images are decoded by Pillow (PGM P2/P5, PNG
 only check their size before any pixel is allocated. The cells decoded are kept in the user's
 cache (:mod:`tvo_core.disk_cache`) under a hash of the image's bytes and of the fields that
 read them, so the next process that loads the same map neither imports Pillow nor decodes.
+
+A little over 400 lines: the YAML's fields, the image, the two releases' pixel rules and the
+writer are one format, and each part checks what the next relies on.
 """
 
 from __future__ import annotations

@@ -17,6 +17,10 @@ Safety with the robot's body, each tested on traces:
   stop), it leaves by the shortest way that is safe from walls for its disc and leads towards
   the goal (an ``escape``; ``Frame.escaping`` marks those steps), then goes on;
 * if the goal is cut off it stops, says which closures are to blame, and resumes when a window ends.
+
+The escape itself is :mod:`tvo_core.planning.escape`'s, the controller :mod:`.control`'s. Over
+400 lines because a mission is one state machine (drive, brake, escape, wait, resume) whose steps
+share the plan, the pose and the clock.
 """
 
 from __future__ import annotations

@@ -15,11 +15,15 @@ adds nothing to the log when the state on disk already says so.
 
 The service never reads the wall clock: a :class:`Clock` is passed in (the command line brings the
 real one, or a simulated one for trials), and it sleeps until the next change or a file edit.
+
+Reading the schedule and its map is :mod:`.loading`'s, the log :mod:`.audit`'s, the hook
+:mod:`.hook`'s and HTTP :mod:`.http`'s. What is left is over 400 lines because it is one state
+(the applied state, the retry, the edit settling, the clock last read) under one lock, and the
+loop, applying, edits, clock jumps and what ``state.json`` and ``/healthz`` say all read it.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import stat
@@ -31,21 +35,18 @@ from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Any, Protocol
 
-from ..errors import HorizonError, ReadError, TvoError, WriteError
+from ..errors import HorizonError, TvoError, WriteError
 from ..maps.grid import OccupancyGrid
-from ..maps.mapio import load_map, read_map_yaml
-from ..maps.nav2_rules import DEFAULT_RULES, Rules, in_force
+from ..maps.nav2_rules import Rules
 from ..nav2.masks import effective_map, keepout_mask
 from ..nav2.publish import publish, published_name
-from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from ..safe_write import atomic_write
-from ..schedules.checking import check_text, declared_in
 from ..schedules.closure import Closure
-from ..schedules.schedule import Schedule
 from ..schedules.timeline import active, next_change, timeline
 from ..schedules.timeparse import iso
 from .audit import MAX_LOG_BYTES, AuditLog
 from .hook import HookResult, run_hook, system_reason
+from .loading import Loaded, file_sha256, load_site, schedule_bytes
 
 #: How far back the service looks for the instant the current state began (for ``at``): an hour
 #: first, then further, so a minutely schedule costs as little as a daily one.
@@ -108,31 +109,6 @@ class ServeOptions:
     log_max_bytes: int = MAX_LOG_BYTES
 
 
-def file_sha256(data: bytes) -> str:
-    return hashlib.sha256(data).hexdigest()
-
-
-@dataclass
-class _Loaded:
-    schedule: Schedule
-    grid: OccupancyGrid
-    sha256: str
-    rules: Rules = DEFAULT_RULES
-    map_stamp: tuple[int, ...] | None = None  # the map's YAML and image as they were when read
-    resolved: str = ""  # the schedule's path, links followed, as it was when read (what /state names)
-
-
-def map_stamp(map_path: Path) -> tuple[int, ...] | None:
-    """Size, modification time and inode of the map's YAML and of its image: a map rewritten in
-    place or replaced by another file is read again, whatever its name. None: it does not read."""
-    try:
-        meta = read_map_yaml(map_path)
-        files = [os.stat(map_path), os.stat(meta.image)]
-    except (OSError, TvoError):
-        return None
-    return tuple(v for f in files for v in (f.st_size, f.st_mtime_ns, f.st_ino, f.st_dev))
-
-
 class Service:
     """The running service. :meth:`run` blocks until ``until`` or :meth:`stop`."""
 
@@ -168,52 +144,17 @@ class Service:
         doublings = min(attempt - 1, 64)  # past that the cap holds anyway; 2.0 ** 1024 would overflow
         return min(MAX_BACKOFF_S, self.options.hook_retry_s * 2.0**doublings)
 
-    def _bytes(self) -> tuple[bytes | None, str | None]:
-        """The schedule file's bytes, read as every tvo reader reads: a regular file under its cap
-        (a FIFO or a device swapped in for it must not hang the service)."""
-        try:
-            return read_regular(self.options.schedule, MAX_SCHEDULE_BYTES), None
-        except ReadError as exc:
-            return None, str(exc)
-
-    def _read(self, data: bytes | None = None) -> tuple[_Loaded | None, str | None]:
+    def _read(self, data: bytes | None = None) -> tuple[Loaded | None, str | None]:
         """The schedule file now (or ``data``, its bytes just read), checked against its map;
-        (None, why) if it does not pass."""
-        path = self.options.schedule
+        (None, why) if it does not pass. The map is read again only if it changed."""
+        options = self.options
         if data is None:
-            data, why = self._bytes()
+            data, why = schedule_bytes(options.schedule)
             if data is None:
                 return None, why
-        said = declared_in(path, data)
-        map_path = self.options.map_path or said.map_path
-        rules = in_force(self.options.nav2, said.nav2)
-        if map_path is None:  # a file that does not parse names no map either: say what is wrong with it
-            _, _, problems = check_text(path, data, parsed=said.parsed)
-            errors = [str(p) for p in problems if p.severity == "error"]
-            return None, "; ".join(errors) or f"{path}: the schedule names no map; pass --map"
-        try:
-            stamp = map_stamp(map_path)
-            same = self._same_map(map_path, rules, stamp)
-            grid = self.loaded.grid if same else load_map(map_path, rules=rules)
-        except TvoError as exc:
-            return None, str(exc)
-        schedule, _, problems = check_text(path, data, grid=grid, parsed=said.parsed)
-        if schedule is None:
-            errors = [str(p) for p in problems if p.severity == "error"]
-            return None, "; ".join(errors) or f"{path}: not a valid schedule"
-        return _Loaded(schedule, grid, file_sha256(data), rules, stamp, str(self.options.schedule.resolve())), None
+        return load_site(options.schedule, data, options.map_path, options.nav2, getattr(self, "loaded", None))
 
-    def _same_map(self, map_path: Path, rules: Rules, stamp: tuple[int, ...] | None) -> bool:
-        loaded = getattr(self, "loaded", None)
-        return (
-            loaded is not None
-            and stamp is not None
-            and loaded.map_stamp == stamp
-            and loaded.grid.source == str(map_path)
-            and loaded.rules == rules
-        )
-
-    def _load_or_raise(self) -> _Loaded:
+    def _load_or_raise(self) -> Loaded:
         loaded, why = self._read()
         if loaded is None:
             raise TvoError(why or "the schedule cannot be applied")
@@ -500,7 +441,7 @@ class Service:
         """Apply the schedule file if it changed, has stayed the same for the settle time, and
         passes; else keep the last good one."""
         self._file_seen = self._file_stamp()
-        data, unreadable = self._bytes()
+        data, unreadable = schedule_bytes(self.options.schedule)
         if data is not None and file_sha256(data) == self.loaded.sha256 and self.error is None:
             self._settling = None  # changed and changed back: nothing to apply
             return

@@ -27,6 +27,8 @@ do), so an unreachable pair costs no search at all.
 
 from __future__ import annotations
 
+import copy
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from datetime import datetime, tzinfo
@@ -96,6 +98,7 @@ class SiteImpact:
         # A pair's answer with the closures of its relevant set (sorted ids) closed.
         self._known: dict[tuple[tuple[str, ...], Pair], Answer] = {}
         self._ahead: dict[tuple[str, ...], Future[Regions]] = {}  # regions being worked out (see over)
+        self._preparing = threading.Lock()  # the base, shared by with_closures' copies
 
     @classmethod
     def for_body(
@@ -113,6 +116,19 @@ class SiteImpact:
             min_area_cells = square_metre_cells(body.grid.resolution)
         return cls(body.base(), places, closures, grow=body.radius_cells, pairs=pairs, min_area_cells=min_area_cells)
 
+    def with_closures(self, closures: Sequence[Closure]) -> SiteImpact:
+        """The same site (map, body, places, pairs) with other closures: what was worked out
+        with nothing closed (each pair's length and route, the regions) is shared, so a closure
+        being drawn or edited costs only the searches its own sets need. Everything that names a
+        closure starts afresh: an edited closure keeps its id."""
+        self._prepare()
+        other = copy.copy(self)
+        other.closures = {c.id: c for c in closures}
+        other._grown_boxes, other._near_boxes, other._touched_pairs = {}, {}, {}
+        other._by_set, other._shut, other._ahead = {}, {}, {}
+        other._known = {key: answer for key, answer in self._known.items() if not key[0]}
+        return other
+
     # -- the base: one field per place ------------------------------------------------------------
 
     def _grown_box(self, closure_id: str) -> tuple[slice, slice, np.ndarray]:
@@ -124,8 +140,11 @@ class SiteImpact:
     def _prepare(self) -> None:
         """Base lengths and one shortest route for every pair, nothing closed: fields from the
         places that cover the pairs, each stopping once its partners are settled."""
-        if self._base is not None:
-            return
+        with self._preparing:  # one thread works the base out; one sharing it (with_closures) waits
+            if self._base is None:
+                self._prepare_base()
+
+    def _prepare_base(self) -> None:
         self._search([((), pair) for pair in self.pairs])
         self._base = {}
         owners, routes = [], []
