@@ -360,3 +360,30 @@ def test_the_trace_does_not_repeat_its_last_sample():
     trace = json.loads(out.stdout)["trace"]
     times = [sample[0] for sample in trace]
     assert len(times) == len(set(times)), "one sample per control step"
+
+
+def test_simulate_trace_says_which_frames_are_an_escape(tmp_path, capsys):
+    """The README's promise: each ``--trace`` frame carries ``escaping``, true while the robot
+    leaves a closure that opened over it (and only then)."""
+    import json
+
+    from tvo_core.cli.main import main
+    from tvo_core.maps.mapio import save_map
+
+    data = np.zeros((60, 200), np.int8)
+    data[0, :] = data[-1, :] = data[:, 0] = data[:, -1] = 100
+    save_map(OccupancyGrid(data, 0.05), tmp_path / "hall")
+    schedule = tmp_path / "spill.yaml"
+    opens = (T0 + timedelta(seconds=1)).astimezone(TZ)
+    schedule.write_text(
+        f"version: 1\ntimezone: {TZ.key}\nmap: hall.yaml\nclosures:\n  - id: spill\n    rect: [20, 10, 50, 50]\n"
+        f"    windows:\n      - start: {opens.strftime('%Y-%m-%dT%H:%M:%S')}\n        duration: 1h\n"
+    )
+    at = T0.astimezone(TZ).strftime("%Y-%m-%dT%H:%M:%S")
+    code = main(["simulate", str(schedule), "--start", "25,30", "--goal", "190,30", "--at", at, "--json", "--trace"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0 and out["arrived"]
+    assert all(len(row) == 5 and isinstance(row[4], bool) for row in out["trace"])
+    escaping = [row for row in out["trace"] if row[4]]
+    assert escaping and escaping[0][0] >= 1.0, "none before the closure opens"
+    assert escaping[-1][1] > 50 and not out["trace"][-1][4], "out of it on the goal's side, and not at the end"

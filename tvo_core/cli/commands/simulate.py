@@ -24,7 +24,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     sim.add_argument("--rate", type=float, default=20.0, metavar="HZ", help="control rate (default 20)")
     add_nav2(sim)
     add_json(sim)
-    sim.add_argument("--trace", action="store_true", help="with --json: every control step's pose")
+    sim.add_argument(
+        "--trace",
+        action="store_true",
+        help="with --json: every control step's pose, and whether the robot is escaping a closure",
+    )
     sim.set_defaults(run=run)
 
 
@@ -57,7 +61,9 @@ def run(args: argparse.Namespace) -> Outcome:
             if event.kind == "replan":
                 replans += 1
         if args.trace:
-            trace.append([round(frame.t_s, 3), round(frame.x, 4), round(frame.y, 4), round(frame.theta, 5)])
+            trace.append(
+                [round(frame.t_s, 3), round(frame.x, 4), round(frame.y, 4), round(frame.theta, 5), frame.escaping]
+            )
     assert last is not None  # simulate always yields the departure frame
     end = last
     arrived = end.status == "arrived"
