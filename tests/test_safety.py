@@ -387,3 +387,22 @@ def test_simulate_trace_says_which_frames_are_an_escape(tmp_path, capsys):
     escaping = [row for row in out["trace"] if row[4]]
     assert escaping and escaping[0][0] >= 1.0, "none before the closure opens"
     assert escaping[-1][1] > 50 and not out["trace"][-1][4], "out of it on the goal's side, and not at the end"
+
+
+def test_a_closure_opening_over_the_driving_robot_is_driven_out_of_not_stopped_in():
+    """The paper's lunch closure opens over the TurtleBot (departing 11:27:41): it keeps its
+    speed out of the closure and stops beyond it at its normal rate, 1.15 s inside instead of
+    2.85 s braking to a standstill among the people first; the trace stays safe."""
+    schedule = load_schedule(SCHEDULES / "lunch.yaml")
+    grid = load_map(MAPS / "building.yaml")
+    robot = PRESETS["turtlebot"]
+    at = datetime(2026, 12, 14, 11, 27, 41, tzinfo=schedule.tz)
+    places = schedule.places
+    frames = list(simulate(grid, schedule.closures, schedule.tz, at, places["S"], places["G"], robot))
+    assert frames[-1].status == "arrived"
+    escaping = [f for f in frames if f.escaping]
+    assert escaping and escaping[-1].t_s - escaping[0].t_s < 1.5
+    assert min(f.speed for f in escaping) > 0.9 * escaping[0].speed, "no braking while inside"
+    events = [e for f in frames for e in f.events]
+    assert any(e.kind == "escape" and "driving on out of it" in e.detail for e in events)
+    check_trace(grid, list(schedule.closures), frames, robot)

@@ -87,6 +87,18 @@ def test_escapes_a_closure_that_starts_over_it():
     # Leave towards the goal on the right, the closure drops over the robot after one second.
     frames, events = run(grid, [around_start], (12, 40), (110, 40))
     escape = [e for e in events if e.kind == "escape"]
+    # Driving towards the goal as it opens: it drives on out of the closure, and stops beyond it.
+    assert escape and "'spill'" in escape[0].detail and "driving on out of it" in escape[0].detail
+    assert frames[-1].status == "arrived"
+
+
+def test_a_closure_over_a_standing_robot_is_left_by_the_shortest_way_out():
+    """Standing (no speed to keep: here it is closed as the robot departs), the robot leaves by
+    the way out that leads towards the goal."""
+    grid = ring_map()
+    around_start = Closure("spill", Rect(5, 30, 20, 50), windows=(OneOffWindow(T0, T0 + timedelta(hours=1)),))
+    frames, events = run(grid, [around_start], (12, 40), (110, 40))
+    escape = [e for e in events if e.kind == "escape"]
     assert escape and "'spill'" in escape[0].detail and "shortest way out" in escape[0].detail
     assert frames[-1].status == "arrived"
 
@@ -139,6 +151,6 @@ def test_simulate_cli_on_the_lunch_schedule(tmp_path):
     assert set(data) >= {"arrived", "duration_s", "distance_m", "replans", "events", "trace"}
     kinds = [e["kind"] for e in data["events"]]
     assert kinds[0] == "depart" and "closures" in kinds and kinds[-1] == "arrived"
-    t, x, y, theta = data["trace"][0]
-    assert (t, x, y) == (0.0, 499.5, 82.5)  # the start cell's centre
+    t, x, y, theta, escaping = data["trace"][0]
+    assert (t, x, y, escaping) == (0.0, 499.5, 82.5, False)  # the start cell's centre
     assert len(data["trace"]) == pytest.approx(data["duration_s"] * 20, abs=2)

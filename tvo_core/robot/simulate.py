@@ -49,6 +49,8 @@ from .model import Pose, RobotModel
 #: in each of a number of directions, by the way out counted this many times plus the way on.
 ESCAPE_REACH_M = 4.0
 ESCAPE_SECTORS = 16
+#: Pixels between the points looked at along the heading for driving on out of a closure.
+DRIVE_THROUGH_STEP = 0.25
 
 
 #: What a mission reports, as types: a kind the core never emits cannot be handled by mistake.
@@ -223,7 +225,7 @@ class _Drive:
         self.change_at = next_change(mission.closures, depart, tz)
         self.route: Route | None = None
         self.leg = 0  # the waypoint being driven to
-        self.queue: list[tuple[str, np.ndarray]] = []  # ("turn" | "drive" | "brake", per-step values)
+        self.queue: list[tuple[str, np.ndarray]] = []  # ("turn" | "drive" | "leave" | "brake", per-step values)
         self.status: Status = "driving"
         self.escaping = False
         self.replan_pending = False
@@ -337,6 +339,8 @@ class _Drive:
         ahead = (px + reach * math.cos(self.pose.theta), py - reach * math.sin(self.pose.theta))
         decel = robot.max_accel
         cx, cy = self.cell()
+        if safe[cy, cx] and self._drive_through(safe):
+            return
         if safe[cy, cx]:
             self.escaping = True  # it opened over the robot: stop, then leave it
         if self.speed > 0 and not visible(safe, (px, py), ahead):
@@ -348,6 +352,44 @@ class _Drive:
         self.queue = [
             ("brake", np.column_stack([np.pad(speeds, (0, n - len(speeds))), np.pad(rates, (0, n - len(rates)))]))
         ]
+
+    def _drive_through(self, safe: np.ndarray) -> bool:
+        """A closure opened over the robot as it drives straight on: if keeping its speed takes it
+        out ahead (its disc clear of walls) with room beyond to stop at the normal rate, clear of
+        every closure, it does that, instead of an emergency stop among the people the closure is
+        for; then it replans from where it stopped. False (nothing queued) if it cannot."""
+        if self.speed <= 0 or self.rate != 0.0:
+            return False
+        robot, dt, res = self.robot, self.dt, self.grid.resolution
+        px, py = self.pixel()
+        dx, dy = math.cos(self.pose.theta), -math.sin(self.pose.theta)  # pixel rows grow downwards
+        walls, (h, w) = self.mission.safe_walls, safe.shape
+        out_at = None
+        for k in np.arange(DRIVE_THROUGH_STEP, ESCAPE_REACH_M / res, DRIVE_THROUGH_STEP):
+            ix, iy = math.floor(px + k * dx), math.floor(py + k * dy)
+            if not (0 <= ix < w and 0 <= iy < h) or walls[iy, ix]:
+                return False
+            if not safe[iy, ix]:
+                out_at = float(k)
+                break
+        if out_at is None:
+            return False
+        ahead = out_at + self.speed * dt / res  # the step that crosses the edge, then braking from there
+        reach = ahead + braking_distance(self.speed, robot.max_accel, dt) / res
+        if not visible(safe, (px + out_at * dx, py + out_at * dy), (px + reach * dx, py + reach * dy)):
+            return False
+        cruise = np.full(max(1, math.ceil(out_at * res / (self.speed * dt))), self.speed)
+        speeds = braking(self.speed, robot.max_accel, dt)
+        self.queue = [
+            ("leave", np.column_stack([cruise, np.zeros(cruise.size)])),
+            ("brake", np.column_stack([speeds, np.zeros(speeds.size)])),
+        ]
+        self.escaping = True
+        names = ", ".join(repr(n) for n in self.mission.near(self.active_set, self.cell()))
+        self.events.append(
+            Event(self.t_s, "escape", f"closure {names} opened over the robot: driving on out of it, then stopping")
+        )
+        return True
 
     # -- driving --------------------------------------------------------------------------------
 
@@ -396,7 +438,9 @@ class _Drive:
 
     def _finished(self, kind: str) -> None:
         x, y, heading = self._target
-        if kind == "turn":
+        if kind == "leave":
+            self.escaping = False  # out of the closure: the rest is braking clear of it
+        elif kind == "turn":
             self.pose = Pose(self.pose.x, self.pose.y, heading % (2 * math.pi))  # exactly on it, not 1e-15 off
         elif kind == "drive":
             self.pose = Pose(x, y, self.pose.theta)
