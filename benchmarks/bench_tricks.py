@@ -20,9 +20,7 @@ about a fresh process.
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import re
 import statistics
 import subprocess
 import sys
@@ -32,7 +30,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks._common import ROOT, table, write_json_if_asked  # noqa: E402
+from benchmarks._common import ROOT, median_of, table, write_json_if_asked  # noqa: E402
+from tests.references import folded_json  # noqa: E402
 
 
 def fresh(code: str, repeat: int, env: dict[str, str] | None = None) -> float:
@@ -41,15 +40,6 @@ def fresh(code: str, repeat: int, env: dict[str, str] | None = None) -> float:
     for _ in range(repeat):
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT, env=env, capture_output=True)
-        times.append((time.perf_counter() - t0) * 1000)
-    return statistics.median(times)
-
-
-def in_process(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
         times.append((time.perf_counter() - t0) * 1000)
     return statistics.median(times)
 
@@ -79,12 +69,6 @@ def timeline_code(folder: Path, gc_default: bool) -> str:
         f"{keep}import sys; sys.stdout = open('/dev/null', 'w'); from tvo_tui.launcher import main; "
         f"main(['timeline', {str(folder / 'quarterly.yaml')!r}, '--from', '2026-01-01T00:00', '--to', '2027-01-01T00:00'])"
     )
-
-
-def folded(payload: object) -> str:
-    """The peer: json.dumps, then lists of plain values folded back onto one line."""
-    text = json.dumps(payload, indent=2)
-    return re.sub(r"\[\s+([^\[\]{}]*?)\s+\]", lambda m: "[" + re.sub(r",\s+", ", ", m.group(1)) + "]", text)
 
 
 def main() -> None:
@@ -128,8 +112,8 @@ def main() -> None:
                 {"start": iso(s.start, tz), "end": iso(s.end, tz), "active": list(s.active)} for s in segments
             ]
         }
-        walk, peer = in_process(lambda: to_json(payload), n), in_process(lambda: folded(payload), n)
-        assert json.loads(to_json(payload)) == json.loads(folded(payload))
+        walk, peer = median_of(lambda: to_json(payload), n), median_of(lambda: folded_json(payload), n)
+        assert to_json(payload) == folded_json(payload)  # the same text, byte for byte
         rows.append(
             [
                 f"JSON in one walk: that year, {len(segments):,} intervals",
