@@ -33,9 +33,7 @@ def escape_route(
     pw = w + 2
     exits = ~closed & ~walls
     state = pad(walls).ravel()  # the field's state: WALL is the planner's padding (see _field_state)
-    padded_exits = np.zeros((h + 2, pw), bool)
-    padded_exits[1:-1, 1:-1] = exits
-    state[padded_exits.ravel()] |= STOP
+    state[np.pad(exits, 1).ravel()] |= STOP
     dist = np.full(state.size, np.inf)
     x0, y0 = cell
     _compiled.kernel("settle")(state, dist, pw, (y0 + 1) * pw + x0 + 1, 0)

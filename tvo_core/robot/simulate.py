@@ -363,18 +363,21 @@ class _Drive:
         robot, dt, res = self.robot, self.dt, self.grid.resolution
         px, py = self.pixel()
         dx, dy = math.cos(self.pose.theta), -math.sin(self.pose.theta)  # pixel rows grow downwards
-        walls, (h, w) = self.mission.safe_walls, safe.shape
-        out_at = None
+        h, w = safe.shape
+        out_at = None  # how far ahead the first cell out of every closure (and wall) lies
         for k in np.arange(DRIVE_THROUGH_STEP, ESCAPE_REACH_M / res, DRIVE_THROUGH_STEP):
             ix, iy = math.floor(px + k * dx), math.floor(py + k * dy)
-            if not (0 <= ix < w and 0 <= iy < h) or walls[iy, ix]:
+            if not (0 <= ix < w and 0 <= iy < h):
                 return False
             if not safe[iy, ix]:
                 out_at = float(k)
                 break
-        if out_at is None:
+        # Out of it clear of walls (every cell the segment crosses, as the route is checked) ...
+        if out_at is None or not visible(self.mission.safe_walls, (px, py), (px + out_at * dx, py + out_at * dy)):
             return False
-        ahead = out_at + self.speed * dt / res  # the step that crosses the edge, then braking from there
+        # ... and beyond it room to stop clear of every closure: the step that crosses the edge,
+        # then braking from there.
+        ahead = out_at + self.speed * dt / res
         reach = ahead + braking_distance(self.speed, robot.max_accel, dt) / res
         if not visible(safe, (px + out_at * dx, py + out_at * dy), (px + reach * dx, py + reach * dy)):
             return False

@@ -208,7 +208,7 @@ class Service:
             "TVO_KEEPOUT": str(keepout.resolve()),
             "TVO_EFFECTIVE": str(effective.resolve()) if effective else "",
             "TVO_NEXT_CHANGE": iso(applied.next_change, tz) if applied.next_change else "",
-            "TVO_SCHEDULE": str(self.options.schedule.resolve()),
+            "TVO_SCHEDULE": self.loaded.resolved,
             "TVO_SEQ": str(applied.seq),  # hooks run at least once: this lets one tell a repeat
         }
 

@@ -87,18 +87,25 @@ class SiteImpact:
         wanted = pairs if pairs is not None else list(combinations(names, 2))
         self.pairs = [(a, b) for a, b in wanted if a in self.usable and b in self.usable and a != b]
         self._pair_set = set(self.pairs)
-        self._grown_boxes: dict[str, tuple[slice, slice, np.ndarray]] = {}
-        self._by_set: dict[tuple[str, ...], Findings] = {}
-        self._shut: dict[tuple[str, ...], tuple[str, ...]] = {}
+        # What holds with nothing closed (shared by with_closures' copies) ...
         self._base_labels, _ = regions.labels_of(~base)
         self._base: dict[Pair, float] | None = None
         self._base_routes = (np.zeros(0, np.int64), np.zeros(0, np.int64))  # cells, their pair (see _prepare)
-        self._touched_pairs: dict[str, set[Pair]] = {}  # closure -> the pairs it touches (see module)
-        self._near_boxes: dict[str, tuple[slice, slice, np.ndarray]] = {}  # closure -> see _near_box
-        # A pair's answer with the closures of its relevant set (sorted ids) closed.
+        self._preparing = threading.Lock()  # the base, worked out by one thread
+        # A pair's answer with the closures of its relevant set (sorted ids) closed; () is the base.
         self._known: dict[tuple[tuple[str, ...], Pair], Answer] = {}
+        self._forget_closures()
+
+    def _forget_closures(self) -> None:
+        """... and what names a closure: worked out afresh for other closures (an edited closure
+        keeps its id), the base's answers kept."""
+        self._grown_boxes: dict[str, tuple[slice, slice, np.ndarray]] = {}
+        self._near_boxes: dict[str, tuple[slice, slice, np.ndarray]] = {}  # closure -> see _near_box
+        self._touched_pairs: dict[str, set[Pair]] = {}  # closure -> the pairs it touches (see module)
+        self._by_set: dict[tuple[str, ...], Findings] = {}
+        self._shut: dict[tuple[str, ...], tuple[str, ...]] = {}
         self._ahead: dict[tuple[str, ...], Future[Regions]] = {}  # regions being worked out (see over)
-        self._preparing = threading.Lock()  # the base, shared by with_closures' copies
+        self._known = {key: answer for key, answer in self._known.items() if not key[0]}
 
     @classmethod
     def for_body(
@@ -124,9 +131,7 @@ class SiteImpact:
         self._prepare()
         other = copy.copy(self)
         other.closures = {c.id: c for c in closures}
-        other._grown_boxes, other._near_boxes, other._touched_pairs = {}, {}, {}
-        other._by_set, other._shut, other._ahead = {}, {}, {}
-        other._known = {key: answer for key, answer in self._known.items() if not key[0]}
+        other._forget_closures()
         return other
 
     # -- the base: one field per place ------------------------------------------------------------
