@@ -338,7 +338,7 @@ async def test_the_console_says_a_box_cuts_off_a_room_and_asks_before_saving_it(
     from tvo_tui.screens.closure_dialog import ClosureDialog
     from tvo_tui.screens.prompts import Choose
 
-    from .console_helpers import at, settle
+    from .console_helpers import at, settle, until
 
     small, little_places = wing_site()
     k = 30  # the wing drawn 30 times larger, so a TurtleBot fits through its doors
@@ -361,9 +361,10 @@ async def test_the_console_says_a_box_cuts_off_a_room_and_asks_before_saving_it(
         view.move_to((cx * k, cy * k))
         await pilot.press("n")
         view.move_to((cx * k + k - 1, cy * k + k - 1))  # the door, wall to wall
-        await pilot.pause(0.5)
-        await settle(pilot)
         panel = screen.query_one("#drawing-impact")
+        # The panel asks once the cursor has rested (a timer), then a worker answers: wait for it.
+        await until(pilot, lambda: panel.cut_off_places() != ())
+        await settle(pilot)
         shown = str(panel.render())
         assert panel.cut_off_places() == ("E",) and "If closed now:" in shown and "cuts off E" in shown
         assert "09:00" not in shown, "a box being drawn has no windows yet: no times"

@@ -202,8 +202,7 @@ def test_remove_and_round_trip_all_window_kinds(tmp_path):
 def test_refuses_to_overwrite_a_file_changed_on_disk(tmp_path):
     path = write(tmp_path, GOOD)
     doc = ScheduleDocument.open(path)
-    time.sleep(0.01)
-    path.write_text(GOOD.replace("20m", "30m"))  # someone else edits it
+    path.write_text(GOOD.replace("20m", "30m"))  # someone else edits it (same size: told by content)
     doc.remove("wet-floor")
     with pytest.raises(ConflictError, match="changed on disk"):
         doc.save()

@@ -342,18 +342,26 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+@contextlib.contextmanager
+def serving_http_at_noon(tmp_path, host: str = "127.0.0.1") -> Iterator[tuple[subprocess.Popen, int, Path]]:
+    """The lunch schedule served with ``--http`` on ``host`` from 12:00 on the simulated clock:
+    (the process, the port, --out), once the server answers."""
+    schedule, out, port = site_copy(tmp_path), tmp_path / "out", _free_port()
+    with serving(
+        str(schedule), "--out", str(out), "--http", f"{host}:{port}", "--clock-start", "2026-12-14T12:00"
+    ) as proc:
+        wait_for(lambda: _reachable(f"http://127.0.0.1:{port}/healthz"), what="the http server")
+        yield proc, port, out
+
+
 def test_http_serves_read_only_json(tmp_path):
-    schedule = site_copy(tmp_path)
-    out = tmp_path / "out"
-    port = _free_port()
-    with serving(str(schedule), "--out", str(out), "--http", f"127.0.0.1:{port}", "--clock-start", "2026-12-14T12:00"):
+    with serving_http_at_noon(tmp_path) as (_, port, out):
         base = f"http://127.0.0.1:{port}"
 
         def get(path: str) -> dict:
             with urllib.request.urlopen(base + path, timeout=30) as response:
                 return json.loads(response.read())
 
-        wait_for(lambda: _reachable(base + "/healthz"), what="the http server")
         wait_for(lambda: state(out).get("active"), what="state.json (written just after the state is applied)")
         assert get("/healthz")["ok"] is True
         current = get("/state")
@@ -775,18 +783,13 @@ def test_until_before_the_clock_start_is_refused(tmp_path):
 
 
 def test_clients_that_hang_up_early_leave_no_traceback_and_a_public_address_is_said(tmp_path):
-    schedule = site_copy(tmp_path)
-    out = tmp_path / "out"
-    port = _free_port()
-    with serving(
-        str(schedule), "--out", str(out), "--http", f"0.0.0.0:{port}", "--clock-start", "2026-12-14T12:00"
-    ) as proc:
-        wait_for(lambda: _reachable(f"http://127.0.0.1:{port}/healthz"), what="the http server")
+    with serving_http_at_noon(tmp_path, "0.0.0.0") as (proc, port, _):
+        base = f"http://127.0.0.1:{port}"
         for _ in range(20):  # ask for a day's timeline, then hang up at once (a reset)
             with socket.create_connection(("127.0.0.1", port)) as conn:
                 conn.sendall(b"GET /timeline?hours=24 HTTP/1.1\r\nHost: x\r\n\r\n")
                 conn.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
-        wait_for(lambda: _reachable(f"http://127.0.0.1:{port}/healthz"), what="the server, still answering")
+        wait_for(lambda: _reachable(base + "/healthz"), what="the server, still answering")
         os.killpg(proc.pid, signal.SIGTERM)
         _, stderr = proc.communicate(timeout=60)
     assert "Traceback" not in stderr and "BrokenPipe" not in stderr
@@ -959,14 +962,8 @@ def test_a_simulated_clock_runs_on_elapsed_time_across_a_dst_night():
 
 
 def test_idle_clients_hold_no_thread_each_and_are_let_go(tmp_path):
-    schedule = site_copy(tmp_path)
-    out = tmp_path / "out"
-    port = _free_port()
-    with serving(
-        str(schedule), "--out", str(out), "--http", f"127.0.0.1:{port}", "--clock-start", "2026-12-14T12:00"
-    ) as proc:
+    with serving_http_at_noon(tmp_path) as (proc, port, _):
         base = f"http://127.0.0.1:{port}"
-        wait_for(lambda: _reachable(base + "/state"), what="the http server")
 
         def threads() -> int:
             return len(os.listdir(f"/proc/{proc.pid}/task"))
