@@ -32,12 +32,7 @@ NOW = datetime(2026, 12, 14, 1, 0, tzinfo=timezone.utc)
 #: What measures the machine, not the product: masked before comparing.
 TIMINGS = re.compile(r'("?[a-z_]*_ms"?:\s*)[0-9.]+|(\bin )[0-9.]+( ?m?s\b)')
 
-S, L, P, E1 = (
-    "schedules/lunch.yaml",
-    "schedules/lunch-polygon.yaml",
-    "schedules/lunch.yaml",
-    "schedules/experiment1.yaml",
-)
+S, L, E1 = "schedules/lunch.yaml", "schedules/lunch-polygon.yaml", "schedules/experiment1.yaml"
 
 
 def bundled() -> list[tuple[str, list[str]]]:

@@ -284,9 +284,6 @@ class MapView(ScrollView, can_focus=True):
         self._rebuild()
         self.call_after_refresh(self.action_fit)
 
-    def base(self, scale: int) -> np.ndarray:
-        return self.raster.base(scale)
-
     def square_of(self, x: float, y: float) -> tuple[int, int]:
         return int(x) // self.scale, int(y) // self.scale
 
