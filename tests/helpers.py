@@ -7,6 +7,7 @@ import math
 import os
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -33,9 +34,24 @@ def find(rows: str, mark: str) -> tuple[int, int]:
     raise KeyError(mark)
 
 
+def steps(blocked: np.ndarray, x: int, y: int) -> Iterator[tuple[int, int, float]]:
+    """The planner's moves from (x, y): the eight neighbours free in ``blocked``, a diagonal only
+    with both cells beside it free (no corner cutting), each with its cost."""
+    h, w = blocked.shape
+    for dx in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            if dx == dy == 0:
+                continue
+            nx, ny = x + dx, y + dy
+            if not (0 <= nx < w and 0 <= ny < h) or blocked[ny, nx]:
+                continue
+            if dx and dy and (blocked[y, nx] or blocked[ny, x]):
+                continue
+            yield nx, ny, (math.sqrt(2) if dx and dy else 1.0)
+
+
 def brute_dijkstra(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> float:
     """Reference shortest length: plain Dijkstra over every cell, same moves as the planner."""
-    h, w = blocked.shape
     dist = {start: 0.0}
     heap = [(0.0, start)]
     while heap:
@@ -44,19 +60,10 @@ def brute_dijkstra(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int,
             return d
         if d > dist[(x, y)]:
             continue
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                if dx == dy == 0:
-                    continue
-                nx, ny = x + dx, y + dy
-                if not (0 <= nx < w and 0 <= ny < h) or blocked[ny, nx]:
-                    continue
-                if dx and dy and (blocked[y, nx] or blocked[ny, x]):
-                    continue
-                nd = d + (math.sqrt(2) if dx and dy else 1.0)
-                if nd < dist.get((nx, ny), math.inf):
-                    dist[(nx, ny)] = nd
-                    heapq.heappush(heap, (nd, (nx, ny)))
+        for nx, ny, cost in steps(blocked, x, y):
+            if d + cost < dist.get((nx, ny), math.inf):
+                dist[(nx, ny)] = d + cost
+                heapq.heappush(heap, (d + cost, (nx, ny)))
     return math.inf
 
 

@@ -237,7 +237,8 @@ def escape_heapq(walls: np.ndarray, closed: np.ndarray, cell, goal, slack: float
     from tvo_core.errors import NoPathError
     from tvo_core.planning.planner import Planner
 
-    h, w = walls.shape
+    from .helpers import steps
+
     dist = {cell: 0.0}
     heap = [(0.0, cell)]
     exits = []
@@ -250,16 +251,10 @@ def escape_heapq(walls: np.ndarray, closed: np.ndarray, cell, goal, slack: float
             exits.append((d, (x, y)))
             nearest = min(nearest, d)
             continue
-        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)):
-            nx, ny = x + dx, y + dy
-            if not (0 <= nx < w and 0 <= ny < h) or walls[ny, nx]:
-                continue
-            if dx and dy and (walls[y, nx] or walls[ny, x]):
-                continue
-            nd = d + (math.sqrt(2.0) if dx and dy else 1.0)
-            if nd < dist.get((nx, ny), math.inf):
-                dist[(nx, ny)] = nd
-                heapq.heappush(heap, (nd, (nx, ny)))
+        for nx, ny, cost in steps(walls, x, y):
+            if d + cost < dist.get((nx, ny), math.inf):
+                dist[(nx, ny)] = d + cost
+                heapq.heappush(heap, (d + cost, (nx, ny)))
     if not exits:
         return None
     exits.sort()
