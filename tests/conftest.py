@@ -28,3 +28,9 @@ def pytest_configure(config) -> None:
     root = Path(__file__).resolve().parent.parent
     for package in ("tvo_core", "tvo_tui"):
         compileall.compile_dir(root / package, quiet=1, workers=1)
+
+
+def pytest_sessionstart(session) -> None:
+    from .pilot_waits import wait_on_queues_not_cpu
+
+    wait_on_queues_not_cpu()

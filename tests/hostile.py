@@ -248,6 +248,7 @@ def cases(folder: Path, *, many: int = 2000) -> list[Case]:
         ["timeline", str(minutely), "--from", "2026-01-01T00:00", "--to", "2046-01-01T00:00"],
         BAD,
         "shorter span",
+        3,  # refused as the count passes, not after making a stretch of starts (13 s)
     )
     add(
         "schedule: the year 1",
@@ -263,7 +264,7 @@ def cases(folder: Path, *, many: int = 2000) -> list[Case]:
     )
     deep = folder / "deep.schedule.yaml"
     deep.write_text("version: 1\ntimezone: UTC\nclosures: " + "[" * 5000 + "]" * 5000 + "\n")
-    add("schedule: nested 5000 deep", ["check", str(deep)], BAD, "")
+    add("schedule: nested 5000 deep", ["check", str(deep)], BAD, "nests lists and mappings", cpu=2)
     (folder / "nul.schedule.yaml").write_bytes(b"version: 1\x00\n")
     add("schedule: NUL bytes", ["check", str(folder / "nul.schedule.yaml")], BAD, "NUL")
     (folder / "latin.schedule.yaml").write_bytes("label: caf\xe9\n".encode("latin-1"))

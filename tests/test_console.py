@@ -689,7 +689,9 @@ async def test_toasts_sit_at_the_top_right_never_over_the_status_bar_or_timeline
         screen.map_view.move_to((140, 600))
         await pilot.press("n", "right", "enter")
         await pilot.pause()
-        await pilot.press(*"Mop", "ctrl+s")
+        await pilot.press(*"Mop")
+        await settle(pilot)  # the impact panel has answered: saving needs no "One moment"
+        await pilot.press("ctrl+s")
         await settle(pilot)
         toasts = list(app.screen.query("Toast"))
         assert toasts and "Closure added (not saved yet)" in str(toasts[0].render())
@@ -897,7 +899,8 @@ async def test_a_arrives_then_again_drives_the_same_trip_with_one_key():
         assert "again" in {b.binding.action for b in screen.active_bindings.values() if b.enabled}
         await pilot.press("a")
         second = await arrival(after=first)  # the same trip, driven again from the start
-        assert second > first and len([n for n in app.notified if "driven" in n]) == 2
+        await until(pilot, lambda: len([n for n in app.notified if "driven" in n]) == 2)
+        assert second > first
 
 
 @pytest.mark.parametrize("size", [(80, 24), (120, 40)])

@@ -14,7 +14,7 @@ from ruamel.yaml.comments import CommentedMap, CommentedSeq
 
 from tvo_core.data import SCHEDULES
 from tvo_core.schedules.checking import check_text
-from tvo_core.schedules.limits import MAX_TOTAL_VERTICES, MAX_VALUES
+from tvo_core.schedules.limits import MAX_DEPTH, MAX_TOTAL_VERTICES, MAX_VALUES
 from tvo_core.schedules.parsing import parse_text, round_trip_yaml
 from tvo_core.schedules.quick_yaml import Declined, TooLarge, quick_load
 
@@ -191,6 +191,17 @@ def test_an_alias_bomb_is_refused_by_count_not_built():
     with pytest.raises(TooLarge) as refused:
         quick_load("f.yaml", bomb)
     assert f"{MAX_VALUES:,} values" in refused.value.reason and refused.value.line == 6  # f: a million
+
+
+@pytest.mark.parametrize("depth", [MAX_DEPTH + 1, 5000])
+def test_a_file_nested_deeper_than_a_schedule_is_refused_before_ruamel_reads_it(depth):
+    """ruamel's scanner takes seconds on thousands of levels (libyaml refuses past its own cap and
+    would hand the file to ruamel): both are refused here, with the line, in no time."""
+    text = "version: 1\ntimezone: UTC\nclosures: " + "[" * depth + "]" * depth + "\n"
+    doc, problems = parse_text(Path("deep.yaml"), text.encode())
+    assert doc is None and len(problems) == 1
+    assert problems[0].line == 3 and "nests lists and mappings more than" in problems[0].message
+    assert quick_load("ok", "version: 1\nclosures: " + "[" * (MAX_DEPTH - 1) + "]" * (MAX_DEPTH - 1)) is not None
 
 
 def test_a_polygon_of_the_cap_is_read_and_one_vertex_more_is_refused_at_that_vertex():

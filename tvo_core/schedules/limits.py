@@ -11,6 +11,10 @@ from ..maps.polygon import MAX_VERTICES
 
 #: Values in the YAML (scalars, lists and mappings, an alias counted at its full size each time).
 MAX_VALUES = 1_000_000
+#: Lists and mappings inside one another: a schedule nests six deep (closures, a closure, its
+#: windows, a window, a polygon, a vertex). ruamel's scanner takes time growing with the square
+#: of the depth (8 s for 5,000 levels), so a deeper file is refused before ruamel sees it.
+MAX_DEPTH = 64
 #: Closures in one schedule: ``tvo check`` and ``tvo timeline`` answer on this many in seconds.
 MAX_CLOSURES = 20_000
 #: Vertices of all its polygons together (each polygon has at most ``MAX_VERTICES``).
@@ -25,4 +29,5 @@ LIST_CAPS: dict[str, tuple[int, str]] = {
     "closures": (MAX_CLOSURES, f"a schedule may have at most {MAX_CLOSURES:,} closures: this is closure {{n:,}}"),
 }
 TOTAL_VERTICES = f"a schedule's polygons may have at most {MAX_TOTAL_VERTICES:,} vertices in all"
+TOO_DEEP = f"the YAML nests lists and mappings more than {MAX_DEPTH} deep: not a schedule"
 TOTAL_VALUES = f"the YAML holds more than {MAX_VALUES:,} values (an alias counts all it repeats): not a schedule"

@@ -40,7 +40,7 @@ from yaml.cyaml import CBaseLoader  # libyaml's parser, with nothing resolved or
 from yaml.error import MarkedYAMLError
 
 from ..errors import brief
-from .limits import LIST_CAPS, MAX_TOTAL_VERTICES, MAX_VALUES, TOTAL_VALUES, TOTAL_VERTICES
+from .limits import LIST_CAPS, MAX_DEPTH, MAX_TOTAL_VERTICES, MAX_VALUES, TOO_DEEP, TOTAL_VALUES, TOTAL_VERTICES
 
 _SCALAR_TAGS = frozenset(f"tag:yaml.org,2002:{name}" for name in ("str", "int", "float", "bool", "null", "timestamp"))
 _STR = "tag:yaml.org,2002:str"
@@ -58,7 +58,7 @@ class Declined(Exception):
 class TooLarge(Exception):
     """The text passes one of the caps in :mod:`.limits`: ``reason`` names it, ``line`` is where."""
 
-    def __init__(self, reason: str, line: int) -> None:
+    def __init__(self, reason: str, line: int | None) -> None:
         super().__init__(reason)
         self.reason, self.line = reason, line
 
@@ -126,6 +126,8 @@ def quick_load(name: str, text: str) -> Any:
         return _build(CBaseLoader(text), _Scalars(name))
     except MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
+        if "nesting depth" in str(exc.problem):  # libyaml's own cap, far past MAX_DEPTH
+            raise TooLarge(TOO_DEEP, mark.line + 1 if mark else None) from None
         raise Declined(f"YAML does not parse: {exc.problem or exc.context}", mark.line + 1 if mark else None) from None
     except YAMLError as exc:
         raise Declined(f"YAML does not parse: {exc}") from None
@@ -159,6 +161,8 @@ def _build(parser: Any, scalars: _Scalars) -> Any:
             container = CommentedSeq() if kind is SequenceStartEvent else CommentedMap()
             under = stack[-1].key if stack and not stack[-1].is_list else None
             stack.append(_Open(container, event.anchor, (event.start_mark.line, event.start_mark.column), under))
+            if len(stack) > MAX_DEPTH:
+                raise TooLarge(TOO_DEEP, event.start_mark.line + 1)
             total += 1
             if total > MAX_VALUES:
                 raise TooLarge(TOTAL_VALUES, event.start_mark.line + 1)

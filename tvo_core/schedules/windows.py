@@ -171,13 +171,28 @@ def _periodic_starts(expr: str, period: timedelta, after: datetime, before: date
         steady = _steady_until(cursor, before, tz)
         if steady - cursor >= 2 * period:
             first = list(_croniter_starts(expr, cursor, cursor + period + tick, tz))
-            copies = (s + k * period for k in range((steady - cursor) // period + 1) for s in first)
-            yield from sorted(s for s in copies if s <= steady and s < before)
+            yield from _copies(first, period, min(steady, before - tick))
             cursor = steady
         else:
             until = min(steady + timedelta(days=1), before)
             yield from _croniter_starts(expr, cursor, min(until + tick, before), tz)
             cursor = until
+
+
+def _copies(first: list[datetime], period: timedelta, last: datetime) -> Iterator[datetime]:
+    """``first`` (the starts of one period, in order) and its copies a period apart, up to
+    ``last``: in order as made, since each period's lie after the one before, so a caller
+    that stops at a limit has made no more than it took."""
+    k = 0
+    while True:
+        for start in first:
+            copy = start + k * period
+            if copy > last:
+                return
+            yield copy
+        if not first:
+            return
+        k += 1
 
 
 def _cron_starts(expr: str, after: datetime, before: datetime, tz: tzinfo) -> Iterator[datetime]:
