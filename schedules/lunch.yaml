@@ -20,3 +20,18 @@ closures:
     rect: [576, 1161, 596, 1214]   # the paper's virtual obstacle, 20 x 53 pixels
     windows:
       - between: "11:30-13:30"
+
+# People, for 'tvo crowd': the lunch crowd in the passage, and a few on the detour.
+crowds:
+  - id: lunch-crowd
+    label: Students to and from the cafeteria
+    between: [n1, n2]
+    rate: 30           # people per minute, each way
+    windows:
+      - between: "11:30-13:30"
+  - id: detour-walkers
+    label: Staff on the east corridor
+    between: [n3, n4]
+    rate: 4
+    windows:
+      - between: "11:30-13:30"

@@ -39,6 +39,7 @@ COMMANDS = (
     "impact",
     "export",
     "simulate",
+    "crowd",
     "serve",
     "nav2",
     "reproduce",

@@ -23,6 +23,7 @@ from ..maps.nav2_rules import RELEASES, RULES, Rules
 from ..maps.polygon import MAX_COORDINATE, MAX_SPAN_CELLS, MAX_VERTICES, Polygon, Shape, problem
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from .closure import Closure
+from .crowd_checks import crowds
 from .limits import MAX_CLOSURES, MAX_TOTAL_SPAN_CELLS, MAX_TOTAL_VERTICES, TOTAL_VERTICES
 from .parsing import line_of, parse_text, read_schedule_bytes
 from .schedule import DEFAULT_ZONE, ID_PATTERN, Schedule
@@ -37,7 +38,7 @@ from .windows import (
     days_to_cron,
 )
 
-TOP_KEYS = {"version", "timezone", "map", "nav2", "closures", "places", "site", "notes"}
+TOP_KEYS = {"version", "timezone", "map", "nav2", "closures", "places", "crowds", "site", "notes"}
 CLOSURE_KEYS = {"id", "label", "rect", "polygon", "windows", "enabled", "note"}
 WINDOW_KINDS = ("cron", "between", "start", "always")
 WINDOW_KEYS = {
@@ -124,7 +125,8 @@ class _Checker:
 
         places = self.places(doc)
         closures = self.closures(doc, tz)
-        return Schedule(str(tz_name), tz, tuple(closures), self.path, map_path, places, nav2=nav2)
+        people = crowds(self, doc, tz, places)
+        return Schedule(str(tz_name), tz, tuple(closures), self.path, map_path, places, nav2=nav2, crowds=tuple(people))
 
     def places(self, doc: CommentedMap) -> dict[str, tuple[int, int]]:
         out: dict[str, tuple[int, int]] = {}

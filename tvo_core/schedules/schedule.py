@@ -9,6 +9,7 @@ from pathlib import Path
 
 from ..errors import Problem
 from .closure import Closure
+from .crowd import Crowd
 
 ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 #: A place's name as the console takes it: words of letters, digits, '-', '_' or '.', one space
@@ -30,6 +31,8 @@ class Schedule:
     warnings: tuple[Problem, ...] = ()
     #: The Nav2 map rules the site runs (``nav2:``), or None: the default (:mod:`..maps.nav2_rules`).
     nav2: str | None = None
+    #: People walking the site (``crowds:``), for ``tvo crowd``; robots never treat them as closures.
+    crowds: tuple[Crowd, ...] = ()
 
     def closure(self, closure_id: str) -> Closure:
         for closure in self.closures:
