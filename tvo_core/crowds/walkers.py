@@ -311,7 +311,8 @@ class Walkers:
             self.next += 1
         if not self.waiting:
             return
-        new, still = [], []
+        new: list[Arrival] = []
+        still: list[Arrival] = []
         for a in self.waiting:
             blocked = (
                 robot is not None
