@@ -300,3 +300,55 @@ def test_nobody_sets_off_inside_the_robot_they_wait_until_it_has_moved_on():
     assert 0 in people.finish_estimates(0.05)  # held back, and counted as delayed
     people.step(0.05, 0.05, np.array([6.0, 2.5, 0.0, 0.0, 0.177]))  # the robot has moved on
     assert list(people.ids) == [0] and people.waiting == []
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_robot_keeps_to_its_legs_and_arrives_whatever_stops_it_on_the_way(seed):
+    """Stopped and slowed at random by the zones, the controller never leaves the polyline of its
+    waypoints (a bug once let it run past a waypoint it had come within a micrometre of, on through
+    the walls) and ends on the last one."""
+    from tvo_core.crowds.trip import _Robot
+    from tvo_core.robot.simulate import Route
+
+    rng = np.random.default_rng(seed)
+    points = np.cumsum(rng.uniform(-40, 40, (6, 2)), axis=0) + 500
+    grid = OccupancyGrid(np.zeros((10, 10), np.int8), RES)
+    robot = _Robot(grid, PRESETS["turtlebot"], (int(points[0, 0]), int(points[0, 1])), 0.05)
+    robot.x, robot.y = points[0] * RES
+    robot.follow(Route(points.astype(np.int64), points, 0, 0.0))
+    legs = points * RES
+    for _ in range(20000):
+        cap = rng.choice([0.0, math.inf, 0.21], p=[0.05, 0.85, 0.1])
+        robot.step(cap, emergency=cap == 0.0)
+        on_a_leg = min(_to_segment(robot.x, robot.y, legs[k], legs[k + 1]) for k in range(len(legs) - 1))
+        assert on_a_leg < 1e-6
+        if robot.done:
+            break
+    assert robot.done and math.hypot(robot.x - legs[-1, 0], robot.y - legs[-1, 1]) < 1e-9
+
+
+def _to_segment(x, y, a, b) -> float:
+    d = b - a
+    t = min(max(((x - a[0]) * d[0] + (y - a[1]) * d[1]) / max(float(d @ d), 1e-12), 0.0), 1.0)
+    return math.hypot(x - a[0] - t * d[0], y - a[1] - t * d[1])
+
+
+def test_a_robot_a_hair_short_of_a_corner_stops_and_turns_there():
+    """The case the lunch run met: still moving, within a micrometre of a waypoint where the
+    route turns. It must stop and turn at the corner, not drive on along its old heading."""
+    from tvo_core.crowds.trip import _Robot
+    from tvo_core.robot.simulate import Route
+
+    points = np.array([[100.0, 100.0], [120.0, 100.0], [120.0, 130.0]])
+    grid = OccupancyGrid(np.zeros((10, 10), np.int8), RES)
+    robot = _Robot(grid, PRESETS["turtlebot"], (100, 100), 0.05)
+    robot.follow(Route(points.astype(np.int64), points, 0, 0.0))
+    robot.waypoints.pop(0)
+    robot.x, robot.y, robot.theta, robot.v, robot.turning = 120 * RES - 5e-7, 100 * RES, 0.0, 0.025, False
+    legs = points * RES
+    for _ in range(2000):
+        robot.step(math.inf, emergency=False)
+        assert min(_to_segment(robot.x, robot.y, legs[k], legs[k + 1]) for k in range(2)) < 1e-6
+        if robot.done:
+            break
+    assert robot.done

@@ -88,7 +88,7 @@ class _Robot:
         harder than its normal rate. Turns on the spot, then drives straight."""
         m, dt = self.model, self.dt
         while self.waypoints and math.hypot(self.waypoints[0][0] - self.x, self.waypoints[0][1] - self.y) < 1e-6:
-            self.waypoints.pop(0)
+            self.x, self.y = self.waypoints.pop(0)
             self.turning = True
         if not self.waypoints:
             self.v = self.w = 0.0
@@ -107,6 +107,12 @@ class _Robot:
             return False
         self.w = 0.0
         remaining = math.hypot(tx - self.x, ty - self.y)
+        if abs(error) > 1e-6:  # the way on is not straight ahead: stop at the normal rate, then turn
+            self.v = max(0.0, self.v - m.max_accel * dt)
+            self.x += self.v * dt * math.cos(self.theta)
+            self.y += self.v * dt * math.sin(self.theta)
+            self.turning = self.v == 0.0
+            return False
         # The fastest speed from which steps slowing by max_accel * dt still stop on the waypoint:
         # v dt + (v - a dt) dt + ... = v^2 / 2a + v dt / 2 <= remaining.
         a_dt = m.max_accel * dt

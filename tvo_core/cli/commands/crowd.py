@@ -116,6 +116,7 @@ def run(args: argparse.Namespace) -> Outcome:
     def text() -> str:
         v, d = payload["variants"], payload["differences"]
         rows = [
+            ("trips that arrived (all trips)", "arrived"),
             ("trip time, mean (s)", "trip_s_mean"),
             ("trip time, 95th percentile (s)", "trip_s_p95"),
             ("stops for people", "stops"),
