@@ -44,6 +44,9 @@ VARIANTS = ("with", "without")
 #: People walk this long after the robot arrives, so those it held up finish in both runs.
 TAIL_S = 20.0
 BOOTSTRAP_RESAMPLES = 4999
+#: A trip not arrived after this many times its time on an empty route, plus this, is ended
+#: there and counted as not arrived (a robot that waits for people can wait for ever in a jam).
+LIMIT_FACTOR, LIMIT_SLACK_S = 2.0, 180.0
 
 
 @dataclass(frozen=True)
@@ -90,7 +93,7 @@ def _prepare(setup: Setup) -> dict[str, Any]:
         "site": site,
         "missions": missions,
         "warmup_s": min(180.0, longest),
-        "limit_s": 4 * nominal_s + 300.0,
+        "limit_s": LIMIT_FACTOR * nominal_s + LIMIT_SLACK_S,
     }
 
 
