@@ -14,13 +14,6 @@ places:            # named points, in map pixels [x, y]
   n4: [1001, 402]
   n5: [152, 402]
 
-closures:
-  - id: cafeteria
-    label: Cafeteria passage, lunch crowd
-    rect: [576, 1161, 596, 1214]   # the paper's virtual obstacle, 20 x 53 pixels
-    windows:
-      - between: "11:30-13:30"
-
 # People, for 'tvo crowd': the lunch crowd in the passage, and a few on the detour.
 crowds:
   - id: lunch-crowd
@@ -33,5 +26,12 @@ crowds:
     label: Staff on the east corridor
     between: [n3, n4]
     rate: 4
+    windows:
+      - between: "11:30-13:30"
+
+closures:
+  - id: cafeteria
+    label: Cafeteria passage, lunch crowd
+    rect: [576, 1161, 596, 1214]   # the paper's virtual obstacle, 20 x 53 pixels
     windows:
       - between: "11:30-13:30"

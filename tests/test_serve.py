@@ -179,9 +179,11 @@ def test_edits_are_applied_refused_when_broken_and_applied_again(tmp_path):
         assert keepout.data[10:30, 10:40].min() == 100 and keepout.data[40:, :].max() == -1  # unknown: left alone
         # A broken edit: refused, the last good schedule stays in force, the reason is recorded.
         before = (out / "keepout.yaml").read_text()
-        schedule.write_text(good.replace("between:", "betwixt:"))
+        head, closures = good.split("\nclosures:")
+        schedule.write_text(head + "\nclosures:" + closures.replace("between:", "betwixt:"))
+        line = good.count("\n", 0, good.index("between:", len(head))) + 1  # the closure's window
         error = wait_for(lambda: state(out).get("error"), what="the refusal")
-        assert "lunch.yaml:22: error: a window needs exactly one of" in error
+        assert f"lunch.yaml:{line}: error: a window needs exactly one of" in error
         assert state(out)["active"] == ["lift-repair"] and (out / "keepout.yaml").read_text() == before
         assert len([l for l in log_lines(out) if l["reason"] == "edit"]) == 1
         # Fixed by renaming a good file over it (as git and most editors do): applied again.

@@ -43,6 +43,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     crowd.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1), help="processes (default 2)")
     add_json(crowd)
     crowd.add_argument("--trace", action="store_true", help="with --json: every frame's robot pose and people")
+    crowd.add_argument(
+        "--sweep",
+        metavar="F,F,...",
+        help="also run with every crowd's rate times each factor (e.g. 0.25,0.5,1,2): where the detour becomes quicker",
+    )
     crowd.set_defaults(run=run)
 
 
@@ -80,6 +85,9 @@ def run(args: argparse.Namespace) -> Outcome:
         raise UsageError(
             f"{len(departures)} departures x {args.seeds} seeds is more than {MAX_PAIRS} pairs: ask for fewer"
         )
+    factors = _factors(args.sweep) if args.sweep else []
+    if len(departures) * args.seeds * (1 + len(factors)) > MAX_PAIRS:
+        raise UsageError(f"the sweep asks for more than {MAX_PAIRS} pairs of trips: ask for fewer")
     robot = PRESETS[args.robot]
     setup = Setup(grid, schedule.crowds, schedule.closures, schedule.tz, start, goal, robot)
     seeds = list(range(1, args.seeds + 1))
@@ -110,6 +118,10 @@ def run(args: argparse.Namespace) -> Outcome:
     payload["pairs"] = [
         {"depart": iso(p.depart, schedule.tz), "seed": p.seed, **{v: _row(p.runs[v]) for v in p.runs}} for p in pairs
     ]
+    if factors:
+        payload["sweep"] = _sweep(setup, departures, seeds, factors, args.workers, progress)
+        quicker = [r["factor"] for r in payload["sweep"] if r["difference_s"] is not None and r["difference_s"] < 0]
+        payload["detour_quicker_from_factor"] = min(quicker) if quicker else None
     if args.trace and args.json:
         payload["trace"] = [{"seed": p.seed, "depart": iso(p.depart, schedule.tz), **(p.traces or {})} for p in pairs]
 
@@ -140,12 +152,60 @@ def run(args: argparse.Namespace) -> Outcome:
                 f"  {label:32} {_n(v['with'].get(key)):>9} {_n(v['without'].get(key)):>9}   "
                 f"{_n(diff['mean']):>9} [{_n(lo)}, {_n(hi)}]"
             )
+        for row in payload.get("sweep", []):
+            lines.append(
+                f"  rates x{row['factor']:g}: trip closed {_n(row['with_trip_s_mean'])} s, open {_n(row['without_trip_s_mean'])} s, "
+                f"closed - open {_n(row['difference_s'])} [{_n(row['ci95'][0])}, {_n(row['ci95'][1])}]"
+            )
+        if "sweep" in payload:
+            factor = payload["detour_quicker_from_factor"]
+            lines.append(
+                f"  the detour is quicker from rates x{factor:g} on"
+                if factor is not None
+                else "  the detour is never quicker in this sweep"
+            )
         lines.append(
             "A simulation's result: social force pedestrians, the robot's zones as Nav2's collision monitor's."
         )
         return "\n".join(lines)
 
     return Outcome(payload, text, EXIT_OK)
+
+
+def _factors(text: str) -> list[float]:
+    try:
+        factors = sorted({float(part) for part in text.split(",") if part.strip()})
+    except ValueError:
+        raise UsageError(f"--sweep {text!r} must be factors like 0.25,0.5,1,2") from None
+    if not factors or not all(0 < f <= 20 for f in factors):
+        raise UsageError(f"--sweep {text!r}: each factor must be more than 0 and at most 20")
+    return factors
+
+
+def _sweep(
+    setup: Any, departures: list[datetime], seeds: list[int], factors: list[float], workers: int, progress: Any
+) -> list[dict[str, Any]]:
+    """The trip times, closed and open, with every crowd's rate times each factor."""
+    from dataclasses import replace
+
+    from ...crowds.experiment import run_pairs, summary
+
+    rows = []
+    for factor in factors:
+        scaled = replace(setup, crowds=tuple(c.scaled(factor) for c in setup.crowds))
+        report = summary(run_pairs(scaled, departures, seeds, workers=workers, progress=progress))
+        diff = report["differences"]["trip_s_mean"]
+        rows.append(
+            {
+                "factor": factor,
+                "rates_per_min": [c.rate_per_min * factor for c in setup.crowds],
+                "with_trip_s_mean": report["variants"]["with"]["trip_s_mean"],
+                "without_trip_s_mean": report["variants"]["without"]["trip_s_mean"],
+                "difference_s": diff["mean"],
+                "ci95": diff["ci95"],
+            }
+        )
+    return rows
 
 
 def _row(run: dict[str, float]) -> dict[str, float | bool | None]:
