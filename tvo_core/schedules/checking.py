@@ -24,6 +24,7 @@ from ..maps.polygon import MAX_COORDINATE, MAX_SPAN_CELLS, MAX_VERTICES, Polygon
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from .closure import Closure
 from .crowd_checks import crowds
+from .exception_checks import read_exceptions
 from .limits import MAX_CLOSURES, MAX_TOTAL_SPAN_CELLS, MAX_TOTAL_VERTICES, TOTAL_VERTICES
 from .parsing import line_of, parse_text, read_schedule_bytes
 from .schedule import DEFAULT_ZONE, ID_PATTERN, Schedule
@@ -42,8 +43,8 @@ TOP_KEYS = {"version", "timezone", "map", "nav2", "closures", "places", "crowds"
 CLOSURE_KEYS = {"id", "label", "rect", "polygon", "windows", "enabled", "note"}
 WINDOW_KINDS = ("cron", "between", "start", "always")
 WINDOW_KEYS = {
-    "cron": {"cron", "duration"},
-    "between": {"between", "days"},
+    "cron": {"cron", "duration", "except"},
+    "between": {"between", "days", "except"},
     "start": {"start", "duration", "end"},
     "always": {"always"},
 }
@@ -374,11 +375,12 @@ class _Checker:
                     self.error(line_of(entry, "cron"), "a cron window needs a duration (e.g. duration: 2h)")
                     return None
                 duration = self._duration(entry)
-                return CronWindow(check_cron(entry["cron"], duration), duration)
+                cron = CronWindow(check_cron(entry["cron"], duration), duration)
+                return self._excepting(entry, line, cron, tz)
             if kind == "between":
                 start, end = parse_between(entry["between"])
                 days = days_to_cron(entry.get("days"))
-                return BetweenWindow(start, end, days)
+                return self._excepting(entry, line, BetweenWindow(start, end, days), tz)
             if kind == "always":
                 if entry["always"] is not True:
                     self.error(line_of(entry, "always"), "always must be true (remove the window to lift it)")
@@ -389,6 +391,24 @@ class _Checker:
             key = _offending_key(entry, exc)
             self.error(line_of(entry, key) if key else line, str(exc))
             return None
+
+    def _excepting(
+        self, entry: CommentedMap, line: int | None, window: CronWindow | BetweenWindow, tz: tzinfo
+    ) -> Window | None:
+        """The window with its ``except:`` days, if it has any (see :mod:`.exceptions`)."""
+        if "except" not in entry:
+            return window
+        skip = read_exceptions(self, entry)
+        if skip is None:
+            return None
+        excepted = replace(window, skip=skip)
+        if self.now is not None and window.occurrences(self.now, self.now + timedelta(days=366), tz):
+            if not excepted.occurrences(self.now, self.now + timedelta(days=366), tz):
+                self.warn(
+                    line_of(entry, "except") or line,
+                    "except: skips every occurrence in the coming year, so the window never applies",
+                )
+        return excepted
 
     def _duration(self, entry: CommentedMap) -> timedelta:
         try:

@@ -18,6 +18,7 @@ from typing import Iterator, Union
 from croniter import CroniterError, croniter
 
 from ..errors import HorizonError, WindowError, brief
+from .exceptions import Exceptions
 from .timeparse import UTC, format_duration, localize
 
 Interval = tuple[datetime, datetime]
@@ -215,18 +216,31 @@ def _cron_starts(expr: str, after: datetime, before: datetime, tz: tzinfo) -> It
         yield start
 
 
+def _without_skipped(found: list[Interval], skip: Exceptions | None, tz: tzinfo) -> list[Interval]:
+    """The occurrences that do not start on a day ``skip`` excepts (the day in ``tz``)."""
+    if skip is None:
+        return found
+    return [(s, e) for s, e in found if not skip.skips(s.astimezone(tz).date())]
+
+
+def _skip_words(skip: Exceptions | None) -> str:
+    return f", {skip.describe()}" if skip is not None else ""
+
+
 @dataclass(frozen=True)
 class CronWindow:
     """Recurring: starts at each cron instant and lasts ``duration`` (elapsed time)."""
 
     cron: str
     duration: timedelta
+    skip: Exceptions | None = None  # the days it does not start on (``except:``)
 
     def occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
-        return [(s, s + self.duration) for s in _cron_starts(self.cron, t0 - self.duration, t1, tz)]
+        found = [(s, s + self.duration) for s in _cron_starts(self.cron, t0 - self.duration, t1, tz)]
+        return _without_skipped(found, self.skip, tz)
 
     def describe(self, tz: tzinfo) -> str:
-        return f"cron {self.cron} for {format_duration(self.duration)}"
+        return f"cron {self.cron} for {format_duration(self.duration)}" + _skip_words(self.skip)
 
 
 @dataclass(frozen=True)
@@ -236,6 +250,7 @@ class BetweenWindow:
     start: time
     end: time
     days: str = "*"
+    skip: Exceptions | None = None  # the days it does not start on (``except:``)
 
     @property
     def crosses_midnight(self) -> bool:
@@ -263,11 +278,11 @@ class BetweenWindow:
             end = self._end_for(s, tz)
             if end is not None and end > t0:
                 out.append((s, end))
-        return out
+        return _without_skipped(out, self.skip, tz)
 
     def describe(self, tz: tzinfo) -> str:
         days = DAY_NAMES.get(self.days, self.days)
-        return f"{self.start:%H:%M}-{self.end:%H:%M} {days}"
+        return f"{self.start:%H:%M}-{self.end:%H:%M} {days}" + _skip_words(self.skip)
 
 
 @dataclass(frozen=True)

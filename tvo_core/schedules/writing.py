@@ -49,6 +49,17 @@ def window_to_yaml(window: Window, tz: tzinfo) -> CommentedMap:
         out["duration"] = format_duration(window.end - window.start)
     else:
         out["always"] = True
+    skip = getattr(window, "skip", None)
+    if skip is not None:
+        written = CommentedMap()
+        for key, value in skip.as_yaml().items():
+            if isinstance(value, list):
+                seq = CommentedSeq(value)
+                seq.fa.set_flow_style()
+                written[key] = seq
+            else:
+                written[key] = value
+        out["except"] = written
     return out
 
 

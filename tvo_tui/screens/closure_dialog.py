@@ -278,6 +278,9 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         original = self.windows[self.index]
         if original is not None and window_fields(original, self.now) == self.values:
             return original  # untouched fields: keep the window exactly as it was (a one-off's start, say)
+        skip = getattr(original, "skip", None)
+        if skip is not None and hasattr(window, "skip"):
+            return replace(window, skip=skip)  # the dialog has no fields for except: it keeps the file's
         return window
 
     def _all_windows(self, current: Window) -> tuple[Window, ...]:
