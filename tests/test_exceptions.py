@@ -97,3 +97,40 @@ def test_an_exception_is_written_back_as_it_reads():
     schedule, _, problems = _check(indented)
     assert not [p for p in problems if p.severity == "error"], (indented, problems)
     assert schedule.closures[0].windows[0] == window
+
+
+def test_the_ics_export_read_back_by_icalendar_gives_the_timelines_instants(tmp_path, capsys):
+    """Each event is one time a closure applies: read back with icalendar, the events' instants
+    are the closures' occurrences that ``tvo timeline --json`` reports, DST and exceptions included."""
+    import json
+
+    from icalendar import Calendar
+
+    from tvo_core.cli.main import main
+
+    (tmp_path / "s.yaml").write_text(
+        "version: 1\ntimezone: Europe/Berlin\nclosures:\n"
+        '  - id: cleaning\n    rect: [1, 1, 5, 5]\n    windows:\n      - between: "06:00-07:00"\n        days: weekdays\n'
+        "        except:\n          dates: [2027-03-29]\n"
+        '  - id: night\n    label: Night works\n    rect: [9, 9, 12, 12]\n    windows:\n      - cron: "0 22 * * 5"\n        duration: 5h\n'
+    )
+    span = ["--from", "2027-03-22T00:00", "--to", "2027-04-05T00:00"]  # across the spring change
+    assert main(["timeline", str(tmp_path / "s.yaml"), *span, "--format", "ics", "-o", str(tmp_path / "c.ics")]) == 0
+    capsys.readouterr()
+    assert main(["timeline", str(tmp_path / "s.yaml"), *span, "--json"]) == 0
+    intervals = json.loads(capsys.readouterr().out)["intervals"]
+    expected = set()
+    for closure in ("cleaning", "night"):  # each closure's runs of intervals, from the timeline
+        run = None
+        for iv in intervals:
+            if closure in iv["active"]:
+                run = (run[0] if run else iv["start"], iv["end"])
+            elif run:
+                expected.add((closure, datetime.fromisoformat(run[0]), datetime.fromisoformat(run[1])))
+                run = None
+        if run:
+            expected.add((closure, datetime.fromisoformat(run[0]), datetime.fromisoformat(run[1])))
+    calendar = Calendar.from_ical((tmp_path / "c.ics").read_bytes())
+    got = {(str(e["uid"]).split("-2027")[0], e.decoded("dtstart"), e.decoded("dtend")) for e in calendar.walk("VEVENT")}
+    assert got == expected and len(got) == 9 + 2  # 10 weekdays less the excepted Monday, two Friday nights
+    assert all(str(e["summary"]).startswith("Closed to robots") for e in calendar.walk("VEVENT"))
