@@ -134,3 +134,13 @@ def test_the_ics_export_read_back_by_icalendar_gives_the_timelines_instants(tmp_
     got = {(str(e["uid"]).split("-2027")[0], e.decoded("dtstart"), e.decoded("dtend")) for e in calendar.walk("VEVENT")}
     assert got == expected and len(got) == 9 + 2  # 10 weekdays less the excepted Monday, two Friday nights
     assert all(str(e["summary"]).startswith("Closed to robots") for e in calendar.walk("VEVENT"))
+
+
+def test_a_minutely_cron_with_an_exception_checks_without_walking_a_year_of_starts():
+    """The all-excepted warning asks for the next occurrence, not the year's: a minutely cron
+    (525,600 starts a year, past the limit a question may walk) with a day off is fine."""
+    schedule, _, problems = _check(
+        '      - cron: "* * * * *"\n        duration: 1m\n        except:\n          dates: [2026-12-25]\n',
+        now=datetime(2026, 12, 1, tzinfo=ZoneInfo("UTC")),
+    )
+    assert [p.message for p in problems] == [] and schedule is not None

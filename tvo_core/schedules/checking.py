@@ -16,7 +16,7 @@ from typing import Any
 
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
 
-from ..errors import Problem, ReadError, ScheduleError, TimeFormatError, WindowError, brief
+from ..errors import HorizonError, Problem, ReadError, ScheduleError, TimeFormatError, WindowError, brief
 from ..maps.geometry import Rect
 from ..maps.grid import OccupancyGrid
 from ..maps.nav2_rules import RELEASES, RULES, Rules
@@ -37,6 +37,7 @@ from .windows import (
     Window,
     check_cron,
     days_to_cron,
+    next_occurrences,
 )
 
 TOP_KEYS = {"version", "timezone", "map", "nav2", "closures", "places", "crowds", "site", "notes"}
@@ -402,12 +403,11 @@ class _Checker:
         if skip is None:
             return None
         excepted = replace(window, skip=skip)
-        if self.now is not None and window.occurrences(self.now, self.now + timedelta(days=366), tz):
-            if not excepted.occurrences(self.now, self.now + timedelta(days=366), tz):
-                self.warn(
-                    line_of(entry, "except") or line,
-                    "except: skips every occurrence in the coming year, so the window never applies",
-                )
+        if self.now is not None and _never_in_a_year(window, excepted, self.now, tz):
+            self.warn(
+                line_of(entry, "except") or line,
+                "except: skips every occurrence in the coming year, so the window never applies",
+            )
         return excepted
 
     def _duration(self, entry: CommentedMap) -> timedelta:
@@ -456,6 +456,21 @@ def _did_you_mean(key: Any, known: set[str]) -> str:
         return ""
     close = difflib.get_close_matches(key.lower(), sorted(known), n=1, cutoff=0.6)
     return f": did you mean {close[0]!r}?" if close else ""
+
+
+def _never_in_a_year(window: Window, excepted: Window, now: datetime, tz: tzinfo) -> bool:
+    """Whether ``window`` starts in the coming year but ``excepted`` (it with its ``except:``)
+    never does: asked for the next occurrence only (a minutely cron's year is 525,600 starts,
+    past what a question may walk); a question that would walk too far is no warning."""
+    year = now + timedelta(days=366)
+    try:
+        kept = next_occurrences(excepted, now, tz, count=1)
+        if kept and kept[0][0] < year:
+            return False
+        plain = next_occurrences(window, now, tz, count=1)
+    except HorizonError:
+        return False
+    return bool(plain) and plain[0][0] < year
 
 
 def _is_int_list(value: Any, n: int) -> bool:
