@@ -27,7 +27,7 @@ from ..robot.simulate import Mission
 from ..schedules.closure import Closure
 from ..schedules.crowd import Crowd
 from .trip import RATE_HZ, TripRecord, drive_among
-from .walkers import Walkers, WalkingSite, arrivals
+from .walkers import Walkers, WalkingSite, arrivals, centre
 
 METRICS = (
     "trip_s",
@@ -84,7 +84,7 @@ def _prepare(setup: Setup) -> dict[str, Any]:
     longest = 0.0
     for crowd in setup.crowds:
         for origin, goal in crowd.directions():
-            cx, cy = (origin[0] + origin[-2]) / 2, (origin[1] + origin[-1]) / 2
+            cx, cy = centre(origin)
             walk = float(site.remaining_m(goal, np.array([[cx * site.res, cy * site.res]]))[0])
             if math.isfinite(walk):
                 longest = max(longest, walk / max(0.5, crowd.speed_mps[0] - crowd.speed_mps[1]))
@@ -212,13 +212,13 @@ def summary(pairs: Sequence[Pair], seed: int = 0) -> dict[str, Any]:
     for variant in VARIANTS:
         rows = [p.runs[variant] for p in pairs]
         column = {m: np.array([r[m] for r in rows]) for m in METRICS}
-        out = {f"{m}": float(np.mean(column[m])) for m in METRICS if m not in ("trip_s", "min_gap_m", "contacts")}
+        out = {m: float(np.mean(column[m])) for m in METRICS if m not in ("trip_s", "min_gap_m", "contacts")}
         out["trip_s_mean"] = float(np.mean(column["trip_s"]))
         out["trip_s_p95"] = float(np.percentile(column["trip_s"], 95))
         out["min_gap_m"] = float(np.min(column["min_gap_m"]))
         out["contacts"] = float(np.sum(column["contacts"]))
         out["arrived"] = float(sum(r["arrived"] for r in rows))
-        variants[variant] = {k: _rounded(v) for k, v in sorted(out.items())}
+        variants[variant] = {k: rounded(v) for k, v in sorted(out.items())}
     differences = {}
     for metric in METRICS:
         d = np.array([p.runs["with"][metric] - p.runs["without"][metric] for p in pairs])
@@ -226,7 +226,7 @@ def summary(pairs: Sequence[Pair], seed: int = 0) -> dict[str, Any]:
         name = "trip_s_mean" if metric == "trip_s" else metric
         mean = float(np.mean(d)) if len(d) else math.nan
         lo, hi = confidence_interval(d, seed)
-        differences[name] = {"mean": _rounded(mean), "ci95": [_rounded(lo), _rounded(hi)]}
+        differences[name] = {"mean": rounded(mean), "ci95": [rounded(lo), rounded(hi)]}
     return {"variants": variants, "differences": differences}
 
 
@@ -249,5 +249,7 @@ def confidence_interval(values: np.ndarray, seed: int = 0) -> tuple[float, float
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
-def _rounded(value: float) -> float | None:
+def rounded(value: float) -> float | None:
+    """Three decimals; None for what is not a finite number (a gap to nobody)."""
+    """Three decimals; None for what is not a finite number (a gap to nobody)."""
     return None if not math.isfinite(value) else round(value, 3)

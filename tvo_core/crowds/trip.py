@@ -254,13 +254,3 @@ def drive_among(
     record.trip_s = t
     record.people_within_1_2m, record.people_within_0_5m, record.contacts = len(near), len(close), len(touching)
     return record
-
-
-def walk_alone(people: Walkers, warmup_s: float, for_s: float) -> None:
-    """The same people with no robot: the reference their delay is measured against."""
-    dt = 1.0 / RATE_HZ
-    t = 0.0
-    steps = int(round((warmup_s + for_s) / dt))
-    for _ in range(steps):
-        people.step(t, dt)
-        t += dt

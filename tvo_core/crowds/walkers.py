@@ -77,7 +77,7 @@ def _params() -> np.ndarray:
     )
 
 
-def _centre(end: End) -> tuple[float, float]:
+def centre(end: End) -> tuple[float, float]:
     if len(end) == 2:
         return end[0] + 0.5, end[1] + 0.5
     x1, y1, x2, y2 = end
@@ -123,7 +123,7 @@ class WalkingSite:
             x1, y1, x2, y2 = end
             inside = (xs >= x1) & (xs < x2) & (ys >= y1) & (ys < y2)
         else:
-            cx, cy = _centre(end)
+            cx, cy = centre(end)
             inside = np.hypot(xs + 0.5 - cx, ys + 0.5 - cy) * self.res <= ARRIVED_M
         inside &= ~blocked
         if not inside.any():
@@ -139,7 +139,7 @@ class WalkingSite:
 
     def _source(self, end: End, blocked: np.ndarray) -> tuple[int, int]:
         """The free cell nearest the end's centre (people head there)."""
-        cx, cy = _centre(end)
+        cx, cy = centre(end)
         free = ~blocked
         x0, y0 = int(cx), int(cy)
         h, w = blocked.shape
@@ -165,7 +165,7 @@ class WalkingSite:
         """A starting spot at ``end`` (metres), on a cell people may walk: uniform in an area, or
         within SPREAD_M of a point. Draws the same number of values whatever it finds."""
         tries = rng.random((16, 2))
-        cx, cy = _centre(end)
+        cx, cy = centre(end)
         for u, v in tries:
             if len(end) == 4:
                 x1, y1, x2, y2 = end
@@ -177,14 +177,6 @@ class WalkingSite:
             if 0 <= iy < self.walls.shape[0] and 0 <= ix < self.walls.shape[1] and not self.walls[iy, ix]:
                 return px * self.res, py * self.res
         return cx * self.res, cy * self.res
-
-    def arrived(self, end: End, xy_m: np.ndarray) -> np.ndarray:
-        px, py = xy_m[:, 0] / self.res, xy_m[:, 1] / self.res
-        if len(end) == 4:
-            x1, y1, x2, y2 = end
-            return np.asarray((px >= x1) & (px < x2) & (py >= y1) & (py < y2))
-        cx, cy = _centre(end)
-        return np.asarray(np.hypot(px - cx, py - cy) * self.res <= ARRIVED_M)
 
 
 def _everywhere(field: np.ndarray) -> np.ndarray:
@@ -209,7 +201,7 @@ def _directions(f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _goal_box(end: End) -> tuple[float, ...]:
-    cx, cy = _centre(end)
+    cx, cy = centre(end)
     if len(end) == 4:
         return (*(float(v) for v in end), cx, cy, 1.0)
     return (0.0, 0.0, 0.0, 0.0, cx, cy, 0.0)

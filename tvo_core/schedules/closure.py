@@ -8,7 +8,7 @@ from datetime import datetime, timedelta, tzinfo
 from ..errors import HorizonError
 from ..maps.polygon import Shape
 from .timeparse import UTC
-from .windows import Interval, Window, merge_intervals
+from .windows import Interval, Window, applies_at, merge_intervals
 
 
 @dataclass(frozen=True)
@@ -58,6 +58,4 @@ class Closure:
     def active_at(self, at: datetime, tz: tzinfo) -> bool:
         if not self.enabled:
             return False
-        at = at.astimezone(UTC)
-        tiny = at + timedelta(microseconds=1)
-        return any(s <= at < e for w in self.windows for s, e in w.occurrences(at, tiny, tz))
+        return applies_at(self.windows, at, tz)

@@ -8,10 +8,10 @@ robots, not a wall.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from datetime import UTC, datetime, timedelta, tzinfo
+from dataclasses import dataclass, replace
+from datetime import datetime, tzinfo
 
-from .windows import Window
+from .windows import Window, applies_at
 
 #: Weidmann's (1993) free walking speed of pedestrians: mean and standard deviation, m/s.
 WALKING_SPEED_MPS = (1.34, 0.26)
@@ -40,14 +40,10 @@ class Crowd:
     end_names: tuple[str, str] = ("", "")
 
     def active_at(self, at: datetime, tz: tzinfo) -> bool:
-        at = at.astimezone(UTC)
-        tiny = at + timedelta(microseconds=1)
-        return any(s <= at < e for w in self.windows for s, e in w.occurrences(at, tiny, tz))
+        return applies_at(self.windows, at, tz)
 
     def scaled(self, factor: float) -> Crowd:
         """The same crowd with ``factor`` times as many people (for a sweep over rates)."""
-        from dataclasses import replace
-
         return replace(self, rate_per_min=self.rate_per_min * factor)
 
     def directions(self) -> tuple[tuple[End, End], ...]:

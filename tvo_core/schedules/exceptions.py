@@ -31,7 +31,7 @@ _RANGE = re.compile(r"^\s*(\d{4}-\d{2}-\d{2})\s*\.\.\s*(\d{4}-\d{2}-\d{2})\s*$")
 @dataclass(frozen=True)
 class Exceptions:
     """Days skipped: single ``dates``, inclusive ``ranges`` and the ``holidays`` of regions given
-    as codes ("JP", "DE-BY"). ``spelled`` keeps the file's own words, for writing it back."""
+    as codes ("JP", "DE-BY")."""
 
     dates: frozenset[date] = frozenset()
     ranges: tuple[tuple[date, date], ...] = ()
@@ -83,11 +83,10 @@ def region(code: object) -> str:
     """A region code as ``holidays`` knows it ("JP", "DE-BY"), else TimeFormatError saying why."""
     import holidays
 
-    if not isinstance(code, str) or not _CODE.match(code.strip().upper()):
-        raise TimeFormatError(f"holidays {brief(code)} must be a country code like JP, or with a region like DE-BY")
-    text = code.strip().upper()
+    text = code.strip().upper() if isinstance(code, str) else ""
     match = _CODE.match(text)
-    assert match is not None
+    if match is None:
+        raise TimeFormatError(f"holidays {brief(code)} must be a country code like JP, or with a region like DE-BY")
     country, subdivision = match.group(1), match.group(2)
     supported = holidays.list_supported_countries()
     if country not in supported:

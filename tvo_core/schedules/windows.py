@@ -317,6 +317,13 @@ class AlwaysWindow:
 Window = Union[CronWindow, BetweenWindow, OneOffWindow, AlwaysWindow]
 
 
+def applies_at(windows: tuple[Window, ...], at: datetime, tz: tzinfo) -> bool:
+    """Whether one of ``windows`` holds at the instant ``at``."""
+    at = at.astimezone(UTC)
+    tiny = at + timedelta(microseconds=1)
+    return any(s <= at < e for w in windows for s, e in w.occurrences(at, tiny, tz))
+
+
 def merge_intervals(intervals: list[Interval]) -> list[Interval]:
     """Union of intervals, sorted, in UTC; touching intervals join."""
     out: list[Interval] = []

@@ -210,9 +210,9 @@ def _sweep(
 
 def _row(run: dict[str, float]) -> dict[str, float | bool | None]:
     """One trip's figures for the JSON: rounded, the smallest gap None when it met nobody."""
-    out: dict[str, float | bool | None] = {
-        k: (round(v, 3) if isinstance(v, float) and v == v and abs(v) != float("inf") else None) for k, v in run.items()
-    }
+    from ...crowds.experiment import rounded
+
+    out: dict[str, float | bool | None] = {k: rounded(v) for k, v in run.items()}
     out["arrived"] = bool(run["arrived"])
     return out
 
