@@ -51,13 +51,24 @@ def record_notifications(app: TvoApp) -> list[str]:
     return notified
 
 
-async def settle(pilot) -> None:
-    """Wait until planning workers have answered and the screen is repainted."""
-    await pilot.pause()
-    await pilot.app.workers.wait_for_complete()
-    await pilot.pause()
-    await pilot.app.workers.wait_for_complete()
-    await pilot.pause()
+async def settle(pilot, rounds: int = 200) -> None:
+    """Wait until nothing is left to do: no worker running, none that an answer starts (the
+    console's first route starts the day's forecast, one worker after another), no callback
+    waiting for the next repaint (the console starts planning after its first frame), twice in a
+    row. A fixed number of waits left the last of them undone on a busy machine."""
+    quiet = 0
+    for _ in range(rounds):
+        await pilot.pause()
+        app = pilot.app
+        # Screen._callbacks: what call_after_refresh queued for after the next repaint.
+        if app.workers or any(screen._callbacks for screen in app.screen_stack):
+            quiet = 0
+            await app.workers.wait_for_complete()
+        else:
+            quiet += 1
+            if quiet == 2:
+                return
+    raise AssertionError(f"still busy after {rounds} rounds: {list(pilot.app.workers)}")
 
 
 async def until(pilot, condition, timeout: float = 120.0) -> None:

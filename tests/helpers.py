@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import gc
 import heapq
+import io
 import math
 import os
 import subprocess
@@ -68,6 +70,38 @@ def brute_dijkstra(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int,
 
 
 def run_tvo(*args: str, cwd: Path | None = None, stdin: str | None = None) -> subprocess.CompletedProcess:
+    """``tvo ARGS`` through the installed entry point's ``main``, in this process: its exit code,
+    output and errors as a process would give them. A fresh process costs a second of imports
+    (numpy, numba) and most of the CLI tests' time; what is about the process itself (the
+    launcher, a closed pipe, signals, the service) uses :func:`run_tvo_process`."""
+    from tvo_tui.launcher import main
+
+    out, err = (io.TextIOWrapper(io.BytesIO(), encoding="utf-8", newline="") for _ in "oe")
+    saved = sys.stdin, sys.stdout, sys.stderr
+    here, collecting = os.getcwd(), gc.get_threshold()  # main tunes the collector for one-shot runs
+    sys.stdin, sys.stdout, sys.stderr = io.StringIO(stdin or ""), out, err
+    widthless = "COLUMNS" not in os.environ
+    os.environ.setdefault("COLUMNS", "80")  # argparse's width for a process writing to a pipe
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        try:
+            code = main(list(args))
+        except SystemExit as exc:  # argparse's errors and --help, as the process would exit
+            code = exc.code if isinstance(exc.code, int) else int(exc.code is not None)
+    finally:
+        sys.stdin, sys.stdout, sys.stderr = saved
+        os.chdir(here)
+        if widthless:
+            os.environ.pop("COLUMNS", None)
+        gc.set_threshold(*collecting)
+    out.flush()
+    err.flush()
+    text = [stream.buffer.getvalue().decode() for stream in (out, err)]  # type: ignore[attr-defined]
+    return subprocess.CompletedProcess(["tvo", *args], code, *text)
+
+
+def run_tvo_process(*args: str, cwd: Path | None = None, stdin: str | None = None) -> subprocess.CompletedProcess:
     """Run the installed entry point in a subprocess, as a user would."""
     return subprocess.run(
         [sys.executable, "-m", "tvo_tui.launcher", *args],

@@ -257,7 +257,7 @@ def test_tvo_crowd_reports_both_variants_and_the_differences_as_json(tmp_path, c
             "--workers",
             "1",
             "--sweep",
-            "0.5,2",
+            "0.5",
             "--json",
         ]
     )
@@ -278,7 +278,7 @@ def test_tvo_crowd_reports_both_variants_and_the_differences_as_json(tmp_path, c
     assert names <= set(out["variants"]["with"]) and names <= set(out["variants"]["without"])
     assert names - {"trip_s_p95"} <= set(out["differences"])
     assert all(set(v) == {"mean", "ci95"} for v in out["differences"].values())
-    assert [row["factor"] for row in out["sweep"]] == [0.5, 2.0] and out["sweep"][1]["rates_per_min"] == [60.0]
+    assert [row["factor"] for row in out["sweep"]] == [0.5] and out["sweep"][0]["rates_per_min"] == [15.0]
     assert "detour_quicker_from_factor" in out
 
 

@@ -393,3 +393,40 @@ async def test_the_console_says_a_box_cuts_off_a_room_and_asks_before_saving_it(
         await settle(pilot)
         timeline = screen.query_one(Timeline)
         assert timeline.cut_off and timeline.cut_off[0][2] == "E" and "cut off" in str(timeline.render())
+
+
+def test_the_bare_site_is_made_once_per_body_and_places_and_shared():
+    from tvo_core.planning.footprint import BodyGrid
+
+    grid = load_map(MAPS / "building.yaml")
+    body, other = BodyGrid(grid, 0.177), BodyGrid(grid, 0.177)
+    places = {"S": (499, 82), "G": (760, 1255)}
+    shared = SiteImpact.bare(body, places)
+    assert SiteImpact.bare(body, dict(places)) is shared, "equal places, the same body: the same site"
+    assert SiteImpact.bare(other, places) is not shared, "another body (another radius, or map) its own"
+    assert SiteImpact.bare(body, {"S": (499, 82)}) is not shared
+
+
+async def test_the_consoles_panels_and_lanes_work_the_bare_site_out_once(monkeypatch):
+    """The day's lanes, the drawing panel and each closure dialog's panel share one base (a field
+    per place): opening the dialog does not search the whole site again."""
+    from .console_helpers import demo_app, settle
+
+    made = []
+    for_body = SiteImpact.for_body.__func__
+
+    def counted(cls, body, places, closures, **kw):
+        made.append(tuple(closures))
+        return for_body(cls, body, places, closures, **kw)
+
+    monkeypatch.setattr(SiteImpact, "for_body", classmethod(counted))
+    app = demo_app(12)
+    async with app.run_test(size=(120, 40)) as pilot:
+        await settle(pilot)
+        for _ in range(2):
+            await pilot.press("c", "e")  # the closure's dialog, with its impact panel
+            await settle(pilot)
+            assert app.screen.query_one("#dialog-impact").effects is not None
+            await pilot.press("escape")
+            await settle(pilot)
+    assert made == [()], "the site with nothing closed, once"

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from .helpers import ROOT, run_tvo
+from .helpers import ROOT, run_tvo, run_tvo_process
 
 COMMANDS = ("console", "map", "plan", "check", "timeline", "export", "simulate", "reproduce")
 
 
 def test_help_lists_every_command_and_the_consoles_options():
-    out = run_tvo("--help")
+    out = run_tvo_process("--help")  # the installed entry point, as a process
     assert out.returncode == 0
     for name in COMMANDS:
         assert f"    {name}" in out.stdout
@@ -19,7 +19,7 @@ def test_help_lists_every_command_and_the_consoles_options():
 def test_version():
     from tvo_core import __version__
 
-    out = run_tvo("--version")
+    out = run_tvo_process("--version")
     assert out.returncode == 0 and out.stdout.strip() == f"tvo {__version__}"
 
 

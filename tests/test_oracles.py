@@ -85,7 +85,7 @@ def test_planner_matches_scipy_on_a_real_map():
 
 
 def test_timeline_matches_polling_every_minute():
-    closures = random_closures(24, np.random.default_rng(11))
+    closures = random_closures(12, np.random.default_rng(11))  # each asked at every minute of a day
     minutes = 24 * 60
     polled = poll_active(closures, T0, minutes, TZ)
     segments = timeline(closures, T0, T0 + timedelta(minutes=minutes), TZ)

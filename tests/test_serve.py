@@ -383,6 +383,47 @@ def test_http_serves_read_only_json(tmp_path):
         assert bad.value.code == 400
 
 
+def test_http_serves_the_closures_as_a_calendar_to_subscribe_to(tmp_path):
+    """``/calendar.ics``: what ``tvo timeline --format ics`` writes, from the service's now; the
+    same events keep their tag (a calendar polling with If-None-Match hears "not modified"),
+    and an edit the service applies shows in the next answer."""
+    from icalendar import Calendar
+
+    with serving_http_at_noon(tmp_path) as (_, port, out):
+        base = f"http://127.0.0.1:{port}/calendar.ics"
+
+        def fetch(query: str = "?days=1", tag: str = "") -> tuple[int, dict, bytes]:
+            request = urllib.request.Request(base + query, headers={"If-None-Match": tag} if tag else {})
+            try:
+                with urllib.request.urlopen(request, timeout=30) as response:
+                    return response.status, dict(response.headers), response.read()
+            except urllib.error.HTTPError as exc:
+                return exc.code, dict(exc.headers), exc.read()
+
+        def events(body: bytes) -> list[tuple[str, str, str]]:
+            return [
+                (str(e["uid"]), e.decoded("dtstart").isoformat(), e.decoded("dtend").isoformat())
+                for e in Calendar.from_ical(body).walk("VEVENT")
+            ]
+
+        status, headers, body = fetch()
+        assert status == 200 and headers["Content-Type"] == "text/calendar; charset=utf-8"
+        assert events(body) == [
+            ("cafeteria-20261214T023000Z@tvo", "2026-12-14T02:30:00+00:00", "2026-12-14T04:30:00+00:00"),
+            ("cafeteria-20261215T023000Z@tvo", "2026-12-15T02:30:00+00:00", "2026-12-15T04:30:00+00:00"),
+        ], "from noon for a day: today's lunch (under way) and tomorrow's, as instants"
+        assert fetch(tag=headers["ETag"])[0] == 304
+        assert len(events(fetch("")[2])) == 32, "31 days by default: from today's lunch to the 31st day's"
+        assert fetch("?days=0")[0] == 400 and fetch("?days=lots")[0] == 400
+
+        schedule = tmp_path / "schedules" / "lunch.yaml"
+        crowds, closures = schedule.read_text().split("\nclosures:")
+        schedule.write_text(crowds + "\nclosures:" + closures.replace("11:30-13:30", "11:00-13:30"))
+        wait_for(lambda: fetch(tag=headers["ETag"])[0] == 200, what="the edit in the calendar")
+        edited = events(fetch()[2])
+        assert edited[1] == ("cafeteria-20261215T020000Z@tvo", "2026-12-15T02:00:00+00:00", "2026-12-15T04:30:00+00:00")
+
+
 def _reachable(url: str) -> bool:
     try:
         urllib.request.urlopen(url, timeout=1).close()

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import pytest
 from textual.widgets import Input
+from textual.widgets.input import Selection
 
 from .console_helpers import demo_app, settle
 
@@ -148,7 +149,9 @@ async def _save_prompt(pilot) -> None:
     await settle(pilot)
     await pilot.press("c", "x", "ctrl+s")
     await settle(pilot)
-    pilot.app.screen.query_one("#ask-input").value = "/srv/tvo/lunch.yaml"  # not this checkout's path
+    path = pilot.app.screen.query_one("#ask-input", Input)
+    path.value = "/srv/tvo/lunch.yaml"  # not this checkout's path (the default is the working folder's)
+    path.selection = Selection(0, len(path.value))  # as the default was: all of it, wherever the checkout is
     _no_blink(pilot.app)
     await pilot.pause()
 

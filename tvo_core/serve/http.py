@@ -1,11 +1,14 @@
-"""The service's read-only JSON over HTTP: ``/state``, ``/healthz``, ``/timeline``."""
+"""The service's read-only answers over HTTP: ``/state``, ``/healthz``, ``/timeline`` (JSON) and
+``/calendar.ics`` (the closures in force as an iCalendar feed, for staff calendars to subscribe to)."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import sys
 import threading
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from datetime import timedelta
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -13,12 +16,16 @@ from typing import Any
 from urllib.parse import parse_qs, urlparse
 
 from ..errors import UsageError
+from ..schedules.calendar_out import closures_calendar
 from ..schedules.timeline import timeline
 from ..schedules.timeparse import iso
 from .service import Service
 
 #: The longest ``/timeline?hours=`` answered: a month.
 MAX_TIMELINE_HOURS = 24 * 31
+#: The days ``/calendar.ics?days=`` spans by default (a calendar polls it daily or so), and at most.
+CALENDAR_DAYS = 31
+MAX_CALENDAR_DAYS = 366
 #: Requests answered at once; more wait in the listen backlog (``BACKLOG``) instead of each
 #: holding a thread of its own.
 HTTP_THREADS = 8
@@ -38,27 +45,40 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
     cache: dict[tuple[str, float, str], bytes] = {}
     cache_lock = threading.Lock()
 
-    def timeline_body(hours: float) -> bytes:
-        """The timeline from now for ``hours``, worked out once per schedule version and minute."""
-        loaded = service.loaded
-        tz, start = loaded.schedule.tz, service.clock.now().replace(second=0, microsecond=0)
-        key = (loaded.sha256, hours, start.isoformat())
+    def remembered(key: tuple[str, float, str], make: Callable[[], bytes]) -> bytes:
+        """``make()``, worked out once per key (schedule version, span, minute asked in)."""
         with cache_lock:
             found = cache.get(key)
         if found is None:
-            segments = timeline(loaded.schedule.closures, start, start + timedelta(hours=hours), tz)
-            found = body_of(
-                {
-                    "intervals": [
-                        {"start": iso(s.start, tz), "end": iso(s.end, tz), "active": list(s.active)} for s in segments
-                    ]
-                }
-            )
+            found = make()
             with cache_lock:
                 if len(cache) >= TIMELINE_CACHE:
                     cache.clear()
                 cache[key] = found
         return found
+
+    def calendar_body(days: float) -> bytes:
+        """The closures as they apply from now for ``days``, as an iCalendar file (its UIDs stay
+        from one answer to the next, so a subscribed calendar updates rather than doubles)."""
+        loaded = service.loaded
+        tz, start = loaded.schedule.tz, service.clock.now().replace(second=0, microsecond=0)
+        name = str(service.options.schedule)
+        return remembered(
+            ("ics:" + loaded.sha256, days, start.isoformat()),
+            lambda: closures_calendar(loaded.schedule.closures, start, start + timedelta(days=days), tz, name, start),
+        )
+
+    def timeline_body(hours: float) -> bytes:
+        """The timeline from now for ``hours``, worked out once per schedule version and minute."""
+        loaded = service.loaded
+        tz, start = loaded.schedule.tz, service.clock.now().replace(second=0, microsecond=0)
+
+        def make() -> bytes:
+            segments = timeline(loaded.schedule.closures, start, start + timedelta(hours=hours), tz)
+            intervals = [{"start": iso(s.start, tz), "end": iso(s.end, tz), "active": list(s.active)} for s in segments]
+            return body_of({"intervals": intervals})
+
+        return remembered((loaded.sha256, hours, start.isoformat()), make)
 
     class Handler(BaseHTTPRequestHandler):
         timeout = CLIENT_TIMEOUT_S
@@ -70,11 +90,13 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
         def _send(self, status: int, payload: Any) -> None:
             self._send_body(status, body_of(payload))
 
-        def _send_body(self, status: int, body: bytes) -> None:
+        def _send_body(self, status: int, body: bytes, kind: str = "application/json", tag: str = "") -> None:
             try:
                 self.send_response(status)
-                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Type", kind)
                 self.send_header("Content-Length", str(len(body)))
+                if tag:
+                    self.send_header("ETag", tag)
                 self.end_headers()
                 self.wfile.write(body)
                 self.wfile.flush()
@@ -90,8 +112,28 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
                 self._send(200 if ok else 503, {"ok": ok, "why": why, "error": service.state()["error"]})
             elif url.path == "/timeline":
                 self._timeline(parse_qs(url.query))
+            elif url.path == "/calendar.ics":
+                self._calendar(parse_qs(url.query))
             else:
-                self._send(404, {"error": "not found: try /state, /healthz or /timeline?hours=24"})
+                self._send(404, {"error": "not found: try /state, /healthz, /timeline?hours=24 or /calendar.ics"})
+
+        def _calendar(self, query: dict[str, list[str]]) -> None:
+            try:
+                days = float(query.get("days", [str(CALENDAR_DAYS)])[0])
+            except ValueError:
+                days = math.nan
+            if not (0 < days <= MAX_CALENDAR_DAYS):
+                self._send(400, {"error": f"days must be a number above 0 and at most {MAX_CALENDAR_DAYS}"})
+                return
+            body = calendar_body(days)
+            # The same events give the same tag: a calendar polling with If-None-Match is told
+            # "not modified" until a closure, a window or the span's end changes what it holds.
+            events = body.split(b"BEGIN:VEVENT", 1)[-1] if b"BEGIN:VEVENT" in body else b""
+            tag = '"' + hashlib.sha256(_without_stamps(events)).hexdigest()[:32] + '"'
+            if tag in (self.headers.get("If-None-Match") or ""):
+                self._send_body(304, b"", "text/calendar; charset=utf-8", tag)
+                return
+            self._send_body(200, body, "text/calendar; charset=utf-8", tag)
 
         def _timeline(self, query: dict[str, list[str]]) -> None:
             try:
@@ -131,3 +173,8 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
         raise UsageError(f"--http {address[0]}:{address[1]}: cannot listen: {exc.strerror or exc}") from None
     threading.Thread(target=server.serve_forever, name="tvo-http", daemon=True).start()
     return server
+
+
+def _without_stamps(ics: bytes) -> bytes:
+    """The calendar less its DTSTAMP lines (the time it was made, which changes every minute)."""
+    return b"\n".join(line for line in ics.splitlines() if not line.startswith(b"DTSTAMP"))

@@ -78,15 +78,16 @@ class DayForecaster(Widget):
         from tvo_core.planning.impact import SiteImpact
         from tvo_core.schedules.timeline import timeline
 
-        # Kept while the schedule, places and body stay: the day shown moves on the hour, and
-        # the sets it meets again are answered from what this impact remembers.
+        # The site with nothing closed (each pair's route, the regions) is worked out once for
+        # the body and places and shared with the impact panels (SiteImpact.bare). The impact
+        # is kept while the schedule stays: the day shown moves on the hour, and the sets it
+        # meets again are answered from what it remembers.
         same = (key[0], body)
         if self._impact is None or self._impact[0] != same:
             try:
-                impact = SiteImpact.for_body(body, places, closures)
+                self._impact = (same, SiteImpact.bare(body, places).with_closures(closures))
             except CapError:  # too many places to weigh: the lanes show no shut-in spans (the panel says why)
                 return
-            self._impact = (same, impact)
         impact = self._impact[1]
         span = (end - start).total_seconds()
         spans = []

@@ -46,7 +46,6 @@ class ImpactPanel(Widget):
         windows yet), so its effects are said without times."""
         super().__init__(**kwargs)  # type: ignore[arg-type]
         self._key: Hashable = None
-        self._bare: tuple[Hashable, SiteImpact] | None = None  # the site, nothing closed (see _work)
         self.now = now
 
     def request(self, key: Hashable, site: Site | None, candidate: Closure | None) -> None:
@@ -64,12 +63,9 @@ class ImpactPanel(Widget):
         body = site.body
         try:
             # The site with nothing closed is worked out once for the body and places; each
-            # candidate (a box moved by a square, a window changed) shares it.
-            same = (body, tuple(site.places.items()))
-            bare = self._bare
-            if bare is None or bare[0] != same:
-                bare = self._bare = (same, SiteImpact.for_body(body, site.places, ()))
-            impact = bare[1].with_closures((*others, candidate))
+            # candidate (a box moved by a square, a window changed) shares it, as the day's
+            # lanes and the other panels do.
+            impact = SiteImpact.bare(body, site.places).with_closures((*others, candidate))
         except CapError as exc:  # too many places to weigh every pair: say so, weigh nothing
             self.app.call_from_thread(self.notify, str(exc), title="Impact not weighed", severity="warning")
             self.post_message(self.Ready(key, ()))

@@ -33,6 +33,7 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from datetime import datetime, tzinfo
 from itertools import combinations
+from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -52,6 +53,7 @@ LABEL_AHEAD = 1  # sets labelled ahead of the one worked out (each is 4 bytes a 
 #: its shortest route, so 500 places (124,750 pairs) took minutes and gigabytes.
 MAX_PAIRS = 5_000
 Pair = tuple[str, str]
+BARE_KEPT = 4  # bare sites kept per body: the places as they were a few edits ago
 
 
 class SiteImpact:
@@ -91,7 +93,7 @@ class SiteImpact:
         self._base_labels, _ = regions.labels_of(~base)
         self._base: dict[Pair, float] | None = None
         self._base_routes = (np.zeros(0, np.int64), np.zeros(0, np.int64))  # cells, their pair (see _prepare)
-        self._preparing = threading.Lock()  # the base, worked out by one thread
+        self._shared = _Base()  # the base once worked out, by whichever copy first needs it
         # A pair's answer with the closures of its relevant set (sorted ids) closed; () is the base.
         self._known: dict[tuple[tuple[str, ...], Pair], Answer] = {}
         self._forget_closures()
@@ -123,12 +125,28 @@ class SiteImpact:
             min_area_cells = square_metre_cells(body.grid.resolution)
         return cls(body.base(), places, closures, grow=body.radius_cells, pairs=pairs, min_area_cells=min_area_cells)
 
+    @classmethod
+    def bare(cls, body: BodyGrid, places: dict[str, Point]) -> SiteImpact:
+        """The site with nothing closed, made once for ``body`` and ``places`` and shared by all
+        who ask (the console's impact panels and its day's lanes): its base is a field per
+        place, the costly part, and each :meth:`with_closures` copy shares it. Kept as long as
+        the body is, as ``BodyGrid.base`` is: both only ever say the same of the same inputs."""
+        key = tuple(places.items())
+        with _BARE_LOCK:
+            kept = _BARE.setdefault(body, {})
+            impact = kept.get(key)
+            if impact is None:
+                impact = kept[key] = cls.for_body(body, places, ())  # a CapError keeps nothing
+                while len(kept) > BARE_KEPT:
+                    kept.pop(next(iter(kept)))
+        return impact
+
     def with_closures(self, closures: Sequence[Closure]) -> SiteImpact:
         """The same site (map, body, places, pairs) with other closures: what was worked out
         with nothing closed (each pair's length and route, the regions) is shared, so a closure
         being drawn or edited costs only the searches its own sets need. Everything that names a
-        closure starts afresh: an edited closure keeps its id."""
-        self._prepare()
+        closure starts afresh: an edited closure keeps its id. The base is worked out when one
+        of them first needs it (the places shut in need none of it), then shared by all."""
         other = copy.copy(self)
         other.closures = {c.id: c for c in closures}
         other._forget_closures()
@@ -145,24 +163,31 @@ class SiteImpact:
     def _prepare(self) -> None:
         """Base lengths and one shortest route for every pair, nothing closed: fields from the
         places that cover the pairs, each stopping once its partners are settled."""
-        with self._preparing:  # one thread works the base out; one sharing it (with_closures) waits
-            if self._base is None:
-                self._prepare_base()
+        if self._base is not None:
+            return
+        shared = self._shared
+        with shared.lock:  # one thread (of any copy) works the base out; the others wait for it
+            if shared.lengths is None:
+                self._prepare_base(shared)
+        self._known.update(shared.known)
+        self._base, self._base_routes = shared.lengths, shared.routes
 
-    def _prepare_base(self) -> None:
+    def _prepare_base(self, shared: _Base) -> None:
         self._search([((), pair) for pair in self.pairs])
-        self._base = {}
+        lengths: dict[Pair, float] = {}
         owners, routes = [], []
         for i, (a, b) in enumerate(self.pairs):
             length, route = self._known[((), (a, b))]
-            self._base[(a, b)] = self._base[(b, a)] = length
+            lengths[(a, b)] = lengths[(b, a)] = length
             if np.isfinite(length):
                 owners.append(np.full(route.size, i, np.int64))
                 routes.append(route)
         # Every pair's one route with nothing closed, flat: a closure that misses a pair's route
         # (and its corners) leaves the pair's length alone, however many routes pass nearby.
         empty = np.zeros(0, np.int64)
-        self._base_routes = (np.concatenate([empty, *routes]), np.concatenate([empty, *owners]))
+        shared.routes = (np.concatenate([empty, *routes]), np.concatenate([empty, *owners]))
+        shared.known = {key: answer for key, answer in self._known.items() if not key[0]}
+        shared.lengths = lengths  # last: it says the rest is there
 
     # -- one active set ---------------------------------------------------------------------------
 
@@ -408,3 +433,18 @@ class SiteImpact:
         """The 4-connected regions of the free space with ``ids`` closed, and the parts split off."""
         labels = regions.labels_of(~self._closed(ids))[0]
         return Regions(labels, self._split_off(ids, labels))
+
+
+class _Base:
+    """What holds with nothing closed, shared by a site and its :meth:`SiteImpact.with_closures`
+    copies: each pair's length and route, worked out once, when first needed."""
+
+    def __init__(self) -> None:
+        self.lock = threading.Lock()
+        self.lengths: dict[Pair, float] | None = None
+        self.routes = (np.zeros(0, np.int64), np.zeros(0, np.int64))
+        self.known: dict[tuple[tuple[str, ...], Pair], Answer] = {}
+
+
+_BARE: WeakKeyDictionary[BodyGrid, dict[tuple[tuple[str, Point], ...], SiteImpact]] = WeakKeyDictionary()
+_BARE_LOCK = threading.Lock()
