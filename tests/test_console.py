@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from datetime import date
+
 import numpy as np
 import pytest
 
@@ -85,6 +87,43 @@ async def test_box_a_closure_attach_a_window_save_and_find_it_in_the_file(tmp_pa
     text = schedule.read_text()
     assert "# Students crowd the cafeteria passage" in text, "the operator's comments survive"
     assert 'between: "09:00-10:00"' in text and "days: weekdays" in text
+
+
+async def test_the_dialog_excepts_holidays_and_dates_and_the_preview_says_what_it_skips(tmp_path):
+    """The window's exceptions in one field: the preview lists the occurrences they skip, with
+    why; a region tvo does not know is refused with its name; saved, the file says ``except:``,
+    and the dialog opened again shows the field as saved."""
+    schedule = site_copy(tmp_path)
+    app = demo_app(9, schedule=schedule)  # Mon 14 Dec 2026 09:00, Tokyo
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        screen.go_to_closure("cafeteria")
+        await pilot.press("e")
+        await settle(pilot)
+        dialog = app.screen
+        assert isinstance(dialog, ClosureDialog) and dialog.query_one("#skip").display
+        dialog.query_one("#skip").value = "XX"
+        await pilot.pause()
+        assert "no public holidays are known for country XX" in str(dialog.query_one("#preview").render())
+        assert dialog.query_one("#ok").disabled
+        dialog.query_one("#skip").value = "JP, 2026-12-15"
+        await pilot.pause()
+        preview = str(dialog.query_one("#preview").render())
+        assert "Mon 14 Dec 11:30" in preview and "Wed 16 Dec 11:30" in preview
+        assert "skipped Tue 15 Dec 11:30: excepted" in preview
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        assert not isinstance(app.screen, ClosureDialog)
+        await pilot.press("ctrl+s")
+        await settle(pilot)
+        await pilot.press("e")
+        await settle(pilot)
+        assert app.screen.query_one("#skip").value == "JP, 2026-12-15"
+    window = load_schedule(schedule).closure("cafeteria").windows[0]
+    assert window.skip.holidays == ("JP",) and window.skip.why(date(2026, 12, 23)) == ""
+    assert window.skip.why(date(2027, 1, 1)) == "New Year's Day (JP)"
+    assert "except:" in schedule.read_text() and "holidays: JP" in schedule.read_text()
 
 
 async def test_undo_restores_a_deleted_closure():
@@ -215,18 +254,35 @@ async def test_start_goal_zoom_and_help():
         assert not isinstance(app.screen, HelpScreen)
 
 
-async def test_running_the_robot_moves_it_along_the_route():
+class _Wall:
+    """The console's wall clock (``time.monotonic`` in its tick), moved by the test alone."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def monotonic(self) -> float:
+        return self.t
+
+
+async def test_running_the_robot_moves_it_along_the_route(monkeypatch):
+    from tvo_tui.screens import clock_keys
+
+    wall = _Wall()
+    monkeypatch.setattr(clock_keys, "time", wall)  # elapsed time is the test's: a busy machine changes nothing
     app = demo_app(11)
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         screen = app.main_screen
-        screen.clock.speed = 20  # about 10 s of wall time to the goal: still driving at the end
+        screen.clock.speed = 20
         await pilot.press("space")
         await until(pilot, lambda: screen.robot_frame is not None)
         assert screen.clock.running
         start = (screen.robot_frame.x, screen.robot_frame.y)
-        await until(pilot, lambda: (screen.robot_frame.x, screen.robot_frame.y) != start)
-        await until(pilot, lambda: screen.robot_frame.distance_m > 1.0)
+        while screen.robot_frame.distance_m <= 1.0:  # a tenth of a second a tick: 2 s of the robot's time
+            wall.t += 0.1
+            screen._tick()
+            await pilot.pause()
+        assert (screen.robot_frame.x, screen.robot_frame.y) != start
         assert screen.clock.now > screen.robot_frame.at - __import__("datetime").timedelta(seconds=1)
         assert screen.driver.driving, "on its way: space pauses (once arrived, it would set off again)"
         await pilot.press("space")

@@ -3,6 +3,7 @@ in the schedule's zone, across years and DST; checked with lines; written back a
 
 from __future__ import annotations
 
+import re
 from datetime import date, datetime, time, timedelta
 from pathlib import Path
 from zoneinfo import ZoneInfo
@@ -144,3 +145,34 @@ def test_a_minutely_cron_with_an_exception_checks_without_walking_a_year_of_star
         now=datetime(2026, 12, 1, tzinfo=ZoneInfo("UTC")),
     )
     assert [p.message for p in problems] == [] and schedule is not None
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["JP", "DE-BY, US-CA", "2026-12-25", "JP, 2026-12-25, 2026-12-28..2027-01-03", "2027-01-01..2027-01-02"],
+)
+def test_the_dialogs_line_of_exceptions_reads_back_as_written(text):
+    from tvo_core.schedules.exceptions import exceptions_text, parse_exceptions
+
+    parsed = parse_exceptions(text)
+    assert parsed is not None and exceptions_text(parsed) == text
+    assert parse_exceptions(exceptions_text(parsed)) == parsed
+
+
+@pytest.mark.parametrize(
+    ("text", "said"),
+    [
+        ("XX", "no public holidays are known for country XX"),
+        ("JP, 2026-13-01", "'2026-13-01' is not a date"),
+        ("2027-01-03..2026-12-28", "ends before it starts"),
+        ("DE-ZZ", "DE has no region ZZ"),
+        ("2000-01-01..2020-01-01", "cover 7,306 days, more than 3,660 (ten years)"),
+    ],
+)
+def test_the_dialogs_line_of_exceptions_names_what_is_wrong(text, said):
+    from tvo_core.errors import TimeFormatError
+    from tvo_core.schedules.exceptions import parse_exceptions
+
+    with pytest.raises(TimeFormatError, match=re.escape(said)):
+        parse_exceptions(text)
+    assert parse_exceptions(" , ") is None

@@ -51,6 +51,16 @@ class Exceptions:
             return True
         return any(day in _holidays_of(code, day.year) for code in self.holidays)
 
+    def why(self, day: date) -> str:
+        """Why ``day`` is skipped, in words ("Christmas Day (DE-BY)", "excepted"); "" if it is not."""
+        for code in self.holidays:
+            name = _holiday_names(code, day.year).get(day)
+            if name:
+                return f"{name} ({code})"
+        if day in self._days:
+            return "excepted"
+        return ""
+
     def describe(self) -> str:
         parts = []
         if self.holidays:
@@ -72,11 +82,16 @@ class Exceptions:
 
 
 @functools.lru_cache(maxsize=256)
-def _holidays_of(code: str, year: int) -> frozenset[date]:
+def _holiday_names(code: str, year: int) -> dict[date, str]:
     import holidays
 
     country, _, subdivision = code.partition("-")
-    return frozenset(holidays.country_holidays(country, subdiv=subdivision or None, years=year).keys())
+    return dict(holidays.country_holidays(country, subdiv=subdivision or None, years=year).items())
+
+
+@functools.lru_cache(maxsize=256)
+def _holidays_of(code: str, year: int) -> frozenset[date]:
+    return frozenset(_holiday_names(code, year))
 
 
 def region(code: object) -> str:
@@ -114,3 +129,38 @@ def day_or_range(value: object) -> tuple[date, date]:
     if last < first:
         raise TimeFormatError(f"date range {brief(value)} ends before it starts")
     return first, last
+
+
+def parse_exceptions(text: str) -> Exceptions | None:
+    """Exceptions as an operator types them in one line, comma-separated: holiday regions, dates
+    and ranges ("JP, 2026-12-25, 2026-12-28..2027-01-03"); None for an empty line. Each item is
+    checked as the schedule's ``except:`` is (TimeFormatError names the item that is wrong)."""
+    codes: list[str] = []
+    dates: set[date] = set()
+    ranges: list[tuple[date, date]] = []
+    for item in (t.strip() for t in text.split(",")):
+        if not item:
+            continue
+        if item[:1].isdigit():
+            first, last = day_or_range(item)
+            if first == last:
+                dates.add(first)
+            else:
+                ranges.append((first, last))
+        else:
+            codes.append(region(item))
+    if not (codes or dates or ranges):
+        return None
+    total = len(dates) + sum((b - a).days + 1 for a, b in ranges)
+    if total > MAX_EXCEPTED_DAYS:
+        raise TimeFormatError(f"the dates cover {total:,} days, more than {MAX_EXCEPTED_DAYS:,} (ten years)")
+    return Exceptions(frozenset(dates), tuple(ranges), tuple(dict.fromkeys(codes)))
+
+
+def exceptions_text(skip: Exceptions | None) -> str:
+    """``skip`` as :func:`parse_exceptions` reads it back: regions, then dates, then ranges."""
+    if skip is None:
+        return ""
+    items = [*skip.holidays, *(d.isoformat() for d in sorted(skip.dates))]
+    items += [f"{a.isoformat()}..{b.isoformat()}" for a, b in skip.ranges]
+    return ", ".join(items)

@@ -17,6 +17,7 @@ from textual.widgets import Button, Input, Label, Select, Static
 from tvo_core.errors import TvoError
 from tvo_core.maps.polygon import Shape
 from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.exceptions import exceptions_text, parse_exceptions
 from tvo_core.schedules.timeparse import format_duration, parse_between, parse_duration
 from tvo_core.schedules.windows import (
     DAY_PRESETS,
@@ -47,14 +48,16 @@ KINDS = [
 #: The days a between window keeps for each preset; "days" takes them from its own field.
 PRESET_DAYS = DAY_PRESETS
 FIELDS = {
-    "daily": ("between",),
-    "weekdays": ("between",),
-    "weekends": ("between",),
-    "days": ("between", "days"),
+    "daily": ("between", "skip"),
+    "weekdays": ("between", "skip"),
+    "weekends": ("between", "skip"),
+    "days": ("between", "days", "skip"),
     "oneoff": ("minutes",),
     "always": (),
-    "cron": ("cron", "duration"),
+    "cron": ("cron", "duration", "skip"),
 }
+SKIPPED_SHOWN = 3  # skipped occurrences the preview lists
+TYPED = ("between", "days", "minutes", "cron", "duration", "skip")  # the fields typed in
 
 
 @dataclass(frozen=True)
@@ -85,6 +88,7 @@ def window_fields(window: Window | None, now: datetime) -> dict[str, str]:
         "minutes": "20",
         "cron": "30 11 * * 1-5",
         "duration": "2h",
+        "skip": exceptions_text(getattr(window, "skip", None)),
     }
     if isinstance(window, BetweenWindow):
         preset = next((kind for kind, days in PRESET_DAYS.items() if days == window.days), None)
@@ -104,9 +108,11 @@ def window_fields(window: Window | None, now: datetime) -> dict[str, str]:
 def build_window(values: dict[str, str], now: datetime) -> Window:
     """The window the fields describe; raises TvoError with what is wrong."""
     kind = values["kind"]
+    skip = parse_exceptions(values.get("skip", "")) if "skip" in FIELDS.get(kind, ()) else None
     if kind in FIELDS and "between" in FIELDS[kind]:
         start, end = parse_between(values["between"])
-        return BetweenWindow(start, end, days_to_cron(values["days"] if kind == "days" else PRESET_DAYS[kind]))
+        days = days_to_cron(values["days"] if kind == "days" else PRESET_DAYS[kind])
+        return BetweenWindow(start, end, days, skip=skip)
     if kind == "oneoff":
         text = values["minutes"].strip()
         if not text.isdigit() or int(text) <= 0:
@@ -116,7 +122,7 @@ def build_window(values: dict[str, str], now: datetime) -> Window:
         return OneOffWindow(begin, begin + timedelta(minutes=int(text)))
     if kind == "always":
         return AlwaysWindow()
-    return CronWindow(check_cron(values["cron"]), parse_duration(values["duration"]))
+    return CronWindow(check_cron(values["cron"]), parse_duration(values["duration"]), skip=skip)
 
 
 class ClosureDialog(ModalScreen[DialogResult | None]):
@@ -197,6 +203,8 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         yield Input(value=self.values["cron"], id="cron", classes="field cron")
         yield Label("Duration (2h, 90m, 1h30m, 45s, 1d)", classes="field cron")
         yield Input(value=self.values["duration"], id="duration", classes="field cron")
+        yield Label("Except (JP or DE-BY holidays, 2026-12-25, 2026-12-28..2027-01-03)", classes="field skip")
+        yield Input(value=self.values["skip"], placeholder="no day skipped", id="skip", classes="field skip")
         with Horizontal(id="window-bar"):
             yield Button("◀", id="prev-window", compact=True)
             yield Button("▶", id="next-window", compact=True)
@@ -244,6 +252,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
                 lines.append(Text("  from now until removed"))
                 break
             lines.append(Text(f"  {s:%a %d %b %H:%M} → {e:%a %d %b %H:%M}"))
+        lines += self._skipped_lines(window, occurrences[-1][0])
         if isinstance(window, BetweenWindow) and window.end <= window.start:
             hours = (
                 24 * 60 - (window.start.hour * 60 + window.start.minute) + window.end.hour * 60 + window.end.minute
@@ -257,6 +266,24 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         preview.update(Text("\n").join(lines))
         self._ask_impact(window)
         return True
+
+    def _skipped_lines(self, window: Window, until: datetime) -> list[Text]:
+        """The occurrences the window's exceptions skip before ``until`` (the last one shown), with
+        why: the operator sees that Christmas is left out before saving."""
+        if not isinstance(window, (BetweenWindow, CronWindow)) or window.skip is None:
+            return []
+        skip = window.skip
+        kept = set(next_occurrences(window, self.now, self.tz, count=SKIPPED_SHOWN + 3))
+        every = next_occurrences(replace(window, skip=None), self.now, self.tz, count=SKIPPED_SHOWN + 3)
+        lines: list[Text] = []
+        for occurrence in every:
+            start = occurrence[0]
+            if start > until or len(lines) == SKIPPED_SHOWN:
+                break
+            if occurrence not in kept:  # there without the exceptions, not with them: skipped
+                s = start.astimezone(self.tz)
+                lines.append(Text(f"  skipped {s:%a %d %b %H:%M}: {skip.why(s.date())}", style="yellow"))
+        return lines
 
     def _candidate(self, window: Window) -> Closure:
         ident = self.existing.id if self.existing else "(new)"
@@ -278,9 +305,6 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         original = self.windows[self.index]
         if original is not None and window_fields(original, self.now) == self.values:
             return original  # untouched fields: keep the window exactly as it was (a one-off's start, say)
-        skip = getattr(original, "skip", None)
-        if skip is not None and hasattr(window, "skip"):
-            return replace(window, skip=skip)  # the dialog has no fields for except: it keeps the file's
         return window
 
     def _all_windows(self, current: Window) -> tuple[Window, ...]:
@@ -292,7 +316,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         """Store the fields' window and show window ``index``'s fields."""
         self.index = index
         self.values = window_fields(self.windows[index], self.now)
-        for name in ("between", "days", "minutes", "cron", "duration"):
+        for name in TYPED:
             self.query_one(f"#{name}", Input).value = self.values[name]
         self.query_one("#kind", Select).value = self.values["kind"]
         self.query_one("#window-title", Label).update(self._window_title())
@@ -335,7 +359,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
 
     @on(Input.Changed)
     def _field_changed(self, event: Input.Changed) -> None:
-        if event.input.id in ("between", "days", "minutes", "cron", "duration"):
+        if event.input.id in TYPED:
             self.values[event.input.id] = event.value
             self._validate()
 
