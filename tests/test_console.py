@@ -126,6 +126,25 @@ async def test_the_dialog_excepts_holidays_and_dates_and_the_preview_says_what_i
     assert "except:" in schedule.read_text() and "holidays: JP" in schedule.read_text()
 
 
+async def test_capital_a_shows_the_weeks_agenda_of_the_closures_as_edited():
+    from tvo_tui.screens.agenda import AgendaScreen
+
+    app = demo_app(9)  # Mon 14 Dec 2026
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        await pilot.press("A")
+        await pilot.pause()
+        assert isinstance(app.screen, AgendaScreen)
+        shown = str(app.screen.query_one("#agenda-days").render())
+        assert shown.count("11:30-13:30  Cafeteria passage, lunch crowd (cafeteria)") == 7
+        assert "Mon 14 Dec 2026" in shown and "Sun 20 Dec 2026" in shown
+        await pilot.press("escape")
+        await pilot.press("c", "x")  # the closure switched off: it closes nothing any day
+        await pilot.press("A")
+        await pilot.pause()
+        assert str(app.screen.query_one("#agenda-days").render()).count("nothing closes") == 7
+
+
 async def test_undo_restores_a_deleted_closure():
     app = demo_app(12)
     async with app.run_test(size=SIZE) as pilot:

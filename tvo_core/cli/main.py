@@ -35,6 +35,7 @@ COMMANDS = (
     "plan",
     "check",
     "timeline",
+    "agenda",
     "forecast",
     "impact",
     "export",

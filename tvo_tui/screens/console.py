@@ -35,6 +35,7 @@ from ..widgets.route_planner import RoutePlanner
 from ..widgets.serve_status import ServeStatus
 from ..widgets.status_bar import StatusBar
 from ..widgets.timeline import Timeline
+from .agenda import AgendaScreen
 from .clock_keys import ClockKeys
 from .closure_keys import ClosureKeys
 from .help import HelpScreen
@@ -42,6 +43,7 @@ from .prompts import AskText
 from .saving import SaveFlow
 
 PLACE_SNAP = 3  # squares: s/g near a named place pick the place
+AGENDA_DAYS = 7  # the agenda's days (A), from the clock's today
 PLACE_HINT = (
     "Letters, digits, - _ . On a place: a new name renames it, empty removes it. A name in use moves that place here."
 )
@@ -220,6 +222,15 @@ class ConsoleScreen(ClosureKeys, ClockKeys):
         """Put the route's ``start`` or ``goal`` on ``cell`` (the place S or G, kept with the schedule)."""
         self.session.set_end(which, cell)
         self.update_all()
+
+    def action_agenda(self) -> None:
+        """The next seven days from the clock's today, of the closures as they are now (edits too)."""
+        from tvo_core.schedules.agenda import agenda
+
+        s = self.session
+        today = self.clock.now.astimezone(s.tz).date()
+        zone = getattr(s.tz, "key", str(s.tz))
+        self.app.push_screen(AgendaScreen(agenda(s.closures, today, AGENDA_DAYS, s.tz), zone))
 
     def action_help(self) -> None:
         app_keys = [b for b in self.app.BINDINGS if isinstance(b, Binding)]

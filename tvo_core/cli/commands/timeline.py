@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from ...schedules.schedule import Schedule
 
 
-def _declared_grid(said: Declared) -> OccupancyGrid | None:
+def declared_grid(said: Declared) -> OccupancyGrid | None:
     """The schedule's own map, which polygon corners in metres need; None when it names none or it
     cannot be loaded (a timeline of rects needs no map, and says nothing of one)."""
     if said.map_path is None:
@@ -53,7 +53,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> Outcome:
     said = declared(args.schedule)
-    schedule = load_schedule(args.schedule, grid=_declared_grid(said), now=args.now, parsed=said.parsed)
+    schedule = load_schedule(args.schedule, grid=declared_grid(said), now=args.now, parsed=said.parsed)
     t0, t1 = span(args.t_from, args.t_to, schedule.tz, args.now)
     if args.format == "ics":
         return _calendar(args, schedule, t0, t1)
