@@ -80,3 +80,11 @@ async def until(pilot, condition, timeout: float = 120.0) -> None:
     while not condition():
         assert time.monotonic() < deadline, "timed out waiting"
         await pilot.pause(0.05)
+
+
+async def edit_closure(pilot, closure_id: str):
+    """Open the closure dialog on ``closure_id`` (as ``e`` on it does) once it has settled."""
+    pilot.app.main_screen.go_to_closure(closure_id)
+    await pilot.press("e")
+    await settle(pilot)
+    return pilot.app.screen

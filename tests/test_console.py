@@ -16,7 +16,7 @@ from tvo_tui.screens.prompts import AskText, Choose
 from tvo_tui.widgets.map_view import MapView
 from tvo_tui.widgets.timeline import Timeline
 
-from .console_helpers import at, demo_app, settle, site_copy, until
+from .console_helpers import at, demo_app, edit_closure, settle, site_copy, until
 from .helpers import MAPS_REAL, needs_real_maps
 
 SIZE = (120, 40)
@@ -97,11 +97,7 @@ async def test_the_dialog_excepts_holidays_and_dates_and_the_preview_says_what_i
     app = demo_app(9, schedule=schedule)  # Mon 14 Dec 2026 09:00, Tokyo
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
-        screen = app.main_screen
-        screen.go_to_closure("cafeteria")
-        await pilot.press("e")
-        await settle(pilot)
-        dialog = app.screen
+        dialog = await edit_closure(pilot, "cafeteria")
         assert isinstance(dialog, ClosureDialog) and dialog.query_one("#skip").display
         dialog.query_one("#skip").value = "XX"
         await pilot.pause()
@@ -918,10 +914,7 @@ async def test_a_closure_with_several_windows_added_reordered_and_removed_in_the
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         screen = app.main_screen
-        screen.go_to_closure("cafeteria")
-        await pilot.press("e")
-        await settle(pilot)
-        dialog = app.screen
+        dialog = await edit_closure(pilot, "cafeteria")
         assert "window 1 of 1" in str(dialog.query_one("#window-title").render())
         await pilot.click("#add-window")
         await until(pilot, lambda: "window 2 of 2" in str(dialog.query_one("#window-title").render()))
