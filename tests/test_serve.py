@@ -413,6 +413,9 @@ def test_http_serves_the_closures_as_a_calendar_to_subscribe_to(tmp_path):
             ("cafeteria-20261215T023000Z@tvo", "2026-12-15T02:30:00+00:00", "2026-12-15T04:30:00+00:00"),
         ], "from noon for a day: today's lunch (under way) and tomorrow's, as instants"
         assert fetch(tag=headers["ETag"])[0] == 304
+        with urllib.request.urlopen(urllib.request.Request(base + "?days=1", method="HEAD"), timeout=30) as head:
+            assert head.status == 200 and head.headers["ETag"] == headers["ETag"] and head.read() == b""
+            assert head.headers["Content-Length"] == str(len(body)), "HEAD says what GET would send"
         assert len(events(fetch("")[2])) == 32, "31 days by default: from today's lunch to the 31st day's"
         assert fetch("?days=0")[0] == 400 and fetch("?days=lots")[0] == 400
 

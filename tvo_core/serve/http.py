@@ -86,6 +86,7 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
         # unbuffered sends, Nagle's algorithm held the second back for the client's delayed ACK.
         disable_nagle_algorithm = True
         wbufsize = 1 << 16
+        head = False  # a HEAD request: the headers a GET would get (its length and tag), no body
 
         def _send(self, status: int, payload: Any) -> None:
             self._send_body(status, body_of(payload))
@@ -98,7 +99,8 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
                 if tag:
                     self.send_header("ETag", tag)
                 self.end_headers()
-                self.wfile.write(body)
+                if not self.head:
+                    self.wfile.write(body)
                 self.wfile.flush()
             except ConnectionError:
                 pass  # the client went away before reading its answer: nothing to say to anyone
@@ -116,6 +118,10 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
                 self._calendar(parse_qs(url.query))
             else:
                 self._send(404, {"error": "not found: try /state, /healthz, /timeline?hours=24 or /calendar.ics"})
+
+        def do_HEAD(self) -> None:  # noqa: N802 - as do_GET; probes and calendars ask this way
+            self.head = True
+            self.do_GET()
 
         def _calendar(self, query: dict[str, list[str]]) -> None:
             try:
