@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from datetime import date, datetime, time, timedelta, tzinfo
 
 from .closure import Closure
-from .windows import merge_intervals
 
 #: Days one agenda may span: a year, day by day.
 MAX_AGENDA_DAYS = 366
@@ -56,12 +55,7 @@ def agenda(closures: Sequence[Closure], first: date, days: int, tz: tzinfo) -> l
         t0, t1 = _midnight(day, tz), _midnight(day + timedelta(days=1), tz)
         entries = []
         for closure in closures:
-            if not closure.enabled:
-                continue
-            found = [iv for w in closure.windows for iv in w.occurrences(t0, t1, tz)]
-            for start, end in merge_intervals(found):
-                if end <= t0 or start >= t1:
-                    continue
+            for start, end in closure.whole_occurrences(t0, t1, tz):
                 entries.append(
                     AgendaEntry(
                         closure.id,

@@ -10,7 +10,6 @@ from __future__ import annotations
 from datetime import datetime, tzinfo
 
 from .closure import Closure
-from .windows import merge_intervals
 
 
 def closures_calendar(
@@ -25,10 +24,7 @@ def closures_calendar(
     calendar.add("version", "2.0")
     calendar.add("x-wr-calname", f"Closed to robots: {name}")
     for closure in closures:
-        if not closure.enabled:
-            continue
-        found = [iv for w in closure.windows for iv in w.occurrences(t0, t1, tz)]
-        for start, end in merge_intervals(found):
+        for start, end in closure.whole_occurrences(t0, t1, tz):
             event = Event()
             event.add("uid", f"{closure.id}-{start:%Y%m%dT%H%M%SZ}@tvo")
             event.add("dtstamp", stamp)

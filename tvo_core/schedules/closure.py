@@ -30,11 +30,16 @@ class Closure:
     def occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
         """The merged intervals within [t0, t1) during which this closure applies."""
         t0, t1 = t0.astimezone(UTC), t1.astimezone(UTC)
+        return [(max(s, t0), min(e, t1)) for s, e in self.whole_occurrences(t0, t1, tz)]
+
+    def whole_occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
+        """The merged intervals during which this closure applies that overlap [t0, t1), whole:
+        one that began before ``t0`` or runs on past ``t1`` keeps its own ends (a calendar's
+        event, an agenda's "from the day before")."""
         if not self.enabled or t1 <= t0:
             return []
         raw = [iv for w in self.windows for iv in w.occurrences(t0, t1, tz)]
-        clipped = [(max(s, t0), min(e, t1)) for s, e in raw]
-        return [iv for iv in merge_intervals(clipped) if iv[0] < iv[1]]
+        return [(s, e) for s, e in merge_intervals(raw) if s < t1 and e > t0]
 
     def next_interval(self, after: datetime, tz: tzinfo) -> Interval | None:
         """The first merged occurrence that ends after ``after`` (looking ahead as far as needed)."""

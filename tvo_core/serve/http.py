@@ -12,7 +12,7 @@ from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from datetime import timedelta
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
-from typing import Any
+from typing import Any, TypeVar
 from urllib.parse import parse_qs, urlparse
 
 from ..errors import UsageError
@@ -20,6 +20,8 @@ from ..schedules.calendar_out import closures_calendar
 from ..schedules.timeline import timeline
 from ..schedules.timeparse import iso
 from .service import Service
+
+Answer = TypeVar("Answer")
 
 #: The longest ``/timeline?hours=`` answered: a month.
 MAX_TIMELINE_HOURS = 24 * 31
@@ -42,10 +44,10 @@ def body_of(payload: Any) -> bytes:
 
 
 def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServer:
-    cache: dict[tuple[str, float, str], bytes] = {}
+    cache: dict[tuple[str, float, str], Any] = {}
     cache_lock = threading.Lock()
 
-    def remembered(key: tuple[str, float, str], make: Callable[[], bytes]) -> bytes:
+    def remembered(key: tuple[str, float, str], make: Callable[[], Answer]) -> Answer:
         """``make()``, worked out once per key (schedule version, span, minute asked in)."""
         with cache_lock:
             found = cache.get(key)
@@ -57,16 +59,19 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
                 cache[key] = found
         return found
 
-    def calendar_body(days: float) -> bytes:
+    def calendar_body(days: float) -> tuple[bytes, str]:
         """The closures as they apply from now for ``days``, as an iCalendar file (its UIDs stay
-        from one answer to the next, so a subscribed calendar updates rather than doubles)."""
+        from one answer to the next, so a subscribed calendar updates rather than doubles), and
+        its ETag: the same events give the same tag, whatever minute made them (DTSTAMP)."""
         loaded = service.loaded
         tz, start = loaded.schedule.tz, service.clock.now().replace(second=0, microsecond=0)
         name = str(service.options.schedule)
-        return remembered(
-            ("ics:" + loaded.sha256, days, start.isoformat()),
-            lambda: closures_calendar(loaded.schedule.closures, start, start + timedelta(days=days), tz, name, start),
-        )
+
+        def make() -> tuple[bytes, str]:
+            body = closures_calendar(loaded.schedule.closures, start, start + timedelta(days=days), tz, name, start)
+            return body, '"' + hashlib.sha256(_without_stamps(body)).hexdigest()[:32] + '"'
+
+        return remembered(("ics:" + loaded.sha256, days, start.isoformat()), make)
 
     def timeline_body(hours: float) -> bytes:
         """The timeline from now for ``hours``, worked out once per schedule version and minute."""
@@ -131,11 +136,9 @@ def serve_http(service: Service, address: tuple[str, int]) -> ThreadingHTTPServe
             if not (0 < days <= MAX_CALENDAR_DAYS):
                 self._send(400, {"error": f"days must be a number above 0 and at most {MAX_CALENDAR_DAYS}"})
                 return
-            body = calendar_body(days)
-            # The same events give the same tag: a calendar polling with If-None-Match is told
-            # "not modified" until a closure, a window or the span's end changes what it holds.
-            events = body.split(b"BEGIN:VEVENT", 1)[-1] if b"BEGIN:VEVENT" in body else b""
-            tag = '"' + hashlib.sha256(_without_stamps(events)).hexdigest()[:32] + '"'
+            body, tag = calendar_body(days)
+            # A calendar polling with If-None-Match is told "not modified" until a closure, a
+            # window or the span's end changes what it holds.
             if tag in (self.headers.get("If-None-Match") or ""):
                 self._send_body(304, b"", "text/calendar; charset=utf-8", tag)
                 return

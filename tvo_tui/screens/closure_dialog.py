@@ -273,15 +273,13 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         if not isinstance(window, (BetweenWindow, CronWindow)) or window.skip is None:
             return []
         skip = window.skip
-        kept = set(next_occurrences(window, self.now, self.tz, count=SKIPPED_SHOWN + 3))
         every = next_occurrences(replace(window, skip=None), self.now, self.tz, count=SKIPPED_SHOWN + 3)
         lines: list[Text] = []
-        for occurrence in every:
-            start = occurrence[0]
-            if start > until or len(lines) == SKIPPED_SHOWN:
+        for start, _ in every:
+            s = start.astimezone(self.tz)
+            if s > until or len(lines) == SKIPPED_SHOWN:
                 break
-            if occurrence not in kept:  # there without the exceptions, not with them: skipped
-                s = start.astimezone(self.tz)
+            if skip.skips(s.date()):  # the rule itself: an occurrence starting on an excepted day
                 lines.append(Text(f"  skipped {s:%a %d %b %H:%M}: {skip.why(s.date())}", style="yellow"))
         return lines
 

@@ -229,8 +229,8 @@ class ConsoleScreen(ClosureKeys, ClockKeys):
 
         s = self.session
         today = self.clock.now.astimezone(s.tz).date()
-        zone = getattr(s.tz, "key", str(s.tz))
-        self.app.push_screen(AgendaScreen(agenda(s.closures, today, AGENDA_DAYS, s.tz), zone))
+        days = agenda(s.closures, today, AGENDA_DAYS, s.tz)
+        self.app.push_screen(AgendaScreen(days, s.doc.schedule.timezone))
 
     def action_help(self) -> None:
         app_keys = [b for b in self.app.BINDINGS if isinstance(b, Binding)]
