@@ -8,7 +8,7 @@ from typing import Any, Protocol
 from ruamel.yaml.comments import CommentedMap
 
 from ..errors import TimeFormatError, brief
-from .exceptions import MAX_EXCEPTED_DAYS, Exceptions, day_or_range, region
+from .exceptions import Exceptions, day_or_range, excepting, region
 from .parsing import line_of
 
 EXCEPT_KEYS = {"holidays", "dates"}
@@ -39,29 +39,20 @@ def read_exceptions(checks: _Checks, entry: CommentedMap) -> Exceptions | None:
             except TimeFormatError as exc:
                 checks.error(line_of(raw, "holidays"), str(exc))
                 ok = False
-    singles: set[date] = set()
-    ranges: list[tuple[date, date]] = []
+    spans: list[tuple[date, date]] = []
     if "dates" in raw:
         value = raw["dates"]
         items = value if isinstance(value, list) else [value]
         for index, item in enumerate(items):
             at = (line_of(value, index) if isinstance(value, list) else None) or line_of(raw, "dates")
             try:
-                first, last = day_or_range(item)
+                spans.append(day_or_range(item))
             except TimeFormatError as exc:
                 checks.error(at, str(exc))
                 ok = False
-                continue
-            if first == last:
-                singles.add(first)
-            else:
-                ranges.append((first, last))
-    total = len(singles) + sum((last - first).days + 1 for first, last in ranges)
-    if total > MAX_EXCEPTED_DAYS:
-        checks.error(
-            line_of(raw, "dates"), f"except: dates cover {total:,} days, more than {MAX_EXCEPTED_DAYS:,} (ten years)"
-        )
-        ok = False
-    if not ok:
+    try:
+        found = excepting(codes, spans)
+    except TimeFormatError as exc:  # the days together: too many
+        checks.error(line_of(raw, "dates"), f"except: {exc}")
         return None
-    return Exceptions(frozenset(singles), tuple(ranges), tuple(dict.fromkeys(codes)))
+    return found if ok else None

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import functools
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import date, timedelta
 
@@ -131,30 +132,32 @@ def day_or_range(value: object) -> tuple[date, date]:
     return first, last
 
 
+def excepting(codes: Sequence[str], spans: Sequence[tuple[date, date]]) -> Exceptions:
+    """Exceptions from checked region codes and (first, last) days; TimeFormatError when the days
+    together pass MAX_EXCEPTED_DAYS (the schedule's ``except:`` and the dialog's line alike)."""
+    singles = {first for first, last in spans if first == last}
+    ranges = [(first, last) for first, last in spans if first != last]
+    total = len(singles) + sum((last - first).days + 1 for first, last in ranges)
+    if total > MAX_EXCEPTED_DAYS:
+        raise TimeFormatError(f"dates cover {total:,} days, more than {MAX_EXCEPTED_DAYS:,} (ten years)")
+    return Exceptions(frozenset(singles), tuple(ranges), tuple(dict.fromkeys(codes)))
+
+
 def parse_exceptions(text: str) -> Exceptions | None:
     """Exceptions as an operator types them in one line, comma-separated: holiday regions, dates
     and ranges ("JP, 2026-12-25, 2026-12-28..2027-01-03"); None for an empty line. Each item is
     checked as the schedule's ``except:`` is (TimeFormatError names the item that is wrong)."""
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    if not items:
+        return None
     codes: list[str] = []
-    dates: set[date] = set()
-    ranges: list[tuple[date, date]] = []
-    for item in (t.strip() for t in text.split(",")):
-        if not item:
-            continue
+    spans: list[tuple[date, date]] = []
+    for item in items:  # in the order typed: the first that is wrong is the one said
         if item[:1].isdigit():
-            first, last = day_or_range(item)
-            if first == last:
-                dates.add(first)
-            else:
-                ranges.append((first, last))
+            spans.append(day_or_range(item))
         else:
             codes.append(region(item))
-    if not (codes or dates or ranges):
-        return None
-    total = len(dates) + sum((b - a).days + 1 for a, b in ranges)
-    if total > MAX_EXCEPTED_DAYS:
-        raise TimeFormatError(f"the dates cover {total:,} days, more than {MAX_EXCEPTED_DAYS:,} (ten years)")
-    return Exceptions(frozenset(dates), tuple(ranges), tuple(dict.fromkeys(codes)))
+    return excepting(codes, spans)
 
 
 def exceptions_text(skip: Exceptions | None) -> str:
