@@ -101,6 +101,10 @@ class HorizonError(WindowError):
     about a decade): answered as far as tvo looks, or refused, never walked for minutes."""
 
 
+class CalendarError(TvoError):
+    """An iCalendar file or feed that cannot be read, parsed or expanded (the reason names where)."""
+
+
 class UsageError(TvoError):
     """A command-line argument is malformed."""
 

@@ -16,6 +16,7 @@ from .errors import ReadError
 #: The caps, stated in the README: far above any real file of each kind.
 MAX_MAP_YAML_BYTES = 1 << 20  # a map YAML is a few hundred bytes
 MAX_SCHEDULE_BYTES = 16 << 20  # about 100,000 closures
+MAX_CALENDAR_BYTES = 16 << 20  # a shared calendar of many years of events is a few megabytes
 MAX_IMAGE_BYTES = 512 << 20  # a 64 M-cell map as ASCII PGM is about 256 MB
 
 

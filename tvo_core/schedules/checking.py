@@ -12,19 +12,21 @@ import os
 from dataclasses import dataclass, field, replace
 from datetime import datetime, timedelta, tzinfo
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
 
-from ..errors import HorizonError, Problem, ReadError, ScheduleError, TimeFormatError, WindowError, brief
+from ..errors import CalendarError, HorizonError, Problem, ReadError, ScheduleError, TimeFormatError, WindowError, brief
 from ..maps.geometry import Rect
 from ..maps.grid import OccupancyGrid
 from ..maps.nav2_rules import RELEASES, RULES, Rules
 from ..maps.polygon import MAX_COORDINATE, MAX_SPAN_CELLS, MAX_VERTICES, Polygon, Shape, problem
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
+from .calendar_in import CalendarFeed, IcalWindow, matches, read_calendar
 from .closure import Closure
 from .crowd_checks import crowds
 from .exception_checks import read_exceptions
+from .feeds import locate, read_source
 from .limits import MAX_CLOSURES, MAX_TOTAL_SPAN_CELLS, MAX_TOTAL_VERTICES, TOTAL_VERTICES
 from .parsing import line_of, parse_text, read_schedule_bytes
 from .schedule import DEFAULT_ZONE, ID_PATTERN, Schedule
@@ -42,22 +44,34 @@ from .windows import (
 
 TOP_KEYS = {"version", "timezone", "map", "nav2", "closures", "places", "crowds", "site", "notes"}
 CLOSURE_KEYS = {"id", "label", "rect", "polygon", "windows", "enabled", "note"}
-WINDOW_KINDS = ("cron", "between", "start", "always")
+WINDOW_KINDS = ("cron", "between", "start", "always", "ical")
 WINDOW_KEYS = {
     "cron": {"cron", "duration", "except"},
     "between": {"between", "days", "except"},
     "start": {"start", "duration", "end"},
     "always": {"always"},
+    "ical": {"ical", "match", "except"},
 }
+#: Reads a calendar's bytes from where an ``ical:`` points (a path or a URL); raises
+#: :class:`CalendarError` or :class:`ReadError` with why not. ``tvo serve`` passes its own,
+#: which answers a URL with the feed's last good copy.
+CalendarReader = Callable[[str], bytes]
 
 
 class _Checker:
     """Walks the parsed YAML, building the model and collecting every problem with its line."""
 
     def __init__(
-        self, path: Path, map_size: tuple[int, int] | None, grid: OccupancyGrid | None, now: datetime | None
+        self,
+        path: Path,
+        map_size: tuple[int, int] | None,
+        grid: OccupancyGrid | None,
+        now: datetime | None,
+        calendars: CalendarReader = read_source,
     ) -> None:
         self.path = path
+        self.calendars = calendars
+        self.feeds: dict[str, CalendarFeed] = {}  # by location: a calendar two closures use is read once
         self.map_size = map_size
         self.grid = grid  # for vertices in metres
         self.now = now
@@ -354,12 +368,12 @@ class _Checker:
 
     def window(self, entry: Any, line: int | None, tz: tzinfo) -> Window | None:
         if not isinstance(entry, CommentedMap):
-            self.error(line, "a window must be a mapping: cron, between, start or always")
+            self.error(line, "a window must be a mapping: cron, between, start, always or ical")
             return None
         kinds = [k for k in WINDOW_KINDS if k in entry]
         if len(kinds) != 1:
             found = ", ".join(kinds) or "none of them"
-            self.error(line, f"a window needs exactly one of cron, between, start, always (found {found})")
+            self.error(line, f"a window needs exactly one of cron, between, start, always, ical (found {found})")
             return None
         kind = kinds[0]
         for key in entry:
@@ -382,6 +396,8 @@ class _Checker:
                 start, end = parse_between(entry["between"])
                 days = days_to_cron(entry.get("days"))
                 return self._excepting(entry, line, BetweenWindow(start, end, days), tz)
+            if kind == "ical":
+                return self._calendar(entry, line, tz)
             if kind == "always":
                 if entry["always"] is not True:
                     self.error(line_of(entry, "always"), "always must be true (remove the window to lift it)")
@@ -393,8 +409,44 @@ class _Checker:
             self.error(line_of(entry, key) if key else line, str(exc))
             return None
 
+    def _calendar(self, entry: CommentedMap, line: int | None, tz: tzinfo) -> Window | None:
+        """A window of a calendar's events (see :mod:`.calendar_in`), its file or feed read now."""
+        source, match = entry["ical"], entry.get("match")
+        if not isinstance(source, str) or not source.strip():
+            self.error(
+                line_of(entry, "ical"), f"ical {brief(source)} must be an .ics file beside the schedule or a URL"
+            )
+            return None
+        if "match" in entry and (not isinstance(match, str) or not match.strip()):
+            self.error(
+                line_of(entry, "match"), f"match {brief(match)} must be words of the events' summary or a category"
+            )
+            return None
+        source = source.strip()
+        location = locate(source, self.path)
+        feed = self.feeds.get(location)
+        if feed is None:
+            try:
+                feed = read_calendar(source, self.calendars(location), location)
+            except ReadError as exc:
+                self.error(line_of(entry, "ical"), f"calendar {source}: {exc.reason}")
+                return None
+            except CalendarError as exc:
+                self.error(line_of(entry, "ical"), str(exc))
+                return None
+            self.feeds[location] = feed
+        window = IcalWindow(source, feed, match.strip() if isinstance(match, str) else None)
+        if window.match is not None and not any(matches(e, window.match) for e in feed.calendar.walk("VEVENT")):
+            self.warn(
+                line_of(entry, "match"),
+                f"match {window.match!r} is in the summary or categories of none of the {feed.events} events in {source}",
+            )
+        elif self.now is not None and not feed.events:
+            self.warn(line_of(entry, "ical"), f"calendar {source} has no events, so the window never applies")
+        return self._excepting(entry, line, window, tz)
+
     def _excepting(
-        self, entry: CommentedMap, line: int | None, window: CronWindow | BetweenWindow, tz: tzinfo
+        self, entry: CommentedMap, line: int | None, window: CronWindow | BetweenWindow | IcalWindow, tz: tzinfo
     ) -> Window | None:
         """The window with its ``except:`` days, if it has any (see :mod:`.exceptions`)."""
         if "except" not in entry:
@@ -490,6 +542,7 @@ def check_text(
     now: datetime | None = None,
     comments: bool = False,
     parsed: Parsed | None = None,
+    calendars: CalendarReader = read_source,
 ) -> tuple[Schedule | None, Any, list[Problem]]:
     """Parse and validate; returns (schedule or None, the YAML tree, problems). The tree keeps
     the file's comments only when asked (for a document that will be saved). ``parsed``: these
@@ -500,7 +553,9 @@ def check_text(
         doc, problems = parse_text(path, data, comments=comments)
     if problems:
         return None, None, problems
-    checker = _Checker(path, map_size or ((grid.width, grid.height) if grid is not None else None), grid, now)
+    checker = _Checker(
+        path, map_size or ((grid.width, grid.height) if grid is not None else None), grid, now, calendars
+    )
     try:
         schedule = checker.schedule(doc)
     except RecursionError:
@@ -521,6 +576,7 @@ def check_schedule(
     grid: OccupancyGrid | None = None,
     now: datetime | None = None,
     parsed: Parsed | None = None,
+    calendars: CalendarReader = read_source,
 ) -> tuple[Schedule | None, list[Problem]]:
     """Validate a schedule file; every problem comes back, errors and warnings. ``parsed``: as
     :func:`check_text` (the file read again: what is checked is what is on disk now)."""
@@ -529,7 +585,9 @@ def check_schedule(
         data = read_schedule_bytes(path)
     except ScheduleError as exc:
         return None, exc.problems
-    schedule, _, problems = check_text(path, data, map_size=map_size, grid=grid, now=now, parsed=parsed)
+    schedule, _, problems = check_text(
+        path, data, map_size=map_size, grid=grid, now=now, parsed=parsed, calendars=calendars
+    )
     return schedule, problems
 
 
@@ -588,9 +646,10 @@ def load_schedule(
     grid: OccupancyGrid | None = None,
     now: datetime | None = None,
     parsed: Parsed | None = None,
+    calendars: CalendarReader = read_source,
 ) -> Schedule:
     """A valid schedule, or :class:`ScheduleError` listing every error."""
-    schedule, problems = check_schedule(path, map_size=map_size, grid=grid, now=now, parsed=parsed)
+    schedule, problems = check_schedule(path, map_size=map_size, grid=grid, now=now, parsed=parsed, calendars=calendars)
     if schedule is None:
         raise ScheduleError([p for p in problems if p.severity == "error"])
     return schedule

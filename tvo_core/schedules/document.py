@@ -7,7 +7,7 @@ import codecs
 import copy
 import io
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -17,14 +17,13 @@ from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ..errors import ScheduleError, TvoError
 from ..maps.grid import OccupancyGrid
 from ..safe_write import Fingerprint, atomic_write, fingerprint_bytes
+from .calendar_in import is_url
 from .checking import check_text
 from .closure import Closure
 from .parsing import plain, read_schedule_bytes, round_trip_yaml
 from .schedule import Schedule
 from .timeparse import zone
-from .windows import (
-    Window,
-)
+from .windows import IcalWindow, Window
 from .writing import closure_to_yaml
 
 
@@ -201,12 +200,14 @@ class ScheduleDocument:
             raise TvoError("this schedule has no file yet; give a path to save it to")
         expected = self.read_as if target == self.path else None
         old_map = self.tree.get("map")
+        moved = target != self.path and self.path is not None
         if target != self.path and old_map is not None and self.schedule.map_path is not None:
             # Saved elsewhere, the file must still find its map.
             # Absolute, not resolved: through a symlinked folder the path stays the one the operator sees.
             self.tree["map"] = os.path.relpath(
                 os.path.abspath(self.schedule.map_path), os.path.dirname(os.path.abspath(target))
             )
+        calendars = self._rebase_calendars(target) if moved else []
         try:
             self.read_as = atomic_write(
                 target, self.dumps(), expected=expected, check=not overwrite, through_links=True
@@ -214,6 +215,47 @@ class ScheduleDocument:
         except BaseException:
             if old_map is not None:
                 self.tree["map"] = old_map
+            for node, source in calendars:
+                node["ical"] = source
             raise
+        if calendars:
+            self.schedule = self.schedule.with_closures(
+                tuple(_rebased(c, self.path, target) for c in self.schedule.closures)
+            )
         self.path = target
         return target
+
+    def _rebase_calendars(self, target: Path) -> list[tuple[CommentedMap, Any]]:
+        """Saved elsewhere, each window's ``ical:`` file must still be found: written again from
+        the new folder. Returns the nodes changed, with what they said, to undo a failed save."""
+        assert self.path is not None
+        changed = []
+        for closure in self._items():
+            windows = closure.get("windows") if isinstance(closure, CommentedMap) else None
+            for entry in windows if isinstance(windows, CommentedSeq) else []:
+                source = entry.get("ical") if isinstance(entry, CommentedMap) else None
+                if isinstance(source, str) and source.strip() and not is_url(source.strip()):
+                    moved = rebase(source.strip(), self.path, target)
+                    if moved != source:
+                        changed.append((entry, source))
+                        entry["ical"] = moved
+        return changed
+
+
+def rebase(source: str, old: Path, new: Path) -> str:
+    """``source`` (a path from the folder of the schedule at ``old``) as seen from ``new``'s."""
+    path = Path(source).expanduser()
+    if path.is_absolute():
+        return source
+    where = os.path.abspath(old.parent / path)
+    return os.path.relpath(where, os.path.dirname(os.path.abspath(new)))
+
+
+def _rebased(closure: Closure, old: Path | None, new: Path) -> Closure:
+    if old is None or not any(isinstance(w, IcalWindow) for w in closure.windows):
+        return closure
+    windows = tuple(
+        replace(w, source=rebase(w.source, old, new)) if isinstance(w, IcalWindow) and not is_url(w.source) else w
+        for w in closure.windows
+    )
+    return replace(closure, windows=windows)

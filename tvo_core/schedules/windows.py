@@ -18,10 +18,11 @@ from typing import Iterator, Union
 from croniter import CroniterError, croniter
 
 from ..errors import HorizonError, WindowError, brief
+from .calendar_in import IcalWindow as IcalWindow  # a window kind, read here with the rest
 from .exceptions import Exceptions
+from .intervals import Interval as Interval
+from .intervals import skip_words, without_skipped
 from .timeparse import UTC, format_duration, localize
-
-Interval = tuple[datetime, datetime]
 
 #: The day sets with a name, as the cron day-of-week field they stand for; the one table every
 #: reader, writer and the console use.
@@ -216,17 +217,6 @@ def _cron_starts(expr: str, after: datetime, before: datetime, tz: tzinfo) -> It
         yield start
 
 
-def _without_skipped(found: list[Interval], skip: Exceptions | None, tz: tzinfo) -> list[Interval]:
-    """The occurrences that do not start on a day ``skip`` excepts (the day in ``tz``)."""
-    if skip is None:
-        return found
-    return [(s, e) for s, e in found if not skip.skips(s.astimezone(tz).date())]
-
-
-def _skip_words(skip: Exceptions | None) -> str:
-    return f", {skip.describe()}" if skip is not None else ""
-
-
 @dataclass(frozen=True)
 class CronWindow:
     """Recurring: starts at each cron instant and lasts ``duration`` (elapsed time)."""
@@ -237,10 +227,10 @@ class CronWindow:
 
     def occurrences(self, t0: datetime, t1: datetime, tz: tzinfo) -> list[Interval]:
         found = [(s, s + self.duration) for s in _cron_starts(self.cron, t0 - self.duration, t1, tz)]
-        return _without_skipped(found, self.skip, tz)
+        return without_skipped(found, self.skip, tz)
 
     def describe(self, tz: tzinfo) -> str:
-        return f"cron {self.cron} for {format_duration(self.duration)}" + _skip_words(self.skip)
+        return f"cron {self.cron} for {format_duration(self.duration)}" + skip_words(self.skip)
 
 
 @dataclass(frozen=True)
@@ -278,11 +268,11 @@ class BetweenWindow:
             end = self._end_for(s, tz)
             if end is not None and end > t0:
                 out.append((s, end))
-        return _without_skipped(out, self.skip, tz)
+        return without_skipped(out, self.skip, tz)
 
     def describe(self, tz: tzinfo) -> str:
         days = DAY_NAMES.get(self.days, self.days)
-        return f"{self.start:%H:%M}-{self.end:%H:%M} {days}" + _skip_words(self.skip)
+        return f"{self.start:%H:%M}-{self.end:%H:%M} {days}" + skip_words(self.skip)
 
 
 @dataclass(frozen=True)
@@ -314,7 +304,7 @@ class AlwaysWindow:
         return "always"
 
 
-Window = Union[CronWindow, BetweenWindow, OneOffWindow, AlwaysWindow]
+Window = Union[CronWindow, BetweenWindow, OneOffWindow, AlwaysWindow, IcalWindow]
 
 
 def applies_at(windows: tuple[Window, ...], at: datetime, tz: tzinfo) -> bool:

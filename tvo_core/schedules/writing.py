@@ -17,6 +17,7 @@ from .windows import (
     DAY_PRESETS,
     BetweenWindow,
     CronWindow,
+    IcalWindow,
     OneOffWindow,
     Window,
 )
@@ -47,6 +48,10 @@ def window_to_yaml(window: Window, tz: tzinfo) -> CommentedMap:
     elif isinstance(window, OneOffWindow):
         out["start"] = instant_text(window.start, tz)
         out["duration"] = format_duration(window.end - window.start)
+    elif isinstance(window, IcalWindow):
+        out["ical"] = window.source
+        if window.match is not None:
+            out["match"] = window.match
     else:
         out["always"] = True
     skip = getattr(window, "skip", None)

@@ -13,8 +13,10 @@ from ..maps.grid import OccupancyGrid
 from ..maps.mapio import load_map, read_map_yaml
 from ..maps.nav2_rules import DEFAULT_RULES, Rules, in_force
 from ..reading import MAX_SCHEDULE_BYTES, read_regular
-from ..schedules.checking import check_text, declared_in
+from ..schedules.checking import CalendarReader, check_text, declared_in
+from ..schedules.feeds import read_source
 from ..schedules.schedule import Schedule
+from ..schedules.windows import IcalWindow
 
 
 def file_sha256(data: bytes) -> str:
@@ -31,6 +33,23 @@ class Loaded:
     rules: Rules = DEFAULT_RULES
     map_stamp: tuple[int, ...] | None = None  # the map's YAML and image as they were when read
     resolved: str = ""  # the schedule's path, links followed, as it was when read (what /state names)
+    calendars: tuple[tuple[str, str], ...] = ()  # (where, sha256) of each calendar its windows read
+
+
+def calendars_read(schedule: Schedule) -> tuple[tuple[str, str], ...]:
+    found = [
+        (w.feed.location, w.feed.sha256) for c in schedule.closures for w in c.windows if isinstance(w, IcalWindow)
+    ]
+    return tuple(dict.fromkeys(found))
+
+
+def stamp_of(path: Path) -> tuple[int, ...] | None:
+    """Size, modification time and inode of ``path`` (None: it is not there)."""
+    try:
+        found = os.stat(path)
+    except OSError:
+        return None
+    return found.st_ino, found.st_size, found.st_mtime_ns
 
 
 def map_stamp(map_path: Path) -> tuple[int, ...] | None:
@@ -54,7 +73,12 @@ def schedule_bytes(path: Path) -> tuple[bytes | None, str | None]:
 
 
 def load_site(
-    path: Path, data: bytes, map_given: Path | None, nav2: Rules | None, previous: Loaded | None
+    path: Path,
+    data: bytes,
+    map_given: Path | None,
+    nav2: Rules | None,
+    previous: Loaded | None,
+    calendars: CalendarReader = read_source,
 ) -> tuple[Loaded | None, str | None]:
     """The schedule's bytes ``data`` checked against its map (``map_given``, else the one it
     names, read by ``nav2``'s rules or its own), or (None, why) if they do not pass. The map of
@@ -63,7 +87,7 @@ def load_site(
     map_path = map_given or said.map_path
     rules = in_force(nav2, said.nav2)
     if map_path is None:  # a file that does not parse names no map either: say what is wrong with it
-        _, _, problems = check_text(path, data, parsed=said.parsed)
+        _, _, problems = check_text(path, data, parsed=said.parsed, calendars=calendars)
         errors = [str(p) for p in problems if p.severity == "error"]
         return None, "; ".join(errors) or f"{path}: the schedule names no map; pass --map"
     try:
@@ -72,11 +96,12 @@ def load_site(
         grid = previous.grid if previous is not None and same else load_map(map_path, rules=rules)
     except TvoError as exc:
         return None, str(exc)
-    schedule, _, problems = check_text(path, data, grid=grid, parsed=said.parsed)
+    schedule, _, problems = check_text(path, data, grid=grid, parsed=said.parsed, calendars=calendars)
     if schedule is None:
         errors = [str(p) for p in problems if p.severity == "error"]
         return None, "; ".join(errors) or f"{path}: not a valid schedule"
-    return Loaded(schedule, grid, file_sha256(data), rules, stamp, str(path.resolve())), None
+    resolved = str(path.resolve())
+    return Loaded(schedule, grid, file_sha256(data), rules, stamp, resolved, calendars_read(schedule)), None
 
 
 def _same_map(previous: Loaded, map_path: Path, rules: Rules, stamp: tuple[int, ...] | None) -> bool:

@@ -45,8 +45,9 @@ from ..schedules.closure import Closure
 from ..schedules.timeline import active, next_change, timeline
 from ..schedules.timeparse import iso
 from .audit import MAX_LOG_BYTES, AuditLog
+from .feeds import FEED_INTERVAL_S, FEED_UNHEALTHY_AFTER, FEEDS_FOLDER, FeedPoller, Feeds, calendar_files, feed_urls
 from .hook import HookResult, run_hook, system_reason
-from .loading import Loaded, file_sha256, load_site, schedule_bytes
+from .loading import Loaded, file_sha256, load_site, schedule_bytes, stamp_of
 
 #: How far back the service looks for the instant the current state began (for ``at``): an hour
 #: first, then further, so a minutely schedule costs as little as a daily one.
@@ -107,6 +108,8 @@ class ServeOptions:
     edit_settle_s: float = 1.0
     #: applied.jsonl is rotated at this size (the last ``audit.LOG_KEEP`` kept).
     log_max_bytes: int = MAX_LOG_BYTES
+    #: Calendar feeds (``ical: https://...``) are read again this often (real seconds).
+    feed_interval_s: float = FEED_INTERVAL_S
 
 
 class Service:
@@ -134,10 +137,25 @@ class Service:
         self.audit = AuditLog(options.out / "applied.jsonl", options.log_max_bytes)
         self._failures = 0  # hook failures running for the state applied now
         self._clock_read = (clock.now(), time.monotonic())  # the clock and real time, read together
-        self._file_seen = self._file_stamp()  # the schedule as last looked at (see follow)
+        self.feeds = Feeds(options.out / FEEDS_FOLDER, clock.now, self._zone)
+        self._feeds_read: bool | None = None  # set by the feeds' thread: None, or whether a copy changed
         self.loaded = self._load_or_raise()
+        self._file_seen = self._file_stamp()  # the schedule and its calendar files as last looked at (see follow)
+        self._poller = FeedPoller(
+            self.feeds, lambda: feed_urls(self.loaded.schedule), options.feed_interval_s, self._feeds_answered
+        )
 
     # -- the schedule and its map -------------------------------------------------------------
+
+    def _zone(self) -> Any:
+        loaded = getattr(self, "loaded", None)
+        return loaded.schedule.tz if loaded is not None else timezone.utc
+
+    def _feeds_answered(self, changed: bool) -> None:
+        """From the feeds' thread: a round of reads is done (``changed``: a feed has a new copy)."""
+        with self.lock:
+            self._feeds_read = bool(self._feeds_read) or changed
+        self.wake.set()
 
     def _backoff(self, attempt: int) -> float:
         """Seconds before retry ``attempt + 1``: ``--hook-retry``, doubling, at most MAX_BACKOFF_S."""
@@ -152,7 +170,8 @@ class Service:
             data, why = schedule_bytes(options.schedule)
             if data is None:
                 return None, why
-        return load_site(options.schedule, data, options.map_path, options.nav2, getattr(self, "loaded", None))
+        previous = getattr(self, "loaded", None)
+        return load_site(options.schedule, data, options.map_path, options.nav2, previous, self.feeds.read)
 
     def _load_or_raise(self) -> Loaded:
         loaded, why = self._read()
@@ -329,6 +348,9 @@ class Service:
             why.append("stopping")
         if error:
             why.append(self._said(error))
+        for feed in self.feeds.states(feed_urls(self.loaded.schedule)):
+            if feed["failures"] >= FEED_UNHEALTHY_AFTER:
+                why.append(f"calendar feed {feed['url']} has failed {feed['failures']} reads running: {feed['error']}")
         if failures >= UNHEALTHY_AFTER and last is not None and last.hook is not None:
             what = "timed out" if last.hook.timed_out else f"exited {last.hook.exit}"
             why.append(f"the hook has failed {failures} times running for the state applied now (last: {what})")
@@ -348,6 +370,7 @@ class Service:
             "error": self._said(error) if error else None,
             "hook": last.hook.as_json() if last and last.hook else None,
             "edit_settling": self._settling is not None,  # an edit seen, waiting for the file to stay the same
+            "feeds": self.feeds.states(feed_urls(loaded.schedule)),
             "pid": os.getpid(),
         }
 
@@ -414,9 +437,9 @@ class Service:
             self.apply(began, ids, following, "start")
 
     def _settled(self, data: bytes | None) -> bool:
-        """Whether these bytes have stayed the same for ``edit_settle_s``; if not, the time to look
-        again is kept (``settle_deadline``) and the change waits."""
-        sha = file_sha256(data) if data is not None else "unreadable"
+        """Whether these bytes (and the calendar files) have stayed the same for ``edit_settle_s``;
+        if not, the time to look again is kept (``settle_deadline``) and the change waits."""
+        sha = self._fingerprint(data)
         now = time.monotonic()
         if self._settling is None or self._settling[0] != sha:
             self._settling = (sha, now)
@@ -430,22 +453,43 @@ class Service:
         """When (monotonic) a changing schedule file is looked at again, or None."""
         return self._settling[1] + self.options.edit_settle_s if self._settling else None
 
-    def _file_stamp(self) -> tuple[int, int, int] | None:
-        try:
-            found = os.stat(self.options.schedule)
-        except OSError:
-            return None
-        return found.st_ino, found.st_size, found.st_mtime_ns
+    def _file_stamp(self) -> tuple[tuple[int, ...] | None, ...]:
+        """The schedule's and its calendar files' size, time and inode: a change is an edit."""
+        return tuple(stamp_of(p) for p in [self.options.schedule, *calendar_files(self.loaded.schedule)])
 
-    def check_edit(self) -> None:
-        """Apply the schedule file if it changed, has stayed the same for the settle time, and
-        passes; else keep the last good one."""
+    def _fingerprint(self, data: bytes | None) -> str:
+        """What an edit is: the schedule's bytes and those of the calendar files it reads."""
+        parts = [file_sha256(data) if data is not None else "unreadable"]
+        for path in calendar_files(self.loaded.schedule):
+            try:
+                parts.append(file_sha256(path.read_bytes()))
+            except OSError:
+                parts.append("unreadable")
+        return "|".join(parts)
+
+    def _unchanged(self, data: bytes) -> bool:
+        """Whether the schedule's bytes and its calendar files are those applied now."""
+        if file_sha256(data) != self.loaded.sha256 or self.error is not None:
+            return False
+        seen = dict(self.loaded.calendars)
+        for path in calendar_files(self.loaded.schedule):
+            try:
+                if file_sha256(path.read_bytes()) != seen.get(str(path)):
+                    return False
+            except OSError:
+                return False
+        return True
+
+    def check_edit(self, reason: str = "edit") -> None:
+        """Apply the schedule file (and the calendars it reads) if it changed, has stayed the same
+        for the settle time, and passes; else keep the last good one. ``reason`` "feed": a feed
+        has a new copy, applied at once (it was checked before it was kept)."""
         self._file_seen = self._file_stamp()
         data, unreadable = schedule_bytes(self.options.schedule)
-        if data is not None and file_sha256(data) == self.loaded.sha256 and self.error is None:
+        if reason != "feed" and data is not None and self._unchanged(data):
             self._settling = None  # changed and changed back: nothing to apply
             return
-        if not self._settled(data):
+        if reason != "feed" and not self._settled(data):
             self._record_state()
             return
         loaded, why = self._read(data) if data is not None else (None, unreadable)
@@ -456,18 +500,24 @@ class Service:
                     self.error = why
                 self._record_state()
             return
-        if loaded.sha256 == self.loaded.sha256 and self.error is None:
+        if (loaded.sha256, loaded.calendars) == (self.loaded.sha256, self.loaded.calendars) and self.error is None:
             return
+        same_file = loaded.sha256 == self.loaded.sha256
         with self.lock:
             self.loaded, self.error = loaded, None
+        self._file_seen = self._file_stamp()  # the calendar files it reads now
         now = self.clock.now()
         began, ids, following = self.state_at(now)
-        self.apply(began, ids, following, "edit")
+        self.apply(began, ids, following, "calendar" if same_file else "edit")
 
     def run(self) -> None:
-        """Apply what holds now, then follow the schedule until stopped."""
+        """Apply what holds now, then follow the schedule (and its feeds) until stopped."""
         self.start()
-        self.follow()
+        self._poller.start()
+        try:
+            self.follow()
+        finally:
+            self._poller.stop()
 
     def follow(self) -> None:
         """Sleep until the next change, a file edit or a hook retry; apply; repeat."""
@@ -488,6 +538,10 @@ class Service:
             # The file is also looked at on every wake-up (at most 2 s apart): an edit made before
             # the watcher's inotify watch was in place, or one it missed, is not lost.
             touched = self._file_stamp() != self._file_seen
+            with self.lock:
+                feeds_read, self._feeds_read = self._feeds_read, None
+            if feeds_read is not None:
+                self.check_edit("feed") if feeds_read else self._record_state()  # a feed's state to say
             if self.wake.is_set() or touched or (settle is not None and time.monotonic() >= settle):
                 self.wake.clear()
                 self.check_edit()
@@ -518,4 +572,5 @@ class Service:
 
     def stop(self) -> None:
         self.stopping.set()
+        self._poller.stop()
         self.wake.set()

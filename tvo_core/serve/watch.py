@@ -1,9 +1,10 @@
-"""Waking the service when the schedule file changes."""
+"""Waking the service when the schedule file (or a calendar file beside it) changes."""
 
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 #: How often watchfiles' loop looks for collected changes (and Python signals): the cost of
@@ -21,6 +22,9 @@ class Watcher:
 
     path: Path
     wake: threading.Event
+    #: Other files in the schedule's folder whose change is an edit (its ``ical:`` calendars),
+    #: asked on each change; one elsewhere is seen by the service's look on every wake-up.
+    also: Callable[[], list[Path]] = field(default=lambda: [])
 
     def start(self) -> threading.Thread:
         thread = threading.Thread(target=self._watch, name="tvo-watch", daemon=True)
@@ -31,10 +35,15 @@ class Watcher:
         from watchfiles import watch
 
         target = self.path.resolve()
+
+        def wanted(_change: object, path: str) -> bool:
+            found = Path(path)
+            return found == target or found in {p.resolve() for p in self.also()}
+
         # Watch the folder (not recursively): editors and git replace a file by renaming another over it.
         for _ in watch(
             target.parent,
-            watch_filter=lambda _change, p: Path(p) == target,
+            watch_filter=wanted,
             recursive=False,
             debounce=50,
             step=STEP_MS,

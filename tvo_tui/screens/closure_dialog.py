@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from datetime import datetime, timedelta, timezone, tzinfo
+from pathlib import Path
 
 from rich.text import Text
 from textual import on
@@ -14,16 +16,19 @@ from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Label, Select, Static
 
-from tvo_core.errors import TvoError
+from tvo_core.errors import CalendarError, ReadError, TvoError
 from tvo_core.maps.polygon import Shape
+from tvo_core.schedules.calendar_in import CalendarFeed, is_url, read_calendar
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.exceptions import exceptions_text, parse_exceptions
+from tvo_core.schedules.feeds import locate, read_source
 from tvo_core.schedules.timeparse import format_duration, parse_between, parse_duration
 from tvo_core.schedules.windows import (
     DAY_PRESETS,
     AlwaysWindow,
     BetweenWindow,
     CronWindow,
+    IcalWindow,
     OneOffWindow,
     Window,
     check_cron,
@@ -44,6 +49,7 @@ KINDS = [
     ("Once, for N minutes from now", "oneoff"),
     ("Always, until removed", "always"),
     ("Cron expression with a duration", "cron"),
+    ("From a calendar (.ics file or URL)", "ical"),
 ]
 #: The days a between window keeps for each preset; "days" takes them from its own field.
 PRESET_DAYS = DAY_PRESETS
@@ -55,9 +61,12 @@ FIELDS = {
     "oneoff": ("minutes",),
     "always": (),
     "cron": ("cron", "duration", "skip"),
+    "ical": ("ical", "match", "skip"),
 }
 SKIPPED_SHOWN = 3  # skipped occurrences the preview lists
-TYPED = ("between", "days", "minutes", "cron", "duration", "skip")  # the fields typed in
+TYPED = ("between", "days", "minutes", "cron", "duration", "ical", "match", "skip")  # the fields typed in
+#: Reads the calendar a window's ``ical:`` names (as written); TvoError saying why not.
+CalendarSource = Callable[[str], CalendarFeed]
 
 
 @dataclass(frozen=True)
@@ -88,6 +97,8 @@ def window_fields(window: Window | None, now: datetime) -> dict[str, str]:
         "minutes": "20",
         "cron": "30 11 * * 1-5",
         "duration": "2h",
+        "ical": "",
+        "match": "",
         "skip": exceptions_text(getattr(window, "skip", None)),
     }
     if isinstance(window, BetweenWindow):
@@ -102,11 +113,14 @@ def window_fields(window: Window | None, now: datetime) -> dict[str, str]:
         values.update(kind="oneoff", minutes=str(max(1, round((window.end - window.start).total_seconds() / 60))))
     elif isinstance(window, AlwaysWindow):
         values["kind"] = "always"
+    elif isinstance(window, IcalWindow):
+        values.update(kind="ical", ical=window.source, match=window.match or "")
     return values
 
 
-def build_window(values: dict[str, str], now: datetime) -> Window:
-    """The window the fields describe; raises TvoError with what is wrong."""
+def build_window(values: dict[str, str], now: datetime, calendar: CalendarSource | None = None) -> Window:
+    """The window the fields describe; raises TvoError with what is wrong. ``calendar`` reads
+    the calendar a calendar window names (None: such a window cannot be made here)."""
     kind = values["kind"]
     skip = parse_exceptions(values.get("skip", "")) if "skip" in FIELDS.get(kind, ()) else None
     if kind in FIELDS and "between" in FIELDS[kind]:
@@ -122,7 +136,24 @@ def build_window(values: dict[str, str], now: datetime) -> Window:
         return OneOffWindow(begin, begin + timedelta(minutes=int(text)))
     if kind == "always":
         return AlwaysWindow()
+    if kind == "ical":
+        source = values["ical"].strip()
+        if not source:
+            raise TvoError("name the calendar: an .ics file beside the schedule, or an https:// URL")
+        if calendar is None:
+            raise TvoError("this console has no schedule file to read a calendar beside")
+        return IcalWindow(source, calendar(source), values["match"].strip() or None, skip=skip)
     return CronWindow(check_cron(values["cron"]), parse_duration(values["duration"]), skip=skip)
+
+
+def _read_feed(source: str, location: str) -> CalendarFeed | str:
+    """The calendar at ``location``, or why it cannot be read."""
+    try:
+        return read_calendar(source, read_source(location), location)
+    except ReadError as exc:
+        return f"calendar {source}: {exc.reason}"
+    except CalendarError as exc:
+        return str(exc)
 
 
 class ClosureDialog(ModalScreen[DialogResult | None]):
@@ -148,8 +179,11 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         *,
         resolution: float = 0.05,
         site: Site | None = None,
+        schedule: Path | None = None,
     ) -> None:
         super().__init__()
+        self.schedule = schedule  # a calendar's path is read from the schedule's folder
+        self._feeds: dict[tuple[str, object], CalendarFeed | str] = {}  # calendars read (or why not)
         self.site = site  # to show what the closure would do, and ask before cutting a place off
         self._confirmed = False
         self._submit_when_known = False
@@ -203,6 +237,10 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         yield Input(value=self.values["cron"], id="cron", classes="field cron")
         yield Label("Duration (2h, 90m, 1h30m, 45s, 1d)", classes="field cron")
         yield Input(value=self.values["duration"], id="duration", classes="field cron")
+        yield Label("Calendar (an .ics file beside the schedule, or an https:// URL)", classes="field ical")
+        yield Input(value=self.values["ical"], placeholder="cleaning.ics", id="ical", classes="field ical")
+        yield Label("Match (words of the events' summary, or a category; empty: every event)", classes="field match")
+        yield Input(value=self.values["match"], placeholder="every event", id="match", classes="field match")
         yield Label("Except (JP or DE-BY holidays, 2026-12-25, 2026-12-28..2027-01-03)", classes="field skip")
         yield Input(value=self.values["skip"], placeholder="no day skipped", id="skip", classes="field skip")
         with Horizontal(id="window-bar"):
@@ -229,7 +267,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
     def _validate(self) -> bool:
         preview = self.query_one("#preview", Static)
         try:
-            window = build_window(self.values, self.now)
+            window = build_window(self.values, self.now, self._calendar)
         except TvoError as exc:
             self.error = str(exc)
             preview.update(Text(f"✕ {self.error}", style="bold red"))  # user text: never markup
@@ -270,7 +308,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
     def _skipped_lines(self, window: Window, until: datetime) -> list[Text]:
         """The occurrences the window's exceptions skip before ``until`` (the last one shown), with
         why: the operator sees that Christmas is left out before saving."""
-        if not isinstance(window, (BetweenWindow, CronWindow)) or window.skip is None:
+        if not isinstance(window, (BetweenWindow, CronWindow, IcalWindow)) or window.skip is None:
             return []
         skip = window.skip
         every = next_occurrences(replace(window, skip=None), self.now, self.tz, count=SKIPPED_SHOWN + 3)
@@ -282,6 +320,40 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             if skip.skips(s.date()):  # the rule itself: an occurrence starting on an excepted day
                 lines.append(Text(f"  skipped {s:%a %d %b %H:%M}: {skip.why(s.date())}", style="yellow"))
         return lines
+
+    # -- calendars: a file read at once, a feed in a worker (the network never holds up the keys) --
+
+    def _calendar(self, source: str) -> CalendarFeed:
+        """The calendar ``source`` names, as :func:`build_window` asks for it."""
+        location = locate(source, self.schedule or Path.cwd() / "schedule.yaml")
+        if is_url(location):
+            key: tuple[str, object] = (location, None)
+        else:
+            try:
+                found = Path(location).stat()
+                key = (location, (found.st_ino, found.st_size, found.st_mtime_ns))
+            except OSError:
+                key = (location, "missing")
+        known = self._feeds.get(key)
+        if known is None and not is_url(location):
+            known = self._feeds[key] = _read_feed(source, location)
+        elif known is None:
+            self._feeds[key] = f"reading the calendar feed {source} …"
+            self.run_worker(lambda: self._fetch(key, source), thread=True, group="calendar")
+            known = self._feeds[key]
+        if isinstance(known, str):
+            raise TvoError(known)
+        return known
+
+    def _fetch(self, key: tuple[str, object], source: str) -> None:
+        """In a worker thread: read the feed, then look at the fields again."""
+        found = _read_feed(source, key[0])
+        self.app.call_from_thread(self._fetched, key, found)
+
+    def _fetched(self, key: tuple[str, object], found: CalendarFeed | str) -> None:
+        self._feeds[key] = found
+        if self.is_attached and self.values["kind"] == "ical":
+            self._validate()
 
     def _candidate(self, window: Window) -> Closure:
         ident = self.existing.id if self.existing else "(new)"
@@ -299,7 +371,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
 
     def _current(self) -> Window:
         """The window the fields say; the original when they are untouched (its spelling kept)."""
-        window = build_window(self.values, self.now)
+        window = build_window(self.values, self.now, self._calendar)
         original = self.windows[self.index]
         if original is not None and window_fields(original, self.now) == self.values:
             return original  # untouched fields: keep the window exactly as it was (a one-off's start, say)

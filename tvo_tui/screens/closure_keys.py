@@ -190,7 +190,14 @@ class ClosureKeys(ConsoleView):
         start = self.session.day_start(self.clock.now)
         site = self.site(start, start + timedelta(hours=24))  # the console's day, as the timeline
         dialog = ClosureDialog(
-            shape, self.session.tz, self.clock.now, taken, existing=existing, resolution=res, site=site
+            shape,
+            self.session.tz,
+            self.clock.now,
+            taken,
+            existing=existing,
+            resolution=res,
+            site=site,
+            schedule=self.session.doc.path,
         )
         self.app.push_screen(dialog, self._dialog_done)
 

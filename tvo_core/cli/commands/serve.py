@@ -16,6 +16,7 @@ from ...maps.nav2_rules import in_force
 from ...schedules.checking import declared, load_schedule
 from ...schedules.timeparse import iso, parse_when
 from ...serve.audit import LOG_KEEP, MAX_LOG_BYTES
+from ...serve.feeds import FEED_INTERVAL_S, FEEDS_FOLDER, calendar_files, kept_or_read
 from ...serve.http import serve_http
 from ...serve.service import MAX_BACKOFF_S, Applied, Clock, ServeOptions, Service
 from ...serve.watch import Watcher
@@ -57,6 +58,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         default=1.0,
         metavar="S",
         help="apply an edited schedule once it has stayed the same for S seconds (default 1)",
+    )
+    serve.add_argument(
+        "--feed-interval",
+        type=float,
+        default=FEED_INTERVAL_S,
+        metavar="S",
+        help="read calendar feeds (ical: https://...) again every S seconds (default 900)",
     )
     serve.add_argument(
         "--log-max-bytes",
@@ -107,7 +115,8 @@ def run(args: argparse.Namespace) -> Outcome:
     said = declared(schedule_path)
     map_path = args.map or said.map_path
     grid = load_map(str(map_path), rules=in_force(args.nav2, said.nav2)) if map_path is not None else None
-    schedule = load_schedule(schedule_path, grid=grid, parsed=said.parsed)
+    calendars = kept_or_read(Path(args.out) / FEEDS_FOLDER)  # offline with a kept copy, as the service
+    schedule = load_schedule(schedule_path, grid=grid, parsed=said.parsed, calendars=calendars)
     tz, now = schedule.tz, args.now
     if not (math.isfinite(args.clock_speed) and 0 < args.clock_speed <= MAX_CLOCK_SPEED):
         raise UsageError(
@@ -155,6 +164,7 @@ def run(args: argparse.Namespace) -> Outcome:
         grow_metres(args.grow),
         args.edit_settle,
         args.log_max_bytes,
+        args.feed_interval,
     )
 
     def log(text: str) -> None:
@@ -182,7 +192,7 @@ def run(args: argparse.Namespace) -> Outcome:
             print(f"{iso(applied.at, tz)}  {applied.reason:<8} closed: {closed}{hook_text}", flush=True)
 
     service = Service(options, clock, log=log, on_apply=announce)
-    watcher = Watcher(schedule_path, service.wake)
+    watcher = Watcher(schedule_path, service.wake, lambda: calendar_files(service.loaded.schedule))
     watcher.start()  # before the first application, so an edit made meanwhile is not missed
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, lambda *_: service.stop())
