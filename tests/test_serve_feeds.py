@@ -194,4 +194,7 @@ def test_an_ics_file_beside_the_schedule_edited_in_place_is_applied_and_a_broken
         calendar.write_bytes(V2)
         applied = wait_for(lambda: [l for l in log_lines(out) if l["reason"] == "calendar"], what="the edit")
         assert applied[0]["active"] == [] and state(out)["error"] is None
+        assert state(out)["schedule"]["calendars"] == [
+            {"source": str(calendar), "sha256": hashlib.sha256(V2).hexdigest()}
+        ]
         assert proc.poll() is None

@@ -366,7 +366,12 @@ class Service:
             "at": iso(last.at, tz) if last else None,
             "active": list(last.active) if last else [],
             "next_change": iso(last.next_change, tz) if last and last.next_change else None,
-            "schedule": {"path": loaded.resolved, "sha256": loaded.sha256},
+            "schedule": {
+                "path": loaded.resolved,
+                "sha256": loaded.sha256,
+                # the calendars its windows read, as applied (a feed: its last good copy)
+                "calendars": [{"source": where, "sha256": sha} for where, sha in loaded.calendars],
+            },
             "error": self._said(error) if error else None,
             "hook": last.hook.as_json() if last and last.hook else None,
             "edit_settling": self._settling is not None,  # an edit seen, waiting for the file to stay the same
