@@ -424,6 +424,7 @@ def test_map_colours_stay_distinct_in_256_colours():
         (P.FREE, P.WALL, P.UNKNOWN),
         (P.ACTIVE, P.LATER, P.OFF, P.FREE, P.WALL, P.UNKNOWN),
         (P.PATH, P.START, P.GOAL, P.ROBOT, P.CURSOR, P.FREE, P.WALL, P.UNKNOWN, P.ACTIVE),
+        (P.PERSON, P.ROBOT, P.PATH, P.FREE, P.WALL, P.UNKNOWN, P.ACTIVE, P.LATER, P.START, P.GOAL),
     ]
     for group in groups:
         reduced = [P.COLORS[code].downgrade(ColorSystem.EIGHT_BIT).number for code in group]

@@ -356,3 +356,38 @@ def test_a_robot_a_hair_short_of_a_corner_stops_and_turns_there():
         if robot.done:
             break
     assert robot.done
+
+
+def test_the_consoles_trip_among_a_crowd_is_the_experiments_trip_frame_for_frame():
+    """What the console draws (:func:`among_people`) is the trip ``tvo crowd`` measures: the same
+    robot and people, step by step, from the same seed and departure."""
+    from tvo_core.crowds.live import among_people, walking_site
+    from tvo_core.crowds.walkers import warmup_for
+
+    grid, robot = _corridor(), PRESETS["turtlebot"]
+    site = walking_site(grid, (CROWD,))
+    frames = list(among_people(grid, (), UTC, T0, (30, 40), (520, 60), robot, (CROWD,), seed=3, site=site))
+    assert frames[-1].status == "arrived" and frames[0].events[0].kind == "depart"
+    assert all(f.people is not None for f in frames) and max(len(f.people) for f in frames) > 5
+    warmup = warmup_for(site, (CROWD,))
+    free = Mission(grid, (), (520, 60), robot).route((30.5, 40.5), ())
+    limit = 2.0 * free.length * RES / robot.max_speed + 180.0
+    plan = arrivals(site, (CROWD,), 3, T0 - timedelta(seconds=warmup), warmup + limit, UTC)
+    record = drive_among(
+        grid,
+        Mission(grid, (), (520, 60), robot),
+        (),
+        UTC,
+        T0,
+        (30, 40),
+        Walkers(site, plan),
+        warmup,
+        limit_s=limit,
+        trace=True,
+    )
+    assert len(record.frames) == len(frames)
+    for (t, x, y, theta), frame, people in zip(record.frames, frames, record.people):
+        assert (round(frame.t_s, 3), frame.x, frame.y) == (t, x, y) and abs(frame.theta - theta) < 1e-9
+        assert np.allclose(frame.people, [(px, py) for _, px, py in people])
+    speeds = np.array([f.speed for f in frames])
+    assert speeds.max() <= robot.max_speed + 1e-9 and (speeds < 0.5 * robot.max_speed).sum() > 0  # it slowed for people

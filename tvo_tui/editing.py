@@ -18,6 +18,7 @@ import numpy as np
 from tvo_core.maps.polygon import Shape
 from tvo_core.planning.gaps import Gap, seal
 from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.crowd import Crowd
 from tvo_core.schedules.document import DocumentState, ScheduleDocument
 from tvo_core.schedules.timeline import Ledger
 
@@ -77,6 +78,11 @@ class EditSession:
     @property
     def closures(self) -> tuple[Closure, ...]:
         return self.doc.schedule.closures
+
+    @property
+    def crowds(self) -> tuple[Crowd, ...]:
+        """The people walking the site (``crowds:``): the robot drives among them in their windows."""
+        return self.doc.schedule.crowds
 
     @property
     def tz(self) -> tzinfo:

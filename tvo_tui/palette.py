@@ -13,7 +13,7 @@ from rich.style import Style
 # Codes of the downsampled map image (uint8): base classes first, then overlays.
 FREE, WALL, UNKNOWN = 0, 1, 2
 ACTIVE, ACTIVE_WALL, LATER, LATER_WALL, OFF, OFF_WALL = 3, 4, 5, 6, 7, 8
-SELECTED, PATH, START, GOAL, ROBOT, CURSOR, BOX, SCAN, SWEPT = 9, 10, 11, 12, 13, 14, 15, 16, 17
+SELECTED, PATH, START, GOAL, ROBOT, CURSOR, BOX, SCAN, SWEPT, PERSON = 9, 10, 11, 12, 13, 14, 15, 16, 17, 18
 
 HEX = {
     FREE: "#e4e4dc",
@@ -34,6 +34,7 @@ HEX = {
     BOX: "#ff7f00",
     SCAN: "#b8ff3c",
     SWEPT: "#c9a6ee",  # the ground the robot's body sweeps along the route
+    PERSON: "#8b4513",  # a person walking (a crowd's window is open and the robot is among them)
 }
 #: Zoomed out, a square holding some wall, some unknown and some free cells is drawn in the mix of
 #: their colours, in eighths: unknown by its share, wall by the square root of its share (a
@@ -86,6 +87,7 @@ LEGEND = [
     (START, "start"),
     (GOAL, "goal"),
     (ROBOT, "the robot (an arrow shows its heading)"),
+    (PERSON, "a person walking, while the robot drives among a crowd"),
     (SCAN, "what the laser sees (v)"),
     (CURSOR, "the cursor"),
 ]

@@ -78,6 +78,7 @@ def map_overlay(
         scan=scan,
         body_radius=body_radius,
         places=tuple((name, x, y) for name, (x, y) in session.places.items()),
+        people=frame.people if frame is not None else None,
     )
 
 
@@ -105,11 +106,12 @@ def mode_text(
         verb = "MOVE" if moving else f"REDRAW {session.reshaping}" if session.reshaping else "DRAW"
         return f"{verb} {shape_text(drawn, resolution)}"
     if preparing:
-        return "ROBOT setting off: preparing the planner (compiled on the first run only)…"
+        return "ROBOT setting off: preparing the planner (and the crowd's walk; the first run only)…"
     if driving and frame is not None:
         if not session.clock.running:  # the clock stopped: so is the robot, whatever its last speed
             return f"ROBOT paused ({frame.status} at {frame.speed:.2f} m/s when the clock stopped)"
-        return f"ROBOT {frame.status} {frame.speed:.2f} m/s"
+        among = f" among {len(frame.people)} people" if frame.people is not None else ""
+        return f"ROBOT {frame.status} {frame.speed:.2f} m/s{among}"
     selected = session.selected_closure
     if selected is not None:
         return f"SELECTED {selected.id}: {shape_text(selected.shape, resolution)}"

@@ -217,6 +217,12 @@ class Raster:
             )
             squares = squares[keep]
             codes[squares[:, 1], squares[:, 0]] = P.SCAN
+        if overlay.people is not None and len(overlay.people):
+            squares = (overlay.people // self.scale).astype(np.int64)
+            inside = (squares[:, 0] >= 0) & (squares[:, 1] >= 0)
+            inside &= (squares[:, 0] < codes.shape[1]) & (squares[:, 1] < codes.shape[0])
+            squares = squares[inside]
+            codes[squares[:, 1], squares[:, 0]] = P.PERSON
         box, sketch, moved = drawn
         if box is not None:
             self._outline(codes, box, P.BOX)

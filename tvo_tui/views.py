@@ -45,6 +45,7 @@ class Overlay:
     scan: np.ndarray | None = None  # (N, 2) pixels where the laser's beams hit
     body_radius: float = 0.0  # pixels: the robot's radius, to draw the ground its body sweeps
     places: tuple[tuple[str, int, int], ...] = ()  # named places, labelled on the map
+    people: np.ndarray | None = None  # (N, 2) pixels: people round the robot on a trip among a crowd
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from ..robot.simulate import Mission
 from ..schedules.closure import Closure
 from ..schedules.crowd import Crowd
 from .trip import RATE_HZ, TripRecord, drive_among
-from .walkers import Walkers, WalkingSite, arrivals, centre
+from .walkers import Walkers, WalkingSite, arrivals, warmup_for
 
 METRICS = (
     "trip_s",
@@ -81,18 +81,11 @@ def _prepare(setup: Setup) -> dict[str, Any]:
     }
     free = missions["without"].route((setup.start[0] + 0.5, setup.start[1] + 0.5), ())
     nominal_s = free.length * setup.grid.resolution / setup.robot.max_speed
-    longest = 0.0
-    for crowd in setup.crowds:
-        for origin, goal in crowd.directions():
-            cx, cy = centre(origin)
-            walk = float(site.remaining_m(goal, np.array([[cx * site.res, cy * site.res]]))[0])
-            if math.isfinite(walk):
-                longest = max(longest, walk / max(0.5, crowd.speed_mps[0] - crowd.speed_mps[1]))
     return {
         "setup": setup,
         "site": site,
         "missions": missions,
-        "warmup_s": min(180.0, longest),
+        "warmup_s": warmup_for(site, setup.crowds),
         "limit_s": LIMIT_FACTOR * nominal_s + LIMIT_SLACK_S,
     }
 

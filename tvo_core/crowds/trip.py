@@ -20,6 +20,7 @@ one is counted (a gap below zero), never hidden.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta, tzinfo
 
@@ -168,7 +169,30 @@ def _zones(robot: _Robot, gaps: np.ndarray, people: Walkers) -> tuple[float, boo
     return math.inf, False
 
 
-def drive_among(
+@dataclass
+class Moment:
+    """The trip after one control step: the robot, the people, what its monitor sees."""
+
+    t: float  # seconds since departure
+    robot: _Robot
+    people: Walkers
+    gaps: np.ndarray  # each person's body to the robot's, metres (what the monitor sees next)
+    active: tuple[Closure, ...]
+    hard: bool  # it braked harder than its normal rate in this step
+    held: bool  # standing for people (not for a turn, nor to replan)
+
+
+def warm_up(people: Walkers, warmup_s: float, dt: float) -> float:
+    """Walk ``people`` for ``warmup_s`` with no robot (the passage as full as it is in the
+    steady state); the people's clock after it."""
+    t_people = 0.0
+    while t_people + dt <= warmup_s + 1e-9:
+        people.step(t_people, dt)
+        t_people += dt
+    return t_people
+
+
+def moments(
     grid: OccupancyGrid,
     mission: Mission,
     closures: tuple[Closure, ...],
@@ -179,24 +203,16 @@ def drive_among(
     warmup_s: float,
     *,
     limit_s: float,
-    trace: bool = False,
-) -> TripRecord:
-    """Drive ``start`` to the mission's goal leaving at ``depart`` through ``people``, whose
-    clock began ``warmup_s`` before (so the passage is as full as it is in the steady state)."""
+) -> Iterator[Moment]:
+    """The trip from ``start`` to the mission's goal leaving at ``depart`` through ``people``, one
+    control step at a time, until it arrives or ``limit_s`` has passed."""
     dt = 1.0 / RATE_HZ
-    t_people = 0.0
-    while t_people + dt <= warmup_s + 1e-9:
-        people.step(t_people, dt)
-        t_people += dt
-    record = TripRecord()
+    t_people = warm_up(people, warmup_s, dt)
     robot = _Robot(grid, mission.robot, start, dt)
     active_set = active(closures, depart, tz)
     change = next_change(closures, depart, tz) if closures else None
     robot.follow(mission.route((start[0] + 0.5, start[1] + 0.5), active_set))
-    near: set[int] = set()
-    close: set[int] = set()
-    touching: set[int] = set()
-    stopped_for_people = braking_hard = replan = False
+    replan = False
     t = 0.0
     radius = mission.robot.radius
     gaps = _gaps(robot, radius, people)
@@ -218,21 +234,51 @@ def drive_among(
                 except NoPathError:
                     pass  # keep the route it has (tvo simulate waits for the way to open; here it goes on)
         hard = robot.step(cap, emergency)
-        if hard and not braking_hard:
+        held = cap == 0.0 and not replan and robot.v == 0.0 and not robot.turning
+        vx, vy = robot.v * math.cos(robot.theta), robot.v * math.sin(robot.theta)
+        people.step(t_people, dt, np.array([robot.x, robot.y, vx, vy, radius]))
+        t_people += dt
+        t += dt
+        gaps = _gaps(robot, radius, people)  # what the monitor sees at the next step
+        yield Moment(t, robot, people, gaps, active_set, hard, held)
+        if robot.done or t > limit_s:
+            return
+
+
+def drive_among(
+    grid: OccupancyGrid,
+    mission: Mission,
+    closures: tuple[Closure, ...],
+    tz: tzinfo,
+    depart: datetime,
+    start: Point,
+    people: Walkers,
+    warmup_s: float,
+    *,
+    limit_s: float,
+    trace: bool = False,
+) -> TripRecord:
+    """Drive ``start`` to the mission's goal leaving at ``depart`` through ``people``, whose
+    clock began ``warmup_s`` before (so the passage is as full as it is in the steady state)."""
+    dt = 1.0 / RATE_HZ
+    record = TripRecord()
+    near: set[int] = set()
+    close: set[int] = set()
+    touching: set[int] = set()
+    stopped_for_people = braking_hard = False
+    t = 0.0
+    for moment in moments(grid, mission, closures, tz, depart, start, people, warmup_s, limit_s=limit_s):
+        robot, gaps, t = moment.robot, moment.gaps, moment.t
+        if moment.hard and not braking_hard:
             record.hard_brakes += 1
-        braking_hard = hard
-        if cap == 0.0 and not replan and robot.v == 0.0 and not robot.turning:
+        braking_hard = moment.hard
+        if moment.held:
             if not stopped_for_people:
                 record.stops += 1
             stopped_for_people = True
         elif robot.v > 0:
             stopped_for_people = False
         record.distance_m += robot.v * dt
-        vx, vy = robot.v * math.cos(robot.theta), robot.v * math.sin(robot.theta)
-        people.step(t_people, dt, np.array([robot.x, robot.y, vx, vy, radius]))
-        t_people += dt
-        t += dt
-        gaps = _gaps(robot, radius, people)  # what the monitor sees at the next step
         if len(gaps):
             record.min_gap_m = min(record.min_gap_m, float(gaps.min()))
             ids = people.ids
@@ -246,11 +292,7 @@ def drive_among(
             record.people.append(
                 [(int(i), float(x / robot.res), float(y / robot.res)) for i, (x, y) in zip(people.ids, people.pos)]
             )
-        if robot.done:
-            record.arrived = True
-            break
-        if t > limit_s:
-            break
+        record.arrived = robot.done
     record.trip_s = t
     record.people_within_1_2m, record.people_within_0_5m, record.contacts = len(near), len(close), len(touching)
     return record

@@ -220,6 +220,23 @@ class Arrival:
     radius: float
 
 
+#: The longest warm-up: by then the slowest walk of the site's crowds is in its steady state.
+MAX_WARMUP_S = 180.0
+
+
+def warmup_for(site: WalkingSite, crowds: tuple[Crowd, ...]) -> float:
+    """How long people walk before the robot sets off, so the passage is as full as it is in the
+    steady state: the slowest walker's longest walk, at most ``MAX_WARMUP_S``."""
+    longest = 0.0
+    for crowd in crowds:
+        for origin, goal in crowd.directions():
+            cx, cy = centre(origin)
+            walk = float(site.remaining_m(goal, np.array([[cx * site.res, cy * site.res]]))[0])
+            if math.isfinite(walk):
+                longest = max(longest, walk / max(0.5, crowd.speed_mps[0] - crowd.speed_mps[1]))
+    return min(MAX_WARMUP_S, longest)
+
+
 def arrivals(
     site: WalkingSite,
     crowds: tuple[Crowd, ...],

@@ -82,6 +82,7 @@ class Frame:
     events: tuple[Event, ...] = field(default=())
     turn_rate: float = 0.0  # rad/s, counter-clockwise
     escaping: bool = False  # inside (or braking into) a closure that opened too close to avoid
+    people: np.ndarray | None = None  # (N, 2) pixels: the people walking round it, on a trip among a crowd
 
 
 @dataclass(frozen=True)
@@ -185,6 +186,12 @@ def simulate(
     """Drive from ``start`` to ``goal`` leaving at ``depart``; yields a frame per control step."""
     dt = 1.0 / rate_hz
     mission = Mission(grid, closures, goal, robot)
+    check_ends(grid, mission, start, goal)
+    return _Drive(grid, mission, tz, depart, start, robot, dt, limit_s).run()
+
+
+def check_ends(grid: OccupancyGrid, mission: Mission, start: Point, goal: Point) -> None:
+    """:class:`NoPathError` if the start or the goal is off the map, on a wall or too close to one."""
     for which, (px, py) in (("start", start), ("goal", goal)):
         if not grid.contains(px, py):
             raise NoPathError(f"{which} ({px}, {py}) is outside the map ({grid.width} x {grid.height} pixels)")
@@ -192,9 +199,8 @@ def simulate(
             raise NoPathError(f"{which} ({px}, {py}) is on an occupied or unknown cell")
         if mission.safe_walls[py, px]:
             raise NoPathError(
-                f"{which} ({px}, {py}) is too close to a wall for the robot's radius ({robot.radius:.3f} m)"
+                f"{which} ({px}, {py}) is too close to a wall for the robot's radius ({mission.robot.radius:.3f} m)"
             )
-    return _Drive(grid, mission, tz, depart, start, robot, dt, limit_s).run()
 
 
 class _Drive:

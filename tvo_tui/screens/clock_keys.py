@@ -87,7 +87,7 @@ class ClockKeys(ConsoleView):
         if s.start and s.goal and not self.driver.driving:
             self.clock.running = True
             self._last_tick = time.monotonic()
-            self.driver.depart(s.closures, s.tz, self.clock.now, s.start, s.goal)
+            self.driver.depart(s.closures, s.tz, self.clock.now, s.start, s.goal, s.crowds)
             self.refresh_bindings()
             self.update_status()
 
@@ -99,7 +99,7 @@ class ClockKeys(ConsoleView):
         self.clock.running = not self.space_pauses()
         self._last_tick = time.monotonic()
         if self.clock.running and s.start and s.goal:
-            self.driver.depart(s.closures, s.tz, self.clock.now, s.start, s.goal)
+            self.driver.depart(s.closures, s.tz, self.clock.now, s.start, s.goal, s.crowds)
         self.refresh_bindings()
         self.update_status()
 

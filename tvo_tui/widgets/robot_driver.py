@@ -3,6 +3,9 @@
 A widget with nothing to draw: it owns the mission (a generator of frames from the core's
 simulation) and the worker thread that advances it, so planning and replanning never stall the
 console. It reports each batch of frames with ``Moved`` and a failure to set off with ``Failed``.
+When a crowd of the schedule is walking as it sets off, the trip is the one ``tvo crowd``
+measures (:func:`tvo_core.crowds.live.among_people`): people in every frame, the robot slowing
+and stopping for them; the map as the crowds walk it is worked out once and kept.
 """
 
 from __future__ import annotations
@@ -10,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from datetime import datetime, tzinfo
+from typing import TYPE_CHECKING
 
 from textual import work
 from textual.message import Message
@@ -20,6 +24,10 @@ from tvo_core.maps.grid import OccupancyGrid
 from tvo_core.robot.model import RobotModel
 from tvo_core.robot.simulate import Frame, simulate
 from tvo_core.schedules.closure import Closure
+from tvo_core.schedules.crowd import Crowd
+
+if TYPE_CHECKING:
+    from tvo_core.crowds.walkers import WalkingSite
 
 DONE = ("arrived", "stopped")
 
@@ -46,6 +54,7 @@ class RobotDriver(Widget):
         self.frame: Frame | None = None
         self._mission: Iterator[Frame] | None = None
         self._busy = False
+        self._sites: dict[tuple[Crowd, ...], WalkingSite] = {}  # the map as these crowds walk it
 
     @property
     def preparing(self) -> bool:
@@ -58,11 +67,17 @@ class RobotDriver(Widget):
         return self._mission is not None
 
     def depart(
-        self, closures: Sequence[Closure], tz: tzinfo, at: datetime, start: tuple[int, int], goal: tuple[int, int]
+        self,
+        closures: Sequence[Closure],
+        tz: tzinfo,
+        at: datetime,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        crowds: Sequence[Crowd] = (),
     ) -> None:
         if not self._busy and self._mission is None:
             self._busy = True
-            self._depart(tuple(closures), tz, at, start, goal)
+            self._depart(tuple(closures), tz, at, start, goal, tuple(crowds))
 
     def drive_to(self, until: datetime) -> None:
         """Advance the mission up to ``until`` in the background; ignored while a step runs."""
@@ -72,10 +87,24 @@ class RobotDriver(Widget):
 
     @work(thread=True, exclusive=True, group="robot")
     def _depart(
-        self, closures: tuple[Closure, ...], tz: tzinfo, at: datetime, start: tuple[int, int], goal: tuple[int, int]
+        self,
+        closures: tuple[Closure, ...],
+        tz: tzinfo,
+        at: datetime,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        crowds: tuple[Crowd, ...],
     ) -> None:
+        from tvo_core.crowds.live import among_people, crowds_open, walking_site  # numba, skfmm: on first use
+
         try:
-            mission = simulate(self.grid, closures, tz, at, start, goal, self.robot)
+            if crowds_open(crowds, at, tz):
+                site = self._sites.get(crowds)
+                if site is None:
+                    site = self._sites[crowds] = walking_site(self.grid, crowds)
+                mission = among_people(self.grid, closures, tz, at, start, goal, self.robot, crowds, site=site)
+            else:
+                mission = simulate(self.grid, closures, tz, at, start, goal, self.robot)
             first = next(mission)
         except NoPathError as exc:
             self.post_message(self.Failed(str(exc)))

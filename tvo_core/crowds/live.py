@@ -1,0 +1,116 @@
+"""A trip among the schedule's crowds as the console shows it: the frames of ``tvo simulate``
+(pose, speed, status, route) with the people round the robot in each.
+
+The robot and the people are those of ``tvo crowd`` (:func:`.trip.moments`: Nav2's zones round
+its footprint, the social force model), so what the console shows is what the experiment
+measures. People set off from the seed and the departure alone (:func:`.walkers.arrivals`), and
+have walked for the warm-up before the robot sets off.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from datetime import datetime, timedelta, tzinfo
+
+import numpy as np
+
+from ..errors import NoPathError
+from ..maps.grid import OccupancyGrid
+from ..planning.planner import Point
+from ..robot.model import RobotModel
+from ..robot.simulate import Event, Frame, Mission, Status, check_ends
+from ..schedules.closure import Closure
+from ..schedules.crowd import Crowd
+from .experiment import LIMIT_FACTOR, LIMIT_SLACK_S
+from .trip import RATE_HZ, moments
+from .walkers import Walkers, WalkingSite, arrivals, warmup_for
+
+
+def walking_site(grid: OccupancyGrid, crowds: Sequence[Crowd]) -> WalkingSite:
+    """The map as ``crowds`` walk it: a few seconds of fast marching, kept for every trip."""
+    return WalkingSite(grid, [end for crowd in crowds for end in crowd.ends])
+
+
+def crowds_open(crowds: Sequence[Crowd], at: datetime, tz: tzinfo) -> tuple[Crowd, ...]:
+    """The crowds walking at ``at``."""
+    return tuple(c for c in crowds if c.active_at(at, tz))
+
+
+def among_people(
+    grid: OccupancyGrid,
+    closures: Sequence[Closure],
+    tz: tzinfo,
+    depart: datetime,
+    start: Point,
+    goal: Point,
+    robot: RobotModel,
+    crowds: Sequence[Crowd],
+    *,
+    seed: int = 0,
+    site: WalkingSite | None = None,
+) -> Iterator[Frame]:
+    """Drive from ``start`` to ``goal`` leaving at ``depart`` among ``crowds``; a frame per control
+    step, each with the people's positions (pixels) in ``people``. ``site``: the map as these
+    crowds walk it (:func:`walking_site`), made once for many trips; the trip ends as the
+    experiment's does (twice its time on an empty route, and three minutes)."""
+    mission = Mission(grid, tuple(closures), goal, robot)
+    check_ends(grid, mission, start, goal)
+    crowds = tuple(crowds)
+    site = site or walking_site(grid, crowds)
+    free = Mission(grid, (), goal, robot).route((start[0] + 0.5, start[1] + 0.5), ())
+    limit_s = LIMIT_FACTOR * free.length * grid.resolution / robot.max_speed + LIMIT_SLACK_S
+    warmup = warmup_for(site, crowds)
+    plan = arrivals(site, crowds, seed, depart - timedelta(seconds=warmup), warmup + limit_s, tz)
+    people = Walkers(site, plan)
+    return _frames(grid, mission, tuple(closures), tz, depart, start, people, warmup, limit_s)
+
+
+def _frames(
+    grid: OccupancyGrid,
+    mission: Mission,
+    closures: tuple[Closure, ...],
+    tz: tzinfo,
+    depart: datetime,
+    start: Point,
+    people: Walkers,
+    warmup: float,
+    limit_s: float,
+) -> Iterator[Frame]:
+    res = grid.resolution
+    distance = 0.0
+    dt = 1.0 / RATE_HZ
+    path = np.zeros((0, 2), np.int64)
+    planned_for: tuple[str, ...] | None = None
+    first = True
+    for moment in moments(grid, mission, closures, tz, depart, start, people, warmup, limit_s=limit_s):
+        robot = moment.robot
+        distance += robot.v * dt
+        x, y = robot.pixel()
+        ids = tuple(c.id for c in moment.active)
+        if ids != planned_for and not robot.done:  # the route it follows, drawn (it replans when they change)
+            planned_for = ids
+            try:
+                path = mission.route((x, y), moment.active).cells
+            except NoPathError:
+                pass
+        status: Status = "arrived" if robot.done else ("stopped" if moment.t > limit_s else "driving")
+        events: tuple[Event, ...] = (Event(0.0, "depart", "among people"),) if first else ()
+        if robot.done:
+            events = (Event(moment.t, "arrived", f"{distance:.1f} m"),)
+        elif moment.t > limit_s:
+            events = (Event(moment.t, "timeout", f"not there after {limit_s / 3600:g} h"),)
+        first = False
+        yield Frame(
+            t_s=moment.t,
+            at=depart + timedelta(seconds=moment.t),
+            x=x,
+            y=y,
+            theta=(-robot.theta) % (2 * np.pi),
+            speed=robot.v,
+            status=status,
+            active=ids,
+            path=path,
+            distance_m=distance,
+            events=events,
+            people=people.pos / res if len(people.ids) else np.zeros((0, 2)),
+        )
