@@ -169,3 +169,23 @@ SCREENS = {"console": _selected, "dialog": _dialog, "quit": _quit_prompt, "save_
 @pytest.mark.parametrize("screen", list(SCREENS))
 def test_every_screen_at_every_size(snap_compare, screen, size):
     assert snap_compare(demo_app(12), terminal_size=size, run_before=SCREENS[screen])
+
+
+def test_the_crowd_test_chart_for_the_lunch_closure(snap_compare, monkeypatch):
+    """C on the cafeteria closure: the chart, closed against open (the numbers given, not run)."""
+    import tvo_core.crowds.experiment as experiment
+
+    from .console_helpers import until
+    from .test_console_crowds import CLOSED, OPEN, _result
+
+    monkeypatch.setattr(experiment, "run_pairs", lambda *a, progress, **k: [progress(6, 6)] * 6)
+    monkeypatch.setattr(experiment, "summary", lambda pairs: _result(CLOSED, OPEN))
+
+    async def run_before(pilot) -> None:
+        await settle(pilot)
+        pilot.app.main_screen.go_to_closure("cafeteria")
+        await pilot.press("C")
+        await until(pilot, lambda: getattr(pilot.app.screen, "result", None) is not None)
+        await settle(pilot)
+
+    assert snap_compare(demo_app(11), terminal_size=(120, 40), run_before=run_before)

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from datetime import datetime, tzinfo
 
-from .windows import Window, applies_at
+from .windows import Window, applies_at, next_occurrences
 
 #: Weidmann's (1993) free walking speed of pedestrians: mean and standard deviation, m/s.
 WALKING_SPEED_MPS = (1.34, 0.26)
@@ -50,3 +50,13 @@ class Crowd:
         """The flows as (from, to): one, or both ways."""
         a, b = self.ends
         return ((a, b),) if self.one_way else ((a, b), (b, a))
+
+
+def next_walking(crowds: tuple[Crowd, ...], after: datetime, tz: tzinfo) -> datetime | None:
+    """When the first of ``crowds`` next walks: ``after`` if one is walking then, else the
+    earliest start of one of their windows (looking ahead as far as windows are looked at); None
+    if none ever does."""
+    if any(crowd.active_at(after, tz) for crowd in crowds):
+        return after
+    starts = [found[0][0] for crowd in crowds for w in crowd.windows if (found := next_occurrences(w, after, tz, 1))]
+    return min(starts) if starts else None

@@ -9,6 +9,7 @@ up from them and from the workers.
 from __future__ import annotations
 
 import time
+from datetime import timedelta
 from typing import ClassVar
 
 from textual import on
@@ -38,12 +39,16 @@ from ..widgets.timeline import Timeline
 from .agenda import AgendaScreen
 from .clock_keys import ClockKeys
 from .closure_keys import ClosureKeys
+from .crowd_test import CrowdTestScreen
 from .help import HelpScreen
 from .prompts import AskText
 from .saving import SaveFlow
 
 PLACE_SNAP = 3  # squares: s/g near a named place pick the place
 AGENDA_DAYS = 7  # the agenda's days (A), from the clock's today
+#: The crowd test (C): departures from when a crowd next walks, this far apart, each with this
+#: many crowds drawn: a few pairs of trips, tens of seconds in a worker (tvo crowd runs more).
+CROWD_TEST_DEPARTURES, CROWD_TEST_EVERY, CROWD_TEST_SEEDS = 3, timedelta(minutes=20), 2
 PLACE_HINT = (
     "Letters, digits, - _ . On a place: a new name renames it, empty removes it. A name in use moves that place here."
 )
@@ -231,6 +236,33 @@ class ConsoleScreen(ClosureKeys, ClockKeys):
         today = self.clock.now.astimezone(s.tz).date()
         days = agenda(s.closures, today, AGENDA_DAYS, s.tz)
         self.app.push_screen(AgendaScreen(days, s.doc.schedule.timezone))
+
+    def action_crowd_test(self) -> None:
+        """``tvo crowd`` for the selected closure: trips with it and with the passage open, among
+        the schedule's crowds from when they next walk, as a chart (closed against open)."""
+        from tvo_core.schedules.crowd import next_walking
+
+        s = self.session
+        closure = s.selected_closure
+        if not s.crowds:
+            self.notify("This schedule has no crowds: add 'crowds:' (people walking between two places).", markup=False)
+            return
+        if closure is None:
+            self.notify("Select the closure to test first (c goes from one to the next).", markup=False)
+            return
+        if s.start is None or s.goal is None:
+            self.notify("Set the route's start and goal first (s, g).", markup=False)
+            return
+        first = next_walking(s.crowds, self.clock.now, s.tz)
+        if first is None:
+            self.notify("No crowd's window ever opens: nobody to drive among.", markup=False)
+            return
+        departures = [first + k * CROWD_TEST_EVERY for k in range(CROWD_TEST_DEPARTURES)]
+        seeds = range(1, CROWD_TEST_SEEDS + 1)
+        robot = self.driver.robot
+        self.app.push_screen(
+            CrowdTestScreen(self.grid, closure, s.crowds, s.tz, s.start, s.goal, robot, departures, seeds)
+        )
 
     def action_help(self) -> None:
         app_keys = [b for b in self.app.BINDINGS if isinstance(b, Binding)]

@@ -13,6 +13,7 @@ from ...errors import UsageError
 from ...planning.points import parse_point
 from ...robot.model import PRESETS
 from ...schedules.checking import load_schedule
+from ...schedules.crowd import next_walking
 from ...schedules.timeparse import iso, parse_duration
 from ..options import TIME_HELP, add_json, add_robot, add_site, site_files, site_map, when
 from ..output import EXIT_OK, Outcome
@@ -222,19 +223,11 @@ def _n(value: float | None) -> str:
 
 
 def _first_window(schedule: Any, now: datetime | None) -> datetime:
-    """When the first crowd's window next opens (or now, if one is open)."""
+    """When the first crowd next walks (or now, if one is walking)."""
     from ..clocks import WallClock
 
-    reference = (now or WallClock().now()).astimezone(schedule.tz)
-    best: datetime | None = None
-    for crowd in schedule.crowds:
-        if crowd.active_at(reference, schedule.tz):
-            return reference.replace(microsecond=0)
-        for window in crowd.windows:
-            found = window.occurrences(reference, reference + timedelta(days=8), schedule.tz)
-            if found:
-                start = min(s for s, _ in found)
-                best = start if best is None or start < best else best
-    if best is None:
-        raise UsageError("no crowd's window opens in the coming week: give --from")
-    return best.astimezone(schedule.tz)
+    reference = (now or WallClock().now()).astimezone(schedule.tz).replace(microsecond=0)
+    found = next_walking(schedule.crowds, reference, schedule.tz)
+    if found is None:
+        raise UsageError("no crowd's window ever opens: give --from")
+    return found.astimezone(schedule.tz)
