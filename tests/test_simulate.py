@@ -154,3 +154,80 @@ def test_simulate_cli_on_the_lunch_schedule(tmp_path):
     t, x, y, theta, escaping = data["trace"][0]
     assert (t, x, y, escaping) == (0.0, 499.5, 82.5, False)  # the start cell's centre
     assert len(data["trace"]) == pytest.approx(data["duration_s"] * 20, abs=2)
+
+
+def _corridor_map():
+    """A straight corridor 20 m x 2 m (0.05 m/px), walls round it."""
+    data = np.full((60, 420), 100, np.int8)
+    data[10:50, 5:415] = 0
+    return OccupancyGrid(data, 0.05)
+
+
+def _body_seconds(frames, box, radius_px, after_s, until_s=math.inf):
+    """How long after ``after_s`` (and before ``until_s``) the robot's disc overlaps ``box``
+    ([x1, y1, x2, y2) pixels)."""
+    x1, y1, x2, y2 = box
+    inside = [
+        f.t_s
+        for f in frames
+        if after_s <= f.t_s < until_s
+        and math.hypot(f.x - min(max(f.x, x1), x2), f.y - min(max(f.y, y1), y2)) < radius_px
+    ]
+    return (max(inside) - after_s) if inside else 0.0
+
+
+@pytest.mark.parametrize("ahead_m", [0.1, 0.2, 0.3])
+def test_a_closure_opening_too_close_ahead_to_stop_short_of_is_driven_through_not_stopped_in(ahead_m):
+    """Not even an emergency stop ends with the body clear of it: the robot keeps its speed and
+    drives through (the time inside is that of driving on), with no hard brake, then goes on."""
+    grid, robot = _corridor_map(), PRESETS["p3dx"]
+    free = list(simulate(grid, [], TZ, T0, (20, 30), (400, 30), robot))
+    radius = robot.radius / grid.resolution
+    cruising = next(f for f in free if f.speed >= robot.max_speed - 0.01 and f.x > 150)
+    front = cruising.x + radius + ahead_m / grid.resolution
+    box = (math.floor(front) + 1, 10, math.floor(front) + 41, 50)  # 2 m deep, wall to wall
+    opens = T0 + timedelta(seconds=cruising.t_s)
+    closure = Closure("spill", Rect(*box), windows=(OneOffWindow(opens, opens + timedelta(minutes=1)),))
+    frames = list(simulate(grid, [closure], TZ, T0, (20, 30), (400, 30), robot))
+    inside = _body_seconds(frames, box, radius, cruising.t_s)
+    keep = _body_seconds(free, box, radius, cruising.t_s)
+    assert 0 < inside <= 1.2 * keep, (inside, keep)
+    speeds = np.array([f.speed for f in frames])
+    assert np.all(np.diff(speeds) >= -robot.max_accel * 0.05 - 1e-9), "no braking harder than the normal rate"
+    assert any(f.escaping for f in frames) and frames[-1].status == "arrived"
+
+
+def test_a_closure_opening_far_enough_ahead_to_stop_short_of_is_never_entered():
+    grid, robot = _corridor_map(), PRESETS["p3dx"]
+    free = list(simulate(grid, [], TZ, T0, (20, 30), (400, 30), robot))
+    radius = robot.radius / grid.resolution
+    cruising = next(f for f in free if f.speed >= robot.max_speed - 0.01 and f.x > 150)
+    stop = sum(max(0.0, cruising.speed - robot.max_decel * 0.05 * k) * 0.05 for k in range(1, 200))
+    box_x = math.floor(cruising.x + radius + (stop + 0.15) / grid.resolution)
+    box = (box_x, 10, box_x + 40, 50)
+    opens = T0 + timedelta(seconds=cruising.t_s)
+    closure = Closure("spill", Rect(*box), windows=(OneOffWindow(opens, opens + timedelta(minutes=1)),))
+    frames = list(simulate(grid, [closure], TZ, T0, (20, 30), (400, 30), robot))
+    assert _body_seconds(frames, box, radius, cruising.t_s, cruising.t_s + 60) == 0.0  # while it is closed
+
+
+def test_the_p3dx_on_nav2_depot_leaves_a_closure_opening_over_it_as_fast_as_driving_on():
+    """The case of issue #29: box [285, 105, 325, 145] opening at 11.5 s and 12 s on the P3-DX's
+    trip from (50, 150) to (560, 100); inside at most 1.2 times as long as keeping its speed."""
+    from .helpers import MAPS_REAL
+
+    if not MAPS_REAL.is_dir():
+        pytest.skip("../shared/maps-real is not present")
+    from tvo_core.maps.mapio import load_map
+
+    grid, robot = load_map(MAPS_REAL / "nav2_depot/depot.yaml"), PRESETS["p3dx"]
+    free = list(simulate(grid, [], TZ, T0, (50, 150), (560, 100), robot))
+    radius = robot.radius / grid.resolution
+    box = (285, 105, 325, 145)
+    for opens_s in (11.5, 12.0):
+        opens = T0 + timedelta(seconds=opens_s)
+        closure = Closure("box", Rect(*box), windows=(OneOffWindow(opens, opens + timedelta(hours=1)),))
+        frames = list(simulate(grid, [closure], TZ, T0, (50, 150), (560, 100), robot))
+        inside, keep = _body_seconds(frames, box, radius, opens_s), _body_seconds(free, box, radius, opens_s)
+        assert 0 < inside <= 1.2 * keep, (opens_s, inside, keep)
+        assert frames[-1].status == "arrived"

@@ -94,6 +94,21 @@ class Route:
     final: bool = True  # it ends on the goal (else it only leads out of a closure, to wait there)
 
 
+def disc_overlaps(cells: np.ndarray, point: tuple[float, float], radius: float) -> bool:
+    """Whether a disc of ``radius`` (pixels) at ``point`` (fractional pixels) overlaps a true cell
+    of ``cells`` (each the square [i, i+1) x [j, j+1)): exact, not a cell's worth conservative."""
+    px, py = point
+    h, w = cells.shape
+    x0, x1 = max(0, math.floor(px - radius)), min(w, math.floor(px + radius) + 1)
+    y0, y1 = max(0, math.floor(py - radius)), min(h, math.floor(py + radius) + 1)
+    ys, xs = np.nonzero(cells[y0:y1, x0:x1])
+    if not len(xs):
+        return False
+    gap_x = np.maximum(0.0, np.abs(xs + x0 + 0.5 - px) - 0.5)
+    gap_y = np.maximum(0.0, np.abs(ys + y0 + 0.5 - py) - 0.5)
+    return bool((np.hypot(gap_x, gap_y) < radius).any())
+
+
 class Mission:
     """The planning side of a simulation: the safe grids, and routes from a point."""
 
@@ -345,7 +360,7 @@ class _Drive:
         ahead = (px + reach * math.cos(self.pose.theta), py - reach * math.sin(self.pose.theta))
         decel = robot.max_accel
         cx, cy = self.cell()
-        if safe[cy, cx] and self._drive_through(safe):
+        if (safe[cy, cx] or self._stops_inside()) and self._drive_through(safe):
             return
         if safe[cy, cx]:
             self.escaping = True  # it opened over the robot: stop, then leave it
@@ -359,22 +374,45 @@ class _Drive:
             ("brake", np.column_stack([np.pad(speeds, (0, n - len(speeds))), np.pad(rates, (0, n - len(rates)))]))
         ]
 
+    def _stops_inside(self) -> bool:
+        """Whether even an emergency stop, straight on, ends with the robot's body over an active
+        closure (it opened just ahead): driving on through is then less time in it than
+        stopping there and turning back, and no sudden stop among its people."""
+        if self.speed <= 0 or self.rate != 0.0:
+            return False
+        res = self.grid.resolution
+        cells = closed(np.zeros_like(self.mission.walls), self.active_set, 0.0)
+        hard = braking_distance(self.speed, self.robot.max_decel, self.dt) / res
+        px, py = self.pixel()
+        dx, dy = math.cos(self.pose.theta), -math.sin(self.pose.theta)
+        radius = self.robot.radius / res
+        return any(
+            disc_overlaps(cells, (px + k * dx, py + k * dy), radius)
+            for k in np.append(np.arange(0.0, hard, DRIVE_THROUGH_STEP), hard)
+        )
+
     def _drive_through(self, safe: np.ndarray) -> bool:
-        """A closure opened over the robot as it drives straight on: if keeping its speed takes it
-        out ahead (its disc clear of walls) with room beyond to stop at the normal rate, clear of
-        every closure, it does that, instead of an emergency stop among the people the closure is
-        for; then it replans from where it stopped. False (nothing queued) if it cannot."""
+        """A closure opened over the robot, or so close ahead that not even an emergency stop
+        ends clear of it, as it drives straight on: if keeping its speed takes it out beyond (its
+        disc clear of walls) with room to stop at the normal rate, clear of every closure, it
+        does that, instead of an emergency stop among the people the closure is for; then it
+        replans from where it stopped. False (nothing queued) if it cannot."""
         if self.speed <= 0 or self.rate != 0.0:
             return False
         robot, dt, res = self.robot, self.dt, self.grid.resolution
         px, py = self.pixel()
         dx, dy = math.cos(self.pose.theta), -math.sin(self.pose.theta)  # pixel rows grow downwards
         h, w = safe.shape
+        cx, cy = self.cell()
+        entered = bool(safe[cy, cx])  # in it already, or (just ahead of it) once the ray enters it
         out_at = None  # how far ahead the first cell out of every closure (and wall) lies
         for k in np.arange(DRIVE_THROUGH_STEP, ESCAPE_REACH_M / res, DRIVE_THROUGH_STEP):
             ix, iy = math.floor(px + k * dx), math.floor(py + k * dy)
             if not (0 <= ix < w and 0 <= iy < h):
                 return False
+            if not entered:
+                entered = bool(safe[iy, ix])
+                continue
             if not safe[iy, ix]:
                 out_at = float(k)
                 break
