@@ -147,3 +147,21 @@ async def test_c_on_a_schedule_without_crowds_says_how_to_add_them(tmp_path):
         await settle(pilot)
         await pilot.press("C")
         assert "no crowds: add 'crowds:'" in app.notified[-1]
+
+
+async def test_people_walk_on_the_map_whenever_a_crowds_window_is_open_and_only_then():
+    app = demo_app(11, 20)  # the lunch crowd walks from 11:30
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        assert screen.walker.people is None and screen.map_view.overlay.people is None
+        await pilot.press("right_square_bracket")  # 11:35: the crowd walks, the clock paused
+        await until(pilot, lambda: screen.map_view.overlay.people is not None)
+        await settle(pilot)
+        people = screen.map_view.overlay.people
+        assert len(people) > 5
+        codes, _ = screen.map_view.raster.compose(1, screen.map_view.overlay, screen.map_view.cursor)
+        assert (codes == P.PERSON).any()
+        for _ in range(8):  # 13:35: past the window, nobody walks
+            await pilot.press("right_square_bracket")
+        await until(pilot, lambda: screen.map_view.overlay.people is None)

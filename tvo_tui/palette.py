@@ -34,7 +34,7 @@ HEX = {
     BOX: "#ff7f00",
     SCAN: "#b8ff3c",
     SWEPT: "#c9a6ee",  # the ground the robot's body sweeps along the route
-    PERSON: "#8b4513",  # a person walking (a crowd's window is open and the robot is among them)
+    PERSON: "#8b4513",  # a person walking (a crowd's window is open)
 }
 #: Zoomed out, a square holding some wall, some unknown and some free cells is drawn in the mix of
 #: their colours, in eighths: unknown by its share, wall by the square root of its share (a
@@ -87,7 +87,7 @@ LEGEND = [
     (START, "start"),
     (GOAL, "goal"),
     (ROBOT, "the robot (an arrow shows its heading)"),
-    (PERSON, "a person walking, while the robot drives among a crowd"),
+    (PERSON, "a person walking (a crowd of the schedule walks now)"),
     (SCAN, "what the laser sees (v)"),
     (CURSOR, "the cursor"),
 ]

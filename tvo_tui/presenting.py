@@ -65,7 +65,12 @@ def day_lanes(session: EditSession, start: datetime, end: datetime) -> tuple[Lan
 
 
 def map_overlay(
-    session: EditSession, path: np.ndarray | None, frame: Frame | None, scan: np.ndarray | None, body_radius: float
+    session: EditSession,
+    path: np.ndarray | None,
+    frame: Frame | None,
+    scan: np.ndarray | None,
+    body_radius: float,
+    people: np.ndarray | None = None,
 ) -> Overlay:
     selected = session.selected_closure
     return Overlay(
@@ -78,7 +83,7 @@ def map_overlay(
         scan=scan,
         body_radius=body_radius,
         places=tuple((name, x, y) for name, (x, y) in session.places.items()),
-        people=frame.people if frame is not None else None,
+        people=people,
     )
 
 

@@ -9,7 +9,11 @@ have walked for the warm-up before the robot sets off.
 
 from __future__ import annotations
 
+import hashlib
+import threading
+from collections import OrderedDict
 from collections.abc import Iterator, Sequence
+from dataclasses import replace
 from datetime import datetime, timedelta, tzinfo
 
 import numpy as np
@@ -22,13 +26,32 @@ from ..robot.simulate import Event, Frame, Mission, Status, check_ends
 from ..schedules.closure import Closure
 from ..schedules.crowd import Crowd
 from .experiment import LIMIT_FACTOR, LIMIT_SLACK_S
-from .trip import RATE_HZ, moments
+from .trip import RATE_HZ, moments, warm_up
 from .walkers import Walkers, WalkingSite, arrivals, warmup_for
+
+#: Sites worked out, by the map's walls and the crowds' ends (the few a console or a test uses).
+_SITES: OrderedDict[tuple[object, ...], WalkingSite] = OrderedDict()
+_SITES_KEPT = 4
+_SITES_LOCK = threading.Lock()
 
 
 def walking_site(grid: OccupancyGrid, crowds: Sequence[Crowd]) -> WalkingSite:
-    """The map as ``crowds`` walk it: a few seconds of fast marching, kept for every trip."""
-    return WalkingSite(grid, [end for crowd in crowds for end in crowd.ends])
+    """The map as ``crowds`` walk it: a few seconds of fast marching, worked out once for a map's
+    walls and the crowds' ends and kept (every trip and walk of a console, every console)."""
+    ends = tuple(end for crowd in crowds for end in crowd.ends)
+    walls = grid.blocked()
+    key = (walls.shape, grid.resolution, hashlib.sha256(np.packbits(walls).tobytes()).hexdigest(), ends)
+    with _SITES_LOCK:
+        site = _SITES.get(key)
+        if site is not None:
+            _SITES.move_to_end(key)
+            return site
+    site = WalkingSite(grid, list(ends))
+    with _SITES_LOCK:
+        _SITES[key] = site
+        while len(_SITES) > _SITES_KEPT:
+            _SITES.popitem(last=False)
+    return site
 
 
 def crowds_open(crowds: Sequence[Crowd], at: datetime, tz: tzinfo) -> tuple[Crowd, ...]:
@@ -114,3 +137,38 @@ def _frames(
             events=events,
             people=people.pos / res if len(people.ids) else np.zeros((0, 2)),
         )
+
+
+#: People are drawn from their arrivals this far ahead at a time, as the walk goes on.
+PLAN_AHEAD_S = 1800.0
+
+
+def people_walking(
+    grid: OccupancyGrid,
+    crowds: Sequence[Crowd],
+    tz: tzinfo,
+    at: datetime,
+    *,
+    seed: int = 0,
+    site: WalkingSite | None = None,
+) -> Iterator[tuple[datetime, np.ndarray]]:
+    """The schedule's crowds walking with no robot, from ``at`` (after the warm-up) on: each
+    control step's instant and the people's positions (pixels). Their arrivals are drawn half
+    an hour ahead at a time, each stretch from the seed and its own start, so it never ends."""
+    crowds = tuple(crowds)
+    site = site or walking_site(grid, crowds)
+    dt = 1.0 / RATE_HZ
+    warmup = warmup_for(site, crowds)
+    origin = at - timedelta(seconds=warmup)
+    people = Walkers(site, arrivals(site, crowds, seed, origin, PLAN_AHEAD_S, tz))
+    planned = PLAN_AHEAD_S
+    t = warm_up(people, warmup, dt)
+    while True:
+        if t + 2 * dt >= planned:  # the next stretch of arrivals, numbered on from the last
+            more = arrivals(site, crowds, seed, origin + timedelta(seconds=planned), PLAN_AHEAD_S, tz)
+            first = len(people.plan)
+            people.plan.extend(replace(a, person=first + a.person, t_s=planned + a.t_s) for a in more)
+            planned += PLAN_AHEAD_S
+        people.step(t, dt)
+        t += dt
+        yield origin + timedelta(seconds=t), people.pos / grid.resolution

@@ -12,6 +12,7 @@ Everything is in metres in the map's pixel frame (x right, y down), as :mod:`._s
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from datetime import datetime, timedelta, tzinfo
@@ -23,6 +24,7 @@ from scipy import ndimage
 
 from ..maps.grid import OccupancyGrid
 from ..schedules.crowd import Crowd, End
+from ..schedules.windows import merge_intervals
 from . import _social_force
 
 #: The model's parameters, per unit mass. The body and sliding forces are HFV's (2000) divided
@@ -251,7 +253,16 @@ def arrivals(
     out: list[Arrival] = []
     root = np.random.SeedSequence([seed, int(start.timestamp())])  # each departure its own crowd
     streams = root.spawn(max(1, 2 * len(crowds)))
+    end = start + timedelta(seconds=horizon_s)
     for c, crowd in enumerate(crowds):
+        # When it walks, worked out once: asking the windows at every draw cost a millisecond each.
+        spans = merge_intervals([iv for w in crowd.windows for iv in w.occurrences(start, end, tz)])
+        begins = [s for s, _ in spans]
+
+        def walking(at: datetime) -> bool:
+            k = bisect.bisect_right(begins, at) - 1
+            return k >= 0 and at < spans[k][1]
+
         for d, (origin, goal) in enumerate(crowd.directions()):
             rng = np.random.default_rng(streams[2 * c + d])
             rate = crowd.rate_per_min / 60.0
@@ -263,7 +274,7 @@ def arrivals(
                 x, y = site.spot(origin, rng)
                 if t >= horizon_s:
                     break
-                if crowd.active_at(start + timedelta(seconds=t), tz):
+                if walking(start + timedelta(seconds=t)):
                     out.append(Arrival(0, t, x, y, goal, v0, crowd.radius_m))
     out.sort(key=lambda a: (a.t_s, a.x_m, a.y_m))
     return [Arrival(k, a.t_s, a.x_m, a.y_m, a.goal, a.v0, a.radius) for k, a in enumerate(out)]

@@ -26,6 +26,7 @@ from .. import keys
 from ..clock import SimClock
 from ..editing import EditSession
 from ..widgets.closure_list import ClosureList
+from ..widgets.crowd_walker import CrowdWalker
 from ..widgets.day_forecaster import DayForecaster
 from ..widgets.footer import FittingFooter
 from ..widgets.impact_panel import ImpactPanel
@@ -102,6 +103,7 @@ class ConsoleScreen(ClosureKeys, ClockKeys):
         yield StatusBar(id="status")
         yield FittingFooter(compact=True)
         yield RobotDriver(self.grid, self.robot)
+        yield CrowdWalker(self.grid)
         yield DayForecaster()
         yield RoutePlanner(self.body)
 
@@ -118,6 +120,7 @@ class ConsoleScreen(ClosureKeys, ClockKeys):
         self.run_worker(self._load_planner, thread=True, group="prepare", exit_on_error=False)
         self.run_worker(self.body.base, thread=True, group="prepare", exit_on_error=False)
         self.call_after_refresh(self._start_planning)
+        self.follow_crowds()
 
     @property
     def serve_status(self) -> ServeStatus:

@@ -23,6 +23,7 @@ from ..clock import SimClock
 from ..editing import EditSession
 from ..presenting import closure_rows, day_lanes, map_overlay, mode_text, scan_from, status_line
 from ..widgets.closure_list import ClosureList
+from ..widgets.crowd_walker import CrowdWalker
 from ..widgets.day_forecaster import DayForecaster
 from ..widgets.map_view import MapView
 from ..widgets.place_list import PlaceList
@@ -60,6 +61,25 @@ class ConsoleView(Screen[None]):
         return self.query_one(RobotDriver)
 
     @property
+    def walker(self) -> CrowdWalker:
+        return self.query_one(CrowdWalker)
+
+    def among_people(self) -> bool:
+        """The robot is on a trip among a crowd (its frames carry the people)."""
+        frame = self.driver.frame
+        return self.driver.driving and frame is not None and frame.people is not None
+
+    def follow_crowds(self) -> None:
+        """Keep the crowds walking with the clock, unless the robot's trip has them."""
+        if not self.among_people():
+            s = self.session
+            self.walker.follow(s.crowds, s.tz, self.clock.now)
+
+    def on_crowd_walker_walked(self, message: CrowdWalker.Walked) -> None:
+        if not self.among_people():
+            self.update_map()
+
+    @property
     def robot_frame(self) -> Frame | None:
         """The frame the robot is at (for the map, the status and the tests)."""
         return self.driver.frame
@@ -85,7 +105,9 @@ class ConsoleView(Screen[None]):
         frame = self.robot_frame
         path = frame.path if frame is not None and self.driver.driving else (self.path.cells if self.path else None)
         scan = scan_from(self.grid, frame, self.session.start) if self.show_scan else None
-        self.map_view.overlay = map_overlay(self.session, path, frame, scan, self.robot.radius / self.grid.resolution)
+        people = frame.people if self.among_people() and frame is not None else self.walker.people
+        radius = self.robot.radius / self.grid.resolution
+        self.map_view.overlay = map_overlay(self.session, path, frame, scan, radius, people)
 
     def update_list(self) -> None:
         widget = self.query_one(ClosureList)

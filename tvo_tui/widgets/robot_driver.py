@@ -13,7 +13,6 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from datetime import datetime, tzinfo
-from typing import TYPE_CHECKING
 
 from textual import work
 from textual.message import Message
@@ -25,9 +24,6 @@ from tvo_core.robot.model import RobotModel
 from tvo_core.robot.simulate import Frame, simulate
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.crowd import Crowd
-
-if TYPE_CHECKING:
-    from tvo_core.crowds.walkers import WalkingSite
 
 DONE = ("arrived", "stopped")
 
@@ -54,7 +50,6 @@ class RobotDriver(Widget):
         self.frame: Frame | None = None
         self._mission: Iterator[Frame] | None = None
         self._busy = False
-        self._sites: dict[tuple[Crowd, ...], WalkingSite] = {}  # the map as these crowds walk it
 
     @property
     def preparing(self) -> bool:
@@ -99,9 +94,7 @@ class RobotDriver(Widget):
 
         try:
             if crowds_open(crowds, at, tz):
-                site = self._sites.get(crowds)
-                if site is None:
-                    site = self._sites[crowds] = walking_site(self.grid, crowds)
+                site = walking_site(self.grid, crowds)  # worked out once, then kept
                 mission = among_people(self.grid, closures, tz, at, start, goal, self.robot, crowds, site=site)
             else:
                 mission = simulate(self.grid, closures, tz, at, start, goal, self.robot)
