@@ -88,3 +88,33 @@ async def edit_closure(pilot, closure_id: str):
     await pilot.press("e")
     await settle(pilot)
     return pilot.app.screen
+
+
+class FakeWall:
+    """The console's wall clock (``time.monotonic`` in its tick), moved by the test alone: a busy
+    machine changes nothing. Put it in with ``monkeypatch.setattr(clock_keys, "time", wall)``."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def monotonic(self) -> float:
+        return self.t
+
+
+async def set_off(pilot, speed: int = 20):
+    """The console settled, its clock at ``speed``, the robot set off (space) and its first frame in."""
+    await settle(pilot)
+    screen = pilot.app.main_screen
+    screen.clock.speed = speed
+    await pilot.press("space")
+    await until(pilot, lambda: screen.robot_frame is not None)
+    return screen
+
+
+async def drive(pilot, wall: FakeWall, metres: float) -> None:
+    """Move the fake wall clock a tenth of a second a tick until the robot has driven ``metres``."""
+    screen = pilot.app.main_screen
+    while screen.robot_frame.distance_m <= metres:
+        wall.t += 0.1
+        screen._tick()
+        await pilot.pause()

@@ -16,7 +16,7 @@ from tvo_tui.screens.prompts import AskText, Choose
 from tvo_tui.widgets.map_view import MapView
 from tvo_tui.widgets.timeline import Timeline
 
-from .console_helpers import at, demo_app, edit_closure, settle, site_copy, until
+from .console_helpers import FakeWall, at, demo_app, drive, edit_closure, set_off, settle, site_copy, until
 from .helpers import MAPS_REAL, needs_real_maps
 
 SIZE = (120, 40)
@@ -269,34 +269,17 @@ async def test_start_goal_zoom_and_help():
         assert not isinstance(app.screen, HelpScreen)
 
 
-class _Wall:
-    """The console's wall clock (``time.monotonic`` in its tick), moved by the test alone."""
-
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def monotonic(self) -> float:
-        return self.t
-
-
 async def test_running_the_robot_moves_it_along_the_route(monkeypatch):
     from tvo_tui.screens import clock_keys
 
-    wall = _Wall()
+    wall = FakeWall()
     monkeypatch.setattr(clock_keys, "time", wall)  # elapsed time is the test's: a busy machine changes nothing
     app = demo_app(11)
     async with app.run_test(size=SIZE) as pilot:
-        await settle(pilot)
-        screen = app.main_screen
-        screen.clock.speed = 20
-        await pilot.press("space")
-        await until(pilot, lambda: screen.robot_frame is not None)
+        screen = await set_off(pilot)
         assert screen.clock.running
         start = (screen.robot_frame.x, screen.robot_frame.y)
-        while screen.robot_frame.distance_m <= 1.0:  # a tenth of a second a tick: 2 s of the robot's time
-            wall.t += 0.1
-            screen._tick()
-            await pilot.pause()
+        await drive(pilot, wall, 1.0)  # a tenth of a second a tick: 2 s of the robot's time
         assert (screen.robot_frame.x, screen.robot_frame.y) != start
         assert screen.clock.now > screen.robot_frame.at - __import__("datetime").timedelta(seconds=1)
         assert screen.driver.driving, "on its way: space pauses (once arrived, it would set off again)"

@@ -7,37 +7,22 @@ import numpy as np
 
 from tvo_tui import palette as P
 
-from .console_helpers import demo_app, settle, until
+from .console_helpers import FakeWall, demo_app, drive, set_off, settle, until
 
 SIZE = (120, 40)
-
-
-class _Wall:
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def monotonic(self) -> float:
-        return self.t
 
 
 async def test_at_lunch_the_robot_drives_among_the_crowd_and_the_map_draws_its_people(monkeypatch):
     from tvo_tui.screens import clock_keys
 
-    wall = _Wall()
+    wall = FakeWall()
     monkeypatch.setattr(clock_keys, "time", wall)  # elapsed time is the test's
     app = demo_app(12)  # the lunch crowd walks 11:30-13:30
     async with app.run_test(size=SIZE) as pilot:
-        await settle(pilot)
-        screen = app.main_screen
-        screen.clock.speed = 20
-        await pilot.press("space")
-        await until(pilot, lambda: screen.robot_frame is not None)
+        screen = await set_off(pilot)
         first = screen.robot_frame
         assert first.people is not None and len(first.people) > 0, "the passage is full when it sets off"
-        while screen.robot_frame.distance_m <= 2.0:
-            wall.t += 0.1
-            screen._tick()
-            await pilot.pause()
+        await drive(pilot, wall, 2.0)
         frame = screen.robot_frame
         screen.update_status()
         assert frame.people is not None

@@ -26,7 +26,7 @@ from ..robot.simulate import Event, Frame, Mission, Status, check_ends
 from ..schedules.closure import Closure
 from ..schedules.crowd import Crowd
 from .experiment import LIMIT_FACTOR, LIMIT_SLACK_S
-from .trip import RATE_HZ, moments, warm_up
+from .trip import RATE_HZ, Moment, moments, warm_up
 from .walkers import Walkers, WalkingSite, arrivals, warmup_for
 
 #: Sites worked out, by the map's walls and the crowds' ends (the few a console or a test uses).
@@ -85,27 +85,18 @@ def among_people(
     warmup = warmup_for(site, crowds)
     plan = arrivals(site, crowds, seed, depart - timedelta(seconds=warmup), warmup + limit_s, tz)
     people = Walkers(site, plan)
-    return _frames(grid, mission, tuple(closures), tz, depart, start, people, warmup, limit_s)
+    steps = moments(grid, mission, tuple(closures), tz, depart, start, people, warmup, limit_s=limit_s)
+    return _frames(grid.resolution, mission, steps, depart, limit_s)
 
 
-def _frames(
-    grid: OccupancyGrid,
-    mission: Mission,
-    closures: tuple[Closure, ...],
-    tz: tzinfo,
-    depart: datetime,
-    start: Point,
-    people: Walkers,
-    warmup: float,
-    limit_s: float,
-) -> Iterator[Frame]:
-    res = grid.resolution
+def _frames(res: float, mission: Mission, steps: Iterator[Moment], depart: datetime, limit_s: float) -> Iterator[Frame]:
+    """The trip's moments as the console's frames."""
     distance = 0.0
     dt = 1.0 / RATE_HZ
     path = np.zeros((0, 2), np.int64)
     planned_for: tuple[str, ...] | None = None
     first = True
-    for moment in moments(grid, mission, closures, tz, depart, start, people, warmup, limit_s=limit_s):
+    for moment in steps:
         robot = moment.robot
         distance += robot.v * dt
         x, y = robot.pixel()
@@ -135,7 +126,7 @@ def _frames(
             path=path,
             distance_m=distance,
             events=events,
-            people=people.pos / res if len(people.ids) else np.zeros((0, 2)),
+            people=moment.people.pos / res if len(moment.people.ids) else np.zeros((0, 2)),
         )
 
 
