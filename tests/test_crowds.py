@@ -361,8 +361,8 @@ def test_a_robot_a_hair_short_of_a_corner_stops_and_turns_there():
 def test_the_consoles_trip_among_a_crowd_is_the_experiments_trip_frame_for_frame():
     """What the console draws (:func:`among_people`) is the trip ``tvo crowd`` measures: the same
     robot and people, step by step, from the same seed and departure."""
-    from tvo_core.crowds.live import among_people, walking_site
-    from tvo_core.crowds.walkers import warmup_for
+    from tvo_core.crowds.live import among_people
+    from tvo_core.crowds.walkers import walking_site, warmup_for
 
     grid, robot = _corridor(), PRESETS["turtlebot"]
     site = walking_site(grid, (CROWD,))

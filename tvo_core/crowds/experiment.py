@@ -26,8 +26,8 @@ from ..robot.model import RobotModel
 from ..robot.simulate import Mission
 from ..schedules.closure import Closure
 from ..schedules.crowd import Crowd
-from .trip import RATE_HZ, TripRecord, drive_among
-from .walkers import Walkers, WalkingSite, arrivals, warmup_for
+from .trip import RATE_HZ, TripRecord, drive_among, trip_limit_s
+from .walkers import Walkers, WalkingSite, arrivals, walking_site, warmup_for
 
 METRICS = (
     "trip_s",
@@ -44,9 +44,6 @@ VARIANTS = ("with", "without")
 #: People walk this long after the robot arrives, so those it held up finish in both runs.
 TAIL_S = 20.0
 BOOTSTRAP_RESAMPLES = 4999
-#: A trip not arrived after this many times its time on an empty route, plus this, is ended
-#: there and counted as not arrived (a robot that waits for people can wait for ever in a jam).
-LIMIT_FACTOR, LIMIT_SLACK_S = 2.0, 180.0
 
 
 @dataclass(frozen=True)
@@ -74,19 +71,17 @@ _shared: dict[str, Any] = {}
 
 
 def _prepare(setup: Setup) -> dict[str, Any]:
-    site = WalkingSite(setup.grid, [end for crowd in setup.crowds for end in crowd.ends])
+    site = walking_site(setup.grid, setup.crowds)
     missions = {
         "with": Mission(setup.grid, setup.closures, setup.goal, setup.robot),
         "without": Mission(setup.grid, (), setup.goal, setup.robot),
     }
-    free = missions["without"].route((setup.start[0] + 0.5, setup.start[1] + 0.5), ())
-    nominal_s = free.length * setup.grid.resolution / setup.robot.max_speed
     return {
         "setup": setup,
         "site": site,
         "missions": missions,
         "warmup_s": warmup_for(site, setup.crowds),
-        "limit_s": LIMIT_FACTOR * nominal_s + LIMIT_SLACK_S,
+        "limit_s": trip_limit_s(setup.grid, setup.start, setup.goal, setup.robot),
     }
 
 

@@ -9,9 +9,6 @@ have walked for the warm-up before the robot sets off.
 
 from __future__ import annotations
 
-import hashlib
-import threading
-from collections import OrderedDict
 from collections.abc import Iterator, Sequence
 from dataclasses import replace
 from datetime import datetime, timedelta, tzinfo
@@ -25,33 +22,8 @@ from ..robot.model import RobotModel
 from ..robot.simulate import Event, Frame, Mission, Status, check_ends
 from ..schedules.closure import Closure
 from ..schedules.crowd import Crowd
-from .experiment import LIMIT_FACTOR, LIMIT_SLACK_S
-from .trip import RATE_HZ, Moment, moments, warm_up
-from .walkers import Walkers, WalkingSite, arrivals, warmup_for
-
-#: Sites worked out, by the map's walls and the crowds' ends (the few a console or a test uses).
-_SITES: OrderedDict[tuple[object, ...], WalkingSite] = OrderedDict()
-_SITES_KEPT = 4
-_SITES_LOCK = threading.Lock()
-
-
-def walking_site(grid: OccupancyGrid, crowds: Sequence[Crowd]) -> WalkingSite:
-    """The map as ``crowds`` walk it: a few seconds of fast marching, worked out once for a map's
-    walls and the crowds' ends and kept (every trip and walk of a console, every console)."""
-    ends = tuple(end for crowd in crowds for end in crowd.ends)
-    walls = grid.blocked()
-    key = (walls.shape, grid.resolution, hashlib.sha256(np.packbits(walls).tobytes()).hexdigest(), ends)
-    with _SITES_LOCK:
-        site = _SITES.get(key)
-        if site is not None:
-            _SITES.move_to_end(key)
-            return site
-    site = WalkingSite(grid, list(ends))
-    with _SITES_LOCK:
-        _SITES[key] = site
-        while len(_SITES) > _SITES_KEPT:
-            _SITES.popitem(last=False)
-    return site
+from .trip import RATE_HZ, Moment, moments, trip_limit_s, warm_up
+from .walkers import Walkers, WalkingSite, arrivals, walking_site, warmup_for
 
 
 def crowds_open(crowds: Sequence[Crowd], at: datetime, tz: tzinfo) -> tuple[Crowd, ...]:
@@ -80,8 +52,7 @@ def among_people(
     check_ends(grid, mission, start, goal)
     crowds = tuple(crowds)
     site = site or walking_site(grid, crowds)
-    free = Mission(grid, (), goal, robot).route((start[0] + 0.5, start[1] + 0.5), ())
-    limit_s = LIMIT_FACTOR * free.length * grid.resolution / robot.max_speed + LIMIT_SLACK_S
+    limit_s = trip_limit_s(grid, start, goal, robot)
     warmup = warmup_for(site, crowds)
     plan = arrivals(site, crowds, seed, depart - timedelta(seconds=warmup), warmup + limit_s, tz)
     people = Walkers(site, plan)

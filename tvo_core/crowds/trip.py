@@ -38,6 +38,9 @@ from .walkers import Walkers
 STOP_GAP_M = 0.3
 SLOW_GAP_M = 1.0
 SLOW_RATIO = 0.3
+#: A trip not arrived after this many times its time on an empty route, plus this, is ended
+#: there and counted as not arrived (a robot that waits for people can wait for ever in a jam).
+LIMIT_FACTOR, LIMIT_SLACK_S = 2.0, 180.0
 #: Gaps the experiment counts people within, metres (body to body).
 NEAR_M, CLOSE_M = 1.2, 0.5
 RATE_HZ = 20.0
@@ -180,6 +183,13 @@ class Moment:
     active: tuple[Closure, ...]
     hard: bool  # it braked harder than its normal rate in this step
     held: bool  # standing for people (not for a turn, nor to replan)
+
+
+def trip_limit_s(grid: OccupancyGrid, start: Point, goal: Point, robot: RobotModel) -> float:
+    """How long a trip from ``start`` to ``goal`` may take before it is ended (``LIMIT_FACTOR``
+    times its time on the empty route, plus ``LIMIT_SLACK_S``)."""
+    free = Mission(grid, (), goal, robot).route((start[0] + 0.5, start[1] + 0.5), ())
+    return LIMIT_FACTOR * free.length * grid.resolution / robot.max_speed + LIMIT_SLACK_S
 
 
 def warm_up(people: Walkers, warmup_s: float, dt: float) -> float:

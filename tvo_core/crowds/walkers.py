@@ -13,7 +13,11 @@ Everything is in metres in the map's pixel frame (x right, y down), as :mod:`._s
 from __future__ import annotations
 
 import bisect
+import hashlib
 import math
+import threading
+from collections import OrderedDict
+from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import datetime, timedelta, tzinfo
 from typing import Any
@@ -220,6 +224,31 @@ class Arrival:
     goal: End
     v0: float
     radius: float
+
+
+#: Sites worked out, by the map's walls and the crowds' ends (the few a console or a test uses).
+_SITES: OrderedDict[tuple[object, ...], WalkingSite] = OrderedDict()
+_SITES_KEPT = 4
+_SITES_LOCK = threading.Lock()
+
+
+def walking_site(grid: OccupancyGrid, crowds: Sequence[Crowd]) -> WalkingSite:
+    """The map as ``crowds`` walk it: a few seconds of fast marching, worked out once for a map's
+    walls and the crowds' ends and kept (every trip and walk of a console, every console)."""
+    ends = tuple(end for crowd in crowds for end in crowd.ends)
+    walls = grid.blocked()
+    key = (walls.shape, grid.resolution, hashlib.sha256(np.packbits(walls).tobytes()).hexdigest(), ends)
+    with _SITES_LOCK:
+        site = _SITES.get(key)
+        if site is not None:
+            _SITES.move_to_end(key)
+            return site
+    site = WalkingSite(grid, list(ends))
+    with _SITES_LOCK:
+        _SITES[key] = site
+        while len(_SITES) > _SITES_KEPT:
+            _SITES.popitem(last=False)
+    return site
 
 
 #: The longest warm-up: by then the slowest walk of the site's crowds is in its steady state.

@@ -140,7 +140,6 @@ def read_calendar(source: str, data: bytes, location: str = "") -> CalendarFeed:
                     f"time zone {brief(str(zone_id))}, which the calendar does not define (VTIMEZONE) and tvo "
                     "does not know; the event would be read in the wrong zone"
                 )
-    for index, event in enumerate(events):
         _check_rule(where, event, index)
     try:
         import recurring_ical_events

@@ -204,9 +204,7 @@ class ScheduleDocument:
         if target != self.path and old_map is not None and self.schedule.map_path is not None:
             # Saved elsewhere, the file must still find its map.
             # Absolute, not resolved: through a symlinked folder the path stays the one the operator sees.
-            self.tree["map"] = os.path.relpath(
-                os.path.abspath(self.schedule.map_path), os.path.dirname(os.path.abspath(target))
-            )
+            self.tree["map"] = _seen_from(self.schedule.map_path, target)
         calendars = self._rebase_calendars(target) if moved else []
         try:
             self.read_as = atomic_write(
@@ -247,8 +245,13 @@ def rebase(source: str, old: Path, new: Path) -> str:
     path = Path(source).expanduser()
     if path.is_absolute():
         return source
-    where = os.path.abspath(old.parent / path)
-    return os.path.relpath(where, os.path.dirname(os.path.abspath(new)))
+    return _seen_from(old.parent / path, new)
+
+
+def _seen_from(where: Path, schedule: Path) -> str:
+    """``where`` as a path from the folder of the schedule at ``schedule``. Absolute, not
+    resolved: through a symlinked folder the path stays the one the operator sees."""
+    return os.path.relpath(os.path.abspath(where), os.path.dirname(os.path.abspath(schedule)))
 
 
 def _rebased(closure: Closure, old: Path | None, new: Path) -> Closure:

@@ -8,6 +8,7 @@ from datetime import tzinfo
 from pathlib import Path
 
 from ..errors import Problem
+from .calendar_in import CalendarFeed, IcalWindow
 from .closure import Closure
 from .crowd import Crowd
 
@@ -39,6 +40,11 @@ class Schedule:
             if closure.id == closure_id:
                 return closure
         raise KeyError(closure_id)
+
+    def calendars(self) -> tuple[CalendarFeed, ...]:
+        """The calendars its ``ical:`` windows read, each once (by where it is), in file order."""
+        found = {w.feed.location: w.feed for c in self.closures for w in c.windows if isinstance(w, IcalWindow)}
+        return tuple(found.values())
 
     def place_cells(self) -> dict[str, tuple[int, int]]:
         return dict(self.places)

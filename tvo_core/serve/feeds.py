@@ -29,7 +29,6 @@ from ..schedules.calendar_in import is_url, read_calendar
 from ..schedules.feeds import Fetched, fetch, read_source
 from ..schedules.schedule import Schedule
 from ..schedules.timeparse import iso
-from ..schedules.windows import IcalWindow
 
 #: Seconds between two reads of a feed (``--feed-interval``): a calendar edited in the morning
 #: reaches the robots within this long.
@@ -59,17 +58,23 @@ class FeedState:
 
 def feed_urls(schedule: Schedule) -> list[str]:
     """The URLs the schedule's windows read, in the order they appear, each once."""
-    found = [w.feed.location for c in schedule.closures for w in c.windows if isinstance(w, IcalWindow)]
-    return list(dict.fromkeys(u for u in found if is_url(u)))
+    return [f.location for f in schedule.calendars() if is_url(f.location)]
 
 
 def calendar_files(schedule: Schedule) -> list[Path]:
     """The .ics files (not URLs) the schedule's windows read: the service watches them."""
-    found = [w.feed.location for c in schedule.closures for w in c.windows if isinstance(w, IcalWindow)]
-    return [Path(p) for p in dict.fromkeys(found) if not is_url(p)]
+    return [Path(f.location) for f in schedule.calendars() if not is_url(f.location)]
 
 
 _TEXT_FIELDS = ("etag", "last_modified", "checked", "changed", "copy_sha256", "error")
+
+
+def kept_copy(folder: Path, url: str) -> bytes | None:
+    """The last good copy of ``url`` kept in ``folder``, or None if there is none."""
+    try:
+        return read_regular(folder / f"{feed_key(url)}.ics", MAX_CALENDAR_BYTES)
+    except ReadError:
+        return None
 
 
 def feed_key(url: str) -> str:
@@ -111,16 +116,15 @@ class Feeds:
         """The schedule's reader: a URL is its last good copy (fetched now if there is none yet)."""
         if not is_url(location):
             return read_source(location)
-        copy = self._copy(location)
-        if not copy.exists():
+        if not self._copy(location).exists():
             self.refresh(location)
-        try:
-            return read_regular(copy, MAX_CALENDAR_BYTES)
-        except ReadError:
+        kept = kept_copy(self.folder, location)
+        if kept is None:
             why = self.state(location).error or "it was never read"
             raise CalendarError(
                 f"calendar feed {location}: there is no good copy of it yet in {self.folder} ({why})"
             ) from None
+        return kept
 
     def _stamp(self) -> str:
         return iso(self.now(), self.tz())
@@ -178,13 +182,8 @@ def kept_or_read(folder: Path) -> Callable[[str], bytes]:
     (the check before ``tvo serve`` starts must pass offline if the service would), else reads it."""
 
     def read(location: str) -> bytes:
-        copy = folder / f"{feed_key(location)}.ics"
-        if is_url(location) and copy.exists():
-            try:
-                return read_regular(copy, MAX_CALENDAR_BYTES)
-            except ReadError:
-                pass
-        return read_source(location)
+        kept = kept_copy(folder, location) if is_url(location) else None
+        return kept if kept is not None else read_source(location)
 
     return read
 

@@ -16,7 +16,6 @@ from ..reading import MAX_SCHEDULE_BYTES, read_regular
 from ..schedules.checking import CalendarReader, check_text, declared_in
 from ..schedules.feeds import read_source
 from ..schedules.schedule import Schedule
-from ..schedules.windows import IcalWindow
 
 
 def file_sha256(data: bytes) -> str:
@@ -34,13 +33,6 @@ class Loaded:
     map_stamp: tuple[int, ...] | None = None  # the map's YAML and image as they were when read
     resolved: str = ""  # the schedule's path, links followed, as it was when read (what /state names)
     calendars: tuple[tuple[str, str], ...] = ()  # (where, sha256) of each calendar its windows read
-
-
-def calendars_read(schedule: Schedule) -> tuple[tuple[str, str], ...]:
-    found = [
-        (w.feed.location, w.feed.sha256) for c in schedule.closures for w in c.windows if isinstance(w, IcalWindow)
-    ]
-    return tuple(dict.fromkeys(found))
 
 
 def stamp_of(path: Path) -> tuple[int, ...] | None:
@@ -101,7 +93,15 @@ def load_site(
         errors = [str(p) for p in problems if p.severity == "error"]
         return None, "; ".join(errors) or f"{path}: not a valid schedule"
     resolved = str(path.resolve())
-    return Loaded(schedule, grid, file_sha256(data), rules, stamp, resolved, calendars_read(schedule)), None
+    return Loaded(
+        schedule,
+        grid,
+        file_sha256(data),
+        rules,
+        stamp,
+        resolved,
+        tuple((f.location, f.sha256) for f in schedule.calendars()),
+    ), None
 
 
 def _same_map(previous: Loaded, map_path: Path, rules: Rules, stamp: tuple[int, ...] | None) -> bool:

@@ -31,7 +31,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from datetime import datetime, timedelta, timezone
+from datetime import datetime, timedelta, timezone, tzinfo
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -147,7 +147,7 @@ class Service:
 
     # -- the schedule and its map -------------------------------------------------------------
 
-    def _zone(self) -> Any:
+    def _zone(self) -> tzinfo:
         loaded = getattr(self, "loaded", None)
         return loaded.schedule.tz if loaded is not None else timezone.utc
 
@@ -462,28 +462,27 @@ class Service:
         """The schedule's and its calendar files' size, time and inode: a change is an edit."""
         return tuple(stamp_of(p) for p in [self.options.schedule, *calendar_files(self.loaded.schedule)])
 
+    def _calendar_shas(self) -> list[tuple[str, str]]:
+        """Each calendar file the schedule reads, with the sha256 of its bytes on disk now."""
+        found = []
+        for path in calendar_files(self.loaded.schedule):
+            try:
+                found.append((str(path), file_sha256(path.read_bytes())))
+            except OSError:
+                found.append((str(path), "unreadable"))
+        return found
+
     def _fingerprint(self, data: bytes | None) -> str:
         """What an edit is: the schedule's bytes and those of the calendar files it reads."""
         parts = [file_sha256(data) if data is not None else "unreadable"]
-        for path in calendar_files(self.loaded.schedule):
-            try:
-                parts.append(file_sha256(path.read_bytes()))
-            except OSError:
-                parts.append("unreadable")
-        return "|".join(parts)
+        return "|".join(parts + [sha for _, sha in self._calendar_shas()])
 
     def _unchanged(self, data: bytes) -> bool:
         """Whether the schedule's bytes and its calendar files are those applied now."""
         if file_sha256(data) != self.loaded.sha256 or self.error is not None:
             return False
-        seen = dict(self.loaded.calendars)
-        for path in calendar_files(self.loaded.schedule):
-            try:
-                if file_sha256(path.read_bytes()) != seen.get(str(path)):
-                    return False
-            except OSError:
-                return False
-        return True
+        applied = dict(self.loaded.calendars)
+        return all(applied.get(path) == sha for path, sha in self._calendar_shas())
 
     def check_edit(self, reason: str = "edit") -> None:
         """Apply the schedule file (and the calendars it reads) if it changed, has stayed the same

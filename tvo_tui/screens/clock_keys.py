@@ -42,7 +42,6 @@ class ClockKeys(ConsoleView):
         self.clock.advance(min(elapsed, 0.5))
         self._time_moved(notify=True)
         self.driver.drive_to(self.clock.now)
-        self.follow_crowds()
         self.update_status()
 
     def on_robot_driver_moved(self, message: RobotDriver.Moved) -> None:
@@ -56,8 +55,7 @@ class ClockKeys(ConsoleView):
         self.notify(message.reason, title="Robot cannot start", severity="warning", markup=False)
 
     def _time_moved(self, *, notify: bool) -> None:
-        if not notify:  # a step or a jump of the clock, not its running: the crowds there at once
-            self.follow_crowds()
+        self.follow_crowds()
         change = self.session.time_moved()
         if change:
             if notify:

@@ -35,6 +35,7 @@ from tvo_core.schedules.windows import (
     days_to_cron,
     next_occurrences,
 )
+from tvo_core.serve.loading import stamp_of
 
 from ..formatting import shape_text
 from ..views import Site
@@ -326,21 +327,19 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
     def _calendar(self, source: str) -> CalendarFeed:
         """The calendar ``source`` names, as :func:`build_window` asks for it."""
         location = locate(source, self.schedule or Path.cwd() / "schedule.yaml")
-        if is_url(location):
-            key: tuple[str, object] = (location, None)
-        else:
-            try:
-                found = Path(location).stat()
-                key = (location, (found.st_ino, found.st_size, found.st_mtime_ns))
-            except OSError:
-                key = (location, "missing")
+        url = is_url(location)
+        key: tuple[str, object] = (
+            location,
+            None if url else stamp_of(Path(location)) or "missing",
+        )  # read again once edited
         known = self._feeds.get(key)
-        if known is None and not is_url(location):
-            known = self._feeds[key] = _read_feed(source, location)
-        elif known is None:
-            self._feeds[key] = f"reading the calendar feed {source} …"
-            self.run_worker(lambda: self._fetch(key, source), thread=True, group="calendar")
-            known = self._feeds[key]
+        if known is None:
+            if url:
+                known = f"reading the calendar feed {source} …"
+                self.run_worker(lambda: self._fetch(key, source), thread=True, group="calendar")
+            else:
+                known = _read_feed(source, location)
+            self._feeds[key] = known
         if isinstance(known, str):
             raise TvoError(known)
         return known

@@ -39,9 +39,11 @@ CLOSED_STYLE, OPEN_STYLE = "bold #e0413c", "bold #2f6fff"  # the map's "closed n
 def bars(closed: float, open_: float, width: int = BAR) -> tuple[int, int]:
     """The two bars' lengths, the longer ``width``, each at least one where it is above zero."""
     top = max(closed, open_, 0.0)
-    if top <= 0:
-        return 0, 0
-    return tuple(max(1 if v > 0 else 0, round(width * v / top)) for v in (closed, open_))  # type: ignore[return-value]
+
+    def length(value: float) -> int:
+        return max(1, round(width * value / top)) if value > 0 else 0
+
+    return length(closed), length(open_)
 
 
 def chart(result: dict[str, Any], closure: str, runs: int) -> Text:

@@ -56,14 +56,15 @@ class CrowdWalker(Widget):
                 self.people = None
                 self.post_message(self.Walked(None))
             return
-        fresh = self._walk is None or crowds != self._crowds or self._at is None
-        fresh = fresh or not (self._at - timedelta(seconds=1) <= now <= self._at + FRESH_AFTER)  # type: ignore[operator]
+        at = self._at
+        following = at is not None and crowds == self._crowds and at - timedelta(seconds=1) <= now <= at + FRESH_AFTER
         self._busy = True
-        self._step(crowds, tz, now, fresh)
+        self._step(crowds, tz, now, fresh=not following)
 
     @work(thread=True, exclusive=True, group="crowd")
     def _step(self, crowds: tuple[Crowd, ...], tz: tzinfo, now: datetime, fresh: bool) -> None:
-        from tvo_core.crowds.live import people_walking, walking_site
+        from tvo_core.crowds.live import people_walking
+        from tvo_core.crowds.walkers import walking_site
 
         if fresh:
             site = walking_site(self.grid, crowds)  # worked out once, then kept

@@ -90,7 +90,8 @@ class RobotDriver(Widget):
         goal: tuple[int, int],
         crowds: tuple[Crowd, ...],
     ) -> None:
-        from tvo_core.crowds.live import among_people, crowds_open, walking_site  # numba, skfmm: on first use
+        from tvo_core.crowds.live import among_people, crowds_open  # numba, skfmm: on first use
+        from tvo_core.crowds.walkers import walking_site
 
         try:
             if crowds_open(crowds, at, tz):
