@@ -276,3 +276,33 @@ def vector_object_map(params: dict) -> Mask:
                         if (old == OCC_GRID_UNKNOWN or value < old) and value != OCC_GRID_UNKNOWN:
                             data[my, mx] = value
     return Mask(data.astype(np.int8), min_x, min_y, resolution)
+
+
+# --- SpeedFilter::process (nav2_costmap_2d/plugins/costmap_filters/speed_filter.cpp) ----------
+SPEED_FILTER_PERCENT, SPEED_FILTER_ABSOLUTE = 1, 2  # filter_values.hpp
+SPEED_MASK_UNKNOWN, SPEED_MASK_NO_LIMIT, NO_SPEED_LIMIT = -1, 0, 0.0
+
+
+class SpeedMaskUnknown(ValueError):
+    """``process`` logs "Found unknown cell in filter_mask" and publishes nothing."""
+
+
+def speed_filter_limit(mask_data: int, filter_type: int, base: float, multiplier: float) -> tuple[float, bool]:
+    """The ``SpeedLimit`` message (``speed_limit``, ``percentage``) ``process`` publishes with the
+    robot's centre on a mask cell of ``mask_data``, after ``filterInfoCallback`` read the info."""
+    if filter_type == SPEED_FILTER_PERCENT:
+        percentage = True
+    elif filter_type == SPEED_FILTER_ABSOLUTE:
+        percentage = False
+    else:
+        raise ValueError("SpeedFilter: Mode is not supported")
+    if mask_data == SPEED_MASK_NO_LIMIT:
+        return NO_SPEED_LIMIT, percentage
+    if mask_data == SPEED_MASK_UNKNOWN:
+        raise SpeedMaskUnknown(mask_data)
+    limit = mask_data * multiplier + base
+    if percentage and (limit < 0.0 or limit > 100.0):
+        limit = NO_SPEED_LIMIT
+    if not percentage and limit < 0.0:
+        limit = NO_SPEED_LIMIT
+    return limit, percentage

@@ -144,10 +144,14 @@ class EditSession:
         return self.closure(self.selected)
 
     def state_of(self, closure: Closure) -> str:
-        """``active``, ``later`` or ``off``: how the map and the list colour it."""
+        """``active``, ``later`` or ``off`` (a slow zone: ``slow`` or ``slow-later``): how the map
+        and the list colour it."""
         if not closure.enabled:
             return "off"
-        return "active" if closure.id in self._active_set else "later"
+        now = closure.id in self._active_set
+        if closure.limit is not None:
+            return "slow" if now else "slow-later"
+        return "active" if now else "later"
 
     def active_closures(self) -> list[Closure]:
         return [c for c in self.closures if c.id in self._active_set]

@@ -14,6 +14,7 @@ from rich.style import Style
 FREE, WALL, UNKNOWN = 0, 1, 2
 ACTIVE, ACTIVE_WALL, LATER, LATER_WALL, OFF, OFF_WALL = 3, 4, 5, 6, 7, 8
 SELECTED, PATH, START, GOAL, ROBOT, CURSOR, BOX, SCAN, SWEPT, PERSON = 9, 10, 11, 12, 13, 14, 15, 16, 17, 18
+SLOW, SLOW_WALL, SLOW_LATER, SLOW_LATER_WALL = 19, 20, 21, 22  # slow zones: driven through, no faster than the limit
 
 HEX = {
     FREE: "#e4e4dc",
@@ -35,6 +36,10 @@ HEX = {
     SCAN: "#b8ff3c",
     SWEPT: "#c9a6ee",  # the ground the robot's body sweeps along the route
     PERSON: "#8b4513",  # a person walking (a crowd's window is open)
+    SLOW: "#1f9e89",  # teal: apart from the closures' reds and oranges, and from the route's purple
+    SLOW_WALL: "#0f4f45",
+    SLOW_LATER: "#8fd8c8",
+    SLOW_LATER_WALL: "#3f7a70",
 }
 #: Zoomed out, a square holding some wall, some unknown and some free cells is drawn in the mix of
 #: their colours, in eighths: unknown by its share, wall by the square root of its share (a
@@ -79,6 +84,8 @@ LEGEND = [
     (ACTIVE, "closure, closed now"),
     (LATER, "closure, closes later"),
     (OFF, "closure, disabled"),
+    (SLOW, "slow zone, slowing now (driven through at its limit)"),
+    (SLOW_LATER, "slow zone, slows later"),
     (ACTIVE_WALL, "a closure over a real wall (the wall stays)"),
     (SELECTED, "the selected closure's outline"),
     (BOX, "the box or polygon being drawn"),
@@ -96,7 +103,15 @@ LEGEND = [
 LABEL_STYLE = Style(color="#111111", bgcolor="#fff4b0", bold=True)
 
 # A closure's state -> (fill code, code where it covers a wall)
-STATE_CODES = {"active": (ACTIVE, ACTIVE_WALL), "later": (LATER, LATER_WALL), "off": (OFF, OFF_WALL)}
+STATE_CODES = {
+    "active": (ACTIVE, ACTIVE_WALL),
+    "later": (LATER, LATER_WALL),
+    "off": (OFF, OFF_WALL),
+    "slow": (SLOW, SLOW_WALL),
+    "slow-later": (SLOW_LATER, SLOW_LATER_WALL),
+}
+#: A closure's state -> the colour its list mark and timeline lane are drawn in.
+STATE_HEX = {state: HEX[fill] for state, (fill, _) in STATE_CODES.items()}
 
 _styles: dict[tuple[int, int], Style] = {}
 

@@ -132,10 +132,11 @@ def status_line(
         world=world,
         local=clock.now.astimezone(session.tz),
         clock_label=clock.label(),
-        active=session.active_ids,
+        active=tuple(c.id for c in session.active_closures() if c.is_keepout),
         mode=mode,
         route=route,
         robot=robot,
+        slowed=tuple(c.id for c in session.active_closures() if not c.is_keepout),
     )
 
 

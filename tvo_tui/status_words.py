@@ -38,6 +38,15 @@ def _route_forms(route: str) -> list[str]:
 def status_pieces(s: Status, width: int) -> list[Piece]:
     """The bar's text, as (text, style) pieces, at most ``width`` cells where it can be."""
     local = s.local
+    slowed: list[list[Piece]] = (  # slow zones, beside the closures, in as many words as those
+        [
+            [(" · slowed: ", "dim"), (", ".join(s.slowed), "bold")],
+            [(" · slow: ", "dim"), (", ".join(s.slowed), "bold")],
+            [(f" {len(s.slowed)} slow", "bold")],
+        ]
+        if s.slowed
+        else [[], [], []]
+    )
     fields: dict[str, list[list[Piece]]] = {
         "mode": [[(f" {m} ", "bold reverse"), (" ", "")] if m else [] for m in _mode_forms(s.mode)],
         "clock": (
@@ -50,9 +59,9 @@ def status_pieces(s: Status, width: int) -> list[Piece]:
             else [[]]
         ),
         "closed": [
-            [("closed: ", "dim"), (", ".join(s.active) or "none", "bold")],
-            [(", ".join(s.active) or "open", "bold")],
-            [(f"{len(s.active)} closed" if s.active else "open", "bold")],
+            [("closed: ", "dim"), (", ".join(s.active) or "none", "bold"), *slowed[0]],
+            [(", ".join(s.active) or "open", "bold"), *slowed[1]],
+            [(f"{len(s.active)} closed" if s.active else "open", "bold"), *slowed[2]],
         ],
         "route": [[(r, "")] for r in _route_forms(s.route)],
         "robot": [[(s.robot, "dim")], []] if s.robot else [[]],

@@ -56,10 +56,11 @@ class Status:
     world: tuple[float, float] = (0.0, 0.0)
     local: datetime | None = None  # the clock, in the schedule's zone
     clock_label: str = ""
-    active: tuple[str, ...] = ()
+    active: tuple[str, ...] = ()  # the closures closed now
     mode: str = ""  # "BOX 12 x 4 px", "ROBOT driving 0.70 m/s"
     route: str = ""
     robot: str = ""  # the robot planned for: its name and radius
+    slowed: tuple[str, ...] = ()  # the slow zones slowing now
 
 
 @dataclass(frozen=True)

@@ -50,6 +50,12 @@ def planning_radius(args: argparse.Namespace) -> tuple[float, str]:
     return robot.planning_radius, f"{robot.name}, r {robot.radius:.3f} m + 1 cm"
 
 
+def top_speed(args: argparse.Namespace) -> float:
+    """The top speed routes are timed at (m/s): ``--robot``'s, else the default robot's (with
+    ``--radius`` too: a disc has no speed of its own)."""
+    return PRESETS[getattr(args, "robot", None) or DEFAULT_ROBOT].max_speed
+
+
 BODY_HELP = (
     f"plan for this robot's body: its radius plus a 1 cm margin (default {DEFAULT_ROBOT}, as the console and "
     "simulate do)"

@@ -152,6 +152,32 @@ class _Robot:
         return not self.waypoints
 
 
+#: How far ahead (metres) and how finely (pixels) the robot reads the slow zones on its way.
+ZONE_LOOKAHEAD_M, ZONE_STEP_PX = 3.0, 0.25
+
+
+def _zone_cap(robot: _Robot, speeds: np.ndarray | None) -> float:
+    """The fastest the robot may go now for the slow zones: at most the limit where it is, and
+    slow enough to brake at its normal rate to each limit ahead on this leg before reaching it
+    (a step early, for the discrete steps)."""
+    if speeds is None or not robot.waypoints:
+        return math.inf
+    res, m, dt = robot.res, robot.model, robot.dt
+    tx, ty = robot.waypoints[0]
+    length = min(math.hypot(tx - robot.x, ty - robot.y), ZONE_LOOKAHEAD_M)
+    n = max(2, math.ceil(length / res / ZONE_STEP_PX) + 1)
+    along = np.linspace(0.0, length, n)
+    ux, uy = math.cos(robot.theta), math.sin(robot.theta)
+    xs = np.clip(((robot.x + ux * along) / res).astype(np.int64), 0, speeds.shape[1] - 1)
+    ys = np.clip(((robot.y + uy * along) / res).astype(np.int64), 0, speeds.shape[0] - 1)
+    limits = speeds[ys, xs]
+    a, a_dt = m.max_accel, m.max_accel * dt
+    # v^2 + a dt v - (L^2 + 2 a d) <= 0: from v, steps slowing by a dt reach L within d
+    d = np.maximum(0.0, along - m.max_speed * dt - res * ZONE_STEP_PX)
+    reach = (-a_dt + np.sqrt(a_dt * a_dt + 4 * (limits * limits + 2 * a * d))) / 2
+    return float(min(limits[0], reach.min()))
+
+
 def _gaps(robot: _Robot, radius: float, people: Walkers) -> np.ndarray:
     """Every person's body-to-body gap to the robot, metres."""
     return np.asarray(np.hypot(people.pos[:, 0] - robot.x, people.pos[:, 1] - robot.y) - people.rad - radius)
@@ -235,6 +261,7 @@ def moments(
             # A closure lifting leaves the route as safe as it was: only a new one asks for a new route.
             replan = replan or not {c.id for c in active_set} <= before
         cap, emergency = _zones(robot, gaps, people)
+        cap = min(cap, _zone_cap(robot, mission.speeds(active_set)))
         if replan:
             cap = 0.0  # stop (at the normal rate), then plan from where it stands
             if robot.v == 0.0:

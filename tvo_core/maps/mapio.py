@@ -391,21 +391,24 @@ def grid_to_pgm_pixels(cells: np.ndarray) -> np.ndarray:
     return pixels
 
 
-def encode_pgm(grid: OccupancyGrid) -> bytes:
-    """The PGM bytes of a trinary map (header and pixels), as map_saver writes them."""
+def encode_pgm(grid: OccupancyGrid, *, raw: bool = False) -> bytes:
+    """The PGM bytes of a trinary map (header and pixels), as map_saver writes them; ``raw``: each
+    cell's value (0-100) as its pixel, for a filter mask read in ``mode: raw``."""
     from PIL import Image
 
     buffer = io.BytesIO()
-    Image.fromarray(grid_to_pgm_pixels(grid.data), mode="L").save(buffer, format="PPM")
+    pixels = grid.data.astype(np.uint8) if raw else grid_to_pgm_pixels(grid.data)
+    Image.fromarray(pixels, mode="L").save(buffer, format="PPM")
     return buffer.getvalue()
 
 
-def map_yaml(grid: OccupancyGrid, image_name: str) -> str:
-    """The ``map_server`` YAML of a trinary map whose image is ``image_name``."""
+def map_yaml(grid: OccupancyGrid, image_name: str, *, raw: bool = False) -> str:
+    """The ``map_server`` YAML of a trinary map whose image is ``image_name`` (``raw``: of a mask
+    whose pixels are the cells' values, which ``map_io`` reads as they are in both its rules)."""
     ox, oy, yaw = grid.origin
     return (
         f"image: {image_name}\n"
-        f"mode: trinary\n"
+        f"mode: {'raw' if raw else 'trinary'}\n"
         f"resolution: {grid.resolution!r}\n"
         f"origin: [{ox!r}, {oy!r}, {yaw!r}]\n"
         f"negate: 0\n"
@@ -414,13 +417,14 @@ def map_yaml(grid: OccupancyGrid, image_name: str) -> str:
     )
 
 
-def encode_map(grid: OccupancyGrid, image_name: str) -> tuple[str, bytes]:
-    """The ``map_server`` YAML (naming ``image_name``) and the PGM bytes of a trinary map."""
-    return map_yaml(grid, image_name), encode_pgm(grid)
+def encode_map(grid: OccupancyGrid, image_name: str, *, raw: bool = False) -> tuple[str, bytes]:
+    """The ``map_server`` YAML (naming ``image_name``) and the PGM bytes of a trinary map (or a
+    raw mask)."""
+    return map_yaml(grid, image_name, raw=raw), encode_pgm(grid, raw=raw)
 
 
-def save_map(grid: OccupancyGrid, prefix: str | os.PathLike[str]) -> tuple[Path, Path]:
-    """Write ``PREFIX.pgm`` and ``PREFIX.yaml`` (trinary), loadable by map_server and by tvo.
+def save_map(grid: OccupancyGrid, prefix: str | os.PathLike[str], *, raw: bool = False) -> tuple[Path, Path]:
+    """Write ``PREFIX.pgm`` and ``PREFIX.yaml`` (trinary, or ``raw``), loadable by map_server and by tvo.
 
     Each file is replaced atomically, the image first, so a reader never sees a torn file."""
     from ..safe_write import atomic_write
@@ -428,7 +432,7 @@ def save_map(grid: OccupancyGrid, prefix: str | os.PathLike[str]) -> tuple[Path,
     prefix = Path(prefix)
     pgm = prefix.with_name(prefix.name + ".pgm")
     meta = prefix.with_name(prefix.name + ".yaml")
-    text, data = encode_map(grid, pgm.name)
+    text, data = encode_map(grid, pgm.name, raw=raw)
     atomic_write(pgm, data, check=False, backup=False)
     atomic_write(meta, text.encode("utf-8"), check=False, backup=False)
     return meta, pgm

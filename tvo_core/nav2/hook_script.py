@@ -9,10 +9,11 @@ service's retry never fires. This one reads ``result`` (``nav2_msgs/srv/LoadMap`
 
 from __future__ import annotations
 
-from .params import load_service
+from .params import SPEED_LOAD_SERVICE, load_service
 
 TEMPLATE = '''#!/usr/bin/env python3
-"""tvo serve hook for Nav2 {distro}: load tvo's keepout mask ($TVO_KEEPOUT) into {service}.
+"""tvo serve hook for Nav2 {distro}: load tvo's keepout mask ($TVO_KEEPOUT) into {service},
+and its speed mask ($TVO_SPEED, when the schedule has slow zones) into {speed_service}.
 
 Exits 0 only when Nav2 answers RESULT_SUCCESS, so tvo serve retries a load that failed.
 Written by `tvo nav2 hook --distro {distro}`; run with the ROS environment sourced.
@@ -25,7 +26,25 @@ import rclpy
 from nav2_msgs.srv import LoadMap
 
 SERVICE = os.environ.get("TVO_LOAD_MAP_SERVICE", "{service}")
+SPEED_SERVICE = os.environ.get("TVO_LOAD_SPEED_SERVICE", "{speed_service}")
 WAIT_S = float(os.environ.get("TVO_HOOK_WAIT_S", "10"))
+
+
+def load(node, service, url):
+    """Ask ``service`` to load ``url``; an error message, or None when Nav2 loaded it."""
+    client = node.create_client(LoadMap, service)
+    if not client.wait_for_service(timeout_sec=WAIT_S):
+        return f"{{service}} is not available after {{WAIT_S:g}} s"
+    request = LoadMap.Request()
+    request.map_url = url
+    future = client.call_async(request)
+    rclpy.spin_until_future_complete(node, future, timeout_sec=WAIT_S)
+    response = future.result()
+    if response is None:
+        return f"no answer from {{service}} within {{WAIT_S:g}} s"
+    if response.result != LoadMap.Response.RESULT_SUCCESS:
+        return f"{{service}} did not load {{url}}: result {{response.result}}"
+    return None
 
 
 def main() -> int:
@@ -33,24 +52,17 @@ def main() -> int:
     if not mask:
         print("tvo hook: TVO_KEEPOUT is not set (run me from tvo serve --hook)", file=sys.stderr)
         return 2
+    loads = [(SERVICE, mask)]
+    if os.environ.get("TVO_SPEED"):  # the schedule has slow zones: their speed mask too
+        loads.append((SPEED_SERVICE, os.environ["TVO_SPEED"]))
     rclpy.init()
     node = rclpy.create_node("tvo_keepout_hook")
     try:
-        client = node.create_client(LoadMap, SERVICE)
-        if not client.wait_for_service(timeout_sec=WAIT_S):
-            print(f"tvo hook: {{SERVICE}} is not available after {{WAIT_S:g}} s", file=sys.stderr)
-            return 1
-        request = LoadMap.Request()
-        request.map_url = mask
-        future = client.call_async(request)
-        rclpy.spin_until_future_complete(node, future, timeout_sec=WAIT_S)
-        response = future.result()
-        if response is None:
-            print(f"tvo hook: no answer from {{SERVICE}} within {{WAIT_S:g}} s", file=sys.stderr)
-            return 1
-        if response.result != LoadMap.Response.RESULT_SUCCESS:
-            print(f"tvo hook: {{SERVICE}} did not load {{mask}}: result {{response.result}}", file=sys.stderr)
-            return 1
+        for service, url in loads:
+            why = load(node, service, url)
+            if why is not None:
+                print(f"tvo hook: {{why}}", file=sys.stderr)
+                return 1
         return 0
     finally:
         node.destroy_node()
@@ -64,4 +76,4 @@ if __name__ == "__main__":
 
 def hook_script(distro: str) -> str:
     """The hook's text for ``distro`` (its mask server's service name)."""
-    return TEMPLATE.format(distro=distro, service=load_service(distro))
+    return TEMPLATE.format(distro=distro, service=load_service(distro), speed_service=SPEED_LOAD_SERVICE)

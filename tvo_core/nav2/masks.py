@@ -28,8 +28,9 @@ from ..schedules.timeline import active
 
 
 def closure_cells(grid: OccupancyGrid, closures: Sequence[Closure], grow_m: float = 0.0) -> np.ndarray:
-    """The cells ``closures`` close on ``grid``, grown by ``grow_m`` metres (0: as drawn)."""
-    return grown_mask(grid.shape, [c.shape for c in closures], grow_m / grid.resolution)
+    """The cells ``closures`` close on ``grid``, grown by ``grow_m`` metres (0: as drawn); slow
+    zones close none (they are the speed mask's, :mod:`.speed_mask`)."""
+    return grown_mask(grid.shape, [c.shape for c in closures if c.is_keepout], grow_m / grid.resolution)
 
 
 def keepout_mask(grid: OccupancyGrid, closures: Sequence[Closure], *, grow_m: float = 0.0) -> OccupancyGrid:
@@ -56,7 +57,7 @@ def export_at(
     grow_m: float = 0.0,
 ) -> tuple[Path, Path, tuple[str, ...]]:
     """Write ``PREFIX.yaml`` / ``PREFIX.pgm`` for the closures active at ``at``."""
-    now_active = active(closures, at, tz)
+    now_active = tuple(c for c in active(closures, at, tz) if c.is_keepout)
     out = effective_map(grid, now_active) if effective else keepout_mask(grid, now_active, grow_m=grow_m)
     meta, image = save_map(out, prefix)
     return meta, image, tuple(c.id for c in now_active)

@@ -12,6 +12,11 @@ of ``nav2_bringup/launch/keepout_zone_launch.py`` where the release has it):
 * The Vector Object server exists in Lyrical and Rolling only. It is a lifecycle node: the
   lifecycle manager must list it; the filter info server's ``mask_topic`` names its map topic.
 * The keepout filter takes ``type: 0`` with ``base`` 0 and ``multiplier`` 1 (it warns otherwise).
+* The speed filter (``SpeedFilter``) runs in the global costmap only, as Nav2's bringup has it
+  (it publishes the limit the controller server reads on ``speed_limit``); its servers have the
+  names of Kilted's ``speed_zone_launch.py`` in every release (Humble and Jazzy bring none up).
+  Its filter info's ``type``, ``base`` and ``multiplier`` are tvo's fixed encoding for the
+  schedule's unit (:mod:`.speed_mask`), so the mask's values are the limits.
 """
 
 from __future__ import annotations
@@ -26,6 +31,11 @@ from ..maps.nav2_rules import Rules
 INFO_TOPIC = "keepout_costmap_filter_info"
 MASK_TOPIC = "keepout_filter_mask"
 VO_TOPIC = "vo_map"
+SPEED_INFO_TOPIC = "speed_costmap_filter_info"
+SPEED_MASK_TOPIC = "speed_filter_mask"
+SPEED_MASK_SERVER = "speed_filter_mask_server"
+SPEED_INFO_SERVER = "speed_costmap_filter_info_server"
+SPEED_LIFECYCLE_MANAGER = "lifecycle_manager_speed_zone"
 
 
 @dataclass(frozen=True)
@@ -63,10 +73,18 @@ def release(distro: str) -> Release:
         raise UsageError(f"--distro {distro!r}: expected one of {', '.join(DISTROS)}") from None
 
 
-def keepout_params(distro: str, *, keepout_yaml: str, vector_objects: bool = False) -> dict[str, Any]:
+def keepout_params(
+    distro: str,
+    *,
+    keepout_yaml: str,
+    vector_objects: bool = False,
+    speed_yaml: str | None = None,
+    speed_info: dict[str, float | int] | None = None,
+) -> dict[str, Any]:
     """The parameter file's contents: the mask server (or, with ``vector_objects``, the Vector
     Object server's place in the lifecycle), the filter info server, the lifecycle manager and
-    the keepout filter in both costmaps."""
+    the keepout filter in both costmaps; with ``speed_yaml``, the speed filter's servers, their
+    lifecycle manager and the speed filter in the global costmap, read with ``speed_info``."""
     rel = release(distro)
     if vector_objects and not rel.vector_objects:
         raise UsageError(
@@ -93,9 +111,43 @@ def keepout_params(distro: str, *, keepout_yaml: str, vector_objects: bool = Fal
     keepout_filter = {"plugin": "nav2_costmap_2d::KeepoutFilter", "enabled": True, "filter_info_topic": INFO_TOPIC}
     for costmap in ("global_costmap", "local_costmap"):
         out[costmap] = {costmap: {"ros__parameters": {"filters": ["keepout_filter"], "keepout_filter": keepout_filter}}}
+    if speed_yaml is not None:
+        assert speed_info is not None
+        out.update(_speed_servers(speed_yaml, speed_info))
+        costmap = out["global_costmap"]["global_costmap"]["ros__parameters"]
+        costmap["filters"] = ["keepout_filter", "speed_filter"]
+        costmap["speed_filter"] = {
+            "plugin": "nav2_costmap_2d::SpeedFilter",
+            "enabled": True,
+            "filter_info_topic": SPEED_INFO_TOPIC,
+            "speed_limit_topic": "speed_limit",
+        }
     return out
+
+
+def _speed_servers(speed_yaml: str, info: dict[str, float | int]) -> dict[str, Any]:
+    return {
+        SPEED_MASK_SERVER: {
+            "ros__parameters": {"yaml_filename": speed_yaml, "topic_name": SPEED_MASK_TOPIC, "frame_id": "map"}
+        },
+        SPEED_INFO_SERVER: {
+            "ros__parameters": {
+                "type": int(info["type"]),
+                "filter_info_topic": SPEED_INFO_TOPIC,
+                "mask_topic": SPEED_MASK_TOPIC,
+                "base": float(info["base"]),
+                "multiplier": float(info["multiplier"]),
+            }
+        },
+        SPEED_LIFECYCLE_MANAGER: {
+            "ros__parameters": {"autostart": True, "node_names": [SPEED_MASK_SERVER, SPEED_INFO_SERVER]}
+        },
+    }
 
 
 def load_service(distro: str) -> str:
     """The mask server's ``nav2_msgs/srv/LoadMap`` service, which a hook calls after each change."""
     return f"/{release(distro).mask_server}/load_map"
+
+
+SPEED_LOAD_SERVICE = f"/{SPEED_MASK_SERVER}/load_map"

@@ -37,18 +37,21 @@ def image_name(name: str, data: bytes) -> str:
     return f"{name}-{hashlib.sha256(data).hexdigest()[:16]}.pgm"
 
 
-def published_name(grid: OccupancyGrid, name: str) -> str:
+def published_name(grid: OccupancyGrid, name: str, *, raw: bool = False) -> str:
     """The image name :func:`publish` gives ``grid``: a folder naming another was published from
     other cells, or another map."""
-    return image_name(name, encode_pgm(grid))
+    return image_name(name, encode_pgm(grid, raw=raw))
 
 
-def publish(grid: OccupancyGrid, directory: str | os.PathLike[str], name: str, *, keep: int = KEEP) -> Published:
-    """Write ``directory/NAME.yaml`` and a fresh image for ``grid``; returns both paths."""
+def publish(
+    grid: OccupancyGrid, directory: str | os.PathLike[str], name: str, *, keep: int = KEEP, raw: bool = False
+) -> Published:
+    """Write ``directory/NAME.yaml`` and a fresh image for ``grid`` (``raw``: a mask of values, as
+    the speed mask is); returns both paths."""
     directory = Path(directory)
-    data = encode_pgm(grid)
+    data = encode_pgm(grid, raw=raw)
     image = directory / image_name(name, data)
-    text = map_yaml(grid, image.name)
+    text = map_yaml(grid, image.name, raw=raw)
     if not image.exists():  # same name, same content: an existing image is already right
         atomic_write(image, data, check=False, backup=False)
     else:

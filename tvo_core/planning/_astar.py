@@ -162,3 +162,7 @@ def trace(parent, goal, w):
         node = parent[node]
         i -= 1
     return out
+
+
+#: The trace under a name of its own, for the kernels compiled ahead of time (:mod:`._compiled`).
+astar_trace = trace

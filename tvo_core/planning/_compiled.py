@@ -20,7 +20,14 @@ from types import ModuleType
 from typing import Any
 
 HERE = Path(__file__).resolve().parent
-SOURCES = ("_jps.py", "_astar.py", "_field.py", "_field_state.py", "_compiled.py")  # the kernels, and these signatures
+SOURCES = (
+    "_jps.py",
+    "_astar.py",
+    "_timed.py",
+    "_field.py",
+    "_field_state.py",
+    "_compiled.py",
+)  # the kernels, and these signatures
 #: Exported kernels: the module each comes from and its numba signature (arrays C-contiguous
 #: where the callers make them so; ``A`` layout where a kernel hands back a view).
 KERNELS = {
@@ -30,6 +37,11 @@ KERNELS = {
         " f8[::1], f8[::1], i8[::1], i8[::1])",
     ),
     "trace": ("_jps", "i8[:, ::1](i4[::1], i8, i8)"),
+    "timed_astar": (
+        "_timed",
+        "UniTuple(i8, 2)(u1[:, ::1], f8[:, ::1], f8, i8, i8, i8, i8, i8[::1], f8[::1], f8[::1], i8[::1])",
+    ),
+    "astar_trace": ("_astar", "i8[:, ::1](i8[::1], i8, i8)"),
     "distance_field": ("_field", "f8[:, :](u1[:, ::1], i8, i8, i8[:, ::1])"),
     "settle": ("_field", "void(u1[::1], f8[::1], i8, i8, i8)"),
     "descend": ("_field", "i8[::1](f8[:, :], u1[:, ::1], i8, i8)"),

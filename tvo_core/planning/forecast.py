@@ -21,6 +21,7 @@ from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
 from .footprint import closed_near
 from .planner import Point
+from .slow_zones import Pace
 from .with_closures import plan_with
 
 
@@ -35,6 +36,7 @@ class Stretch:
     length: float | None
     blocking: tuple[str, ...] = ()
     searched: bool = True  # False: answered from a route found before, without a search
+    time_s: float | None = None  # seconds along it, when forecast for a robot's pace
 
 
 @dataclass(frozen=True)
@@ -42,16 +44,27 @@ class _Answer:
     length: float | None
     blocking: tuple[str, ...]
     route: np.ndarray | None  # flat cell ids of the route found, when there is one
+    time_s: float | None = None
 
 
 class Forecaster:
     """The route from ``start`` to ``goal`` on ``base`` for any set of ``closures`` (ids),
-    remembered per set; ``grow`` as for :func:`.with_closures.plan_with`."""
+    remembered per set; ``grow`` and ``pace`` as for :func:`.with_closures.plan_with`.
+
+    A slow zone off a route leaves it the route of least time as a closure off it leaves it the
+    shortest (it only makes other routes slower), so the same reuse holds for both."""
 
     def __init__(
-        self, base: np.ndarray, closures: Sequence[Closure], start: Point, goal: Point, *, grow: float = 0.0
+        self,
+        base: np.ndarray,
+        closures: Sequence[Closure],
+        start: Point,
+        goal: Point,
+        *,
+        grow: float = 0.0,
+        pace: Pace | None = None,
     ) -> None:
-        self.base, self.start, self.goal, self.grow = base, start, goal, grow
+        self.base, self.start, self.goal, self.grow, self.pace = base, start, goal, grow, pace
         self.closures = {c.id: c for c in closures}
         self._answers: dict[frozenset[str], _Answer] = {}
         self._near: dict[str, tuple[slice, slice, np.ndarray]] = {}
@@ -99,9 +112,10 @@ class Forecaster:
         self.searches += 1
         on = [self.closures[c] for c in sorted(ids)]
         try:
-            path = plan_with(self.base, on, self.start, self.goal, grow=self.grow)
+            path = plan_with(self.base, on, self.start, self.goal, grow=self.grow, pace=self.pace)
             w = self.base.shape[1]
-            found = _Answer(path.length, (), path.cells[:, 1].astype(np.int64) * w + path.cells[:, 0])
+            route = path.cells[:, 1].astype(np.int64) * w + path.cells[:, 0]
+            found = _Answer(path.length, (), route, path.time_s)
         except NoPathError as exc:
             found = _Answer(None, tuple(exc.blocking), None)
         self._answers[ids] = found
@@ -120,7 +134,11 @@ class Forecaster:
             before = self.searches  # the route with nothing closed may be searched on the way
             found = self.answer(segment.active)
             searched = self.searches > before
-            out.append(Stretch(segment.start, segment.end, segment.active, found.length, found.blocking, searched))
+            out.append(
+                Stretch(
+                    segment.start, segment.end, segment.active, found.length, found.blocking, searched, found.time_s
+                )
+            )
         return out
 
 
@@ -134,9 +152,10 @@ def forecast(
     tz: tzinfo,
     *,
     grow: float = 0.0,
+    pace: Pace | None = None,
 ) -> list[Stretch]:
     """The route from ``start`` to ``goal`` over ``[t0, t1)``, one :class:`Stretch` per segment;
-    ``base`` and ``grow`` as for :func:`.with_closures.plan_with`."""
-    stretches = Forecaster(base, closures, start, goal, grow=grow).over(t0, t1, tz)
+    ``base``, ``grow`` and ``pace`` as for :func:`.with_closures.plan_with`."""
+    stretches = Forecaster(base, closures, start, goal, grow=grow, pace=pace).over(t0, t1, tz)
     assert stretches is not None
     return stretches

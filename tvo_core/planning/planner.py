@@ -37,6 +37,9 @@ class Path:
     length: float
     expanded: int
     elapsed_ms: float = 0.0
+    #: Seconds at the robot's top speed and the slow zones' limits, when planned for a robot
+    #: (:mod:`.slow_zones`); None for a plain shortest path.
+    time_s: float | None = None
 
     @property
     def start(self) -> Point:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import datetime, tzinfo
 from typing import Callable, Iterable, Sequence
 
@@ -13,6 +13,7 @@ from ..schedules.closure import Closure
 from ..schedules.timeline import active
 from .footprint import blocks, grown_mask
 from .planner import Path, Point, check_endpoint, plan
+from .slow_zones import Pace, plan_timed, speed_field, travel_time
 
 
 @dataclass(frozen=True)
@@ -34,10 +35,17 @@ def closed(base: np.ndarray, closures: Sequence[Closure], grow: float = 0.0) -> 
 
     ``base`` is never written to: lifting a closure cannot erase a wall under it (the paper's
     removal step sets the cells back to free, which would), and lifting one of two overlapping
-    closures keeps the cells the other covers, because each grid is built anew."""
-    if not closures:
+    closures keeps the cells the other covers, because each grid is built anew. Slow zones close
+    nothing (:mod:`.slow_zones`)."""
+    shapes = [c.shape for c in closures if c.is_keepout]
+    if not shapes:
         return base
-    return np.asarray(base | grown_mask(base.shape, [c.shape for c in closures], grow))
+    return np.asarray(base | grown_mask(base.shape, shapes, grow))
+
+
+def keepouts(closures: Iterable[Closure]) -> list[Closure]:
+    """The closures that close their cells (not slow zones)."""
+    return [c for c in closures if c.is_keepout]
 
 
 def to_blame(active_set: Sequence[Closure], opens: Callable[[list[Closure]], bool]) -> list[str]:
@@ -54,11 +62,23 @@ def connects(blocked: np.ndarray, start: Point, goal: Point) -> bool:
     return True
 
 
-def plan_with(base: np.ndarray, now_active: Sequence[Closure], start: Point, goal: Point, *, grow: float = 0.0) -> Path:
+def plan_with(
+    base: np.ndarray,
+    now_active: Sequence[Closure],
+    start: Point,
+    goal: Point,
+    *,
+    grow: float = 0.0,
+    pace: Pace | None = None,
+) -> Path:
     """Plan on ``base`` with ``now_active`` closed; errors name the closures in the way.
 
     ``base`` is the map already inflated for the robot; ``grow`` (cells) grows the closures by the
-    same radius, by the same rule (:mod:`.footprint`), so the robot's disc stays out of them too."""
+    same radius, by the same rule (:mod:`.footprint`), so the robot's disc stays out of them too.
+    With a ``pace`` the path's time is worked out, and active slow zones make it the route of
+    least time (:mod:`.slow_zones`); without one they are ignored."""
+    zones = [c for c in now_active if not c.is_keepout]
+    now_active = keepouts(now_active)
     check_endpoint(base, start, "start")
     check_endpoint(base, goal, "goal")
     for which, point in (("start", start), ("goal", goal)):
@@ -71,7 +91,14 @@ def plan_with(base: np.ndarray, now_active: Sequence[Closure], start: Point, goa
                 blocking=tuple(c.id for c in covering),
             )
     try:
-        return plan(closed(base, now_active, grow), start, goal)
+        blocked = closed(base, now_active, grow)
+        speeds = speed_field(base.shape, zones, grow, pace.top_speed) if pace is not None else None
+        if pace is None:
+            return plan(blocked, start, goal)
+        if speeds is None:
+            path = plan(blocked, start, goal)
+            return replace(path, time_s=travel_time(path.cells, None, pace))
+        return plan_timed(blocked, speeds, start, goal, pace)
     except NoPathError as exc:
         if not now_active or not connects(base, start, goal):
             raise exc from None  # the map itself has no path; closures are not to blame
@@ -96,7 +123,9 @@ def plan_at(
     tz: tzinfo,
     *,
     grow: float = 0.0,
+    pace: Pace | None = None,
 ) -> TimedPlan:
     """Plan on the map as it is at ``at``; errors name the closures that are in the way."""
     now_active = active(closures, at, tz)
-    return TimedPlan(plan_with(base, now_active, start, goal, grow=grow), tuple(c.id for c in now_active), at)
+    path = plan_with(base, now_active, start, goal, grow=grow, pace=pace)
+    return TimedPlan(path, tuple(c.id for c in now_active), at)

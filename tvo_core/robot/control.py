@@ -80,3 +80,64 @@ def move(pose: Pose, speed: float, rate: float, robot: RobotModel, dt: float) ->
     """One control step at ``speed`` (m/s) and turn ``rate`` (rad/s), through the paper's model."""
     half = robot.wheel_separation / 2 * rate * dt
     return step(pose, speed * dt - half, speed * dt + half, robot.wheel_separation)
+
+
+#: A step faster than a cap's limit ends this far (m) before the cap begins, never on its edge.
+CAP_MARGIN = 1e-6
+
+
+def _over_limit_distance(speed: float, limit: float, accel: float, dt: float) -> float:
+    """How far the robot drives, braking from ``speed`` at ``accel`` one step at a time, in the
+    steps still above ``limit`` (the steps ``speed - j accel dt``, j >= 1, that exceed it)."""
+    if speed <= limit:
+        return 0.0
+    m = max(0, math.ceil((speed - limit) / (accel * dt) - 1e-12) - 1)
+    return (m * speed - accel * dt * m * (m + 1) / 2.0) * dt
+
+
+def limited_profile(
+    distance: float, top: float, accel: float, dt: float, caps: list[tuple[float, float, float]]
+) -> np.ndarray:
+    """The speeds that cover ``distance`` from rest to rest, as :func:`profile`, never faster
+    than a cap's limit while the centre is within the cap's ``[start, end)`` (metres along the way)
+    and slowing before each one within ``accel``: at every step the fastest speed from which the
+    robot can still brake at ``accel`` to each limit ahead before reaching it, and to rest at the
+    end. A step above a limit ends before the cap begins."""
+    if distance <= NEGLIGIBLE:
+        return np.zeros(0)
+    out: list[float] = []
+    s, v = 0.0, 0.0
+
+    def fits(speed: float) -> bool:
+        end = s + speed * dt
+        if end + _over_limit_distance(speed, 0.0, accel, dt) > distance + 1e-12:
+            return False
+        for start, stop, limit in caps:
+            if stop <= s:
+                continue
+            if start <= s:
+                if speed > limit + 1e-12:
+                    return False
+            elif speed > limit and end + _over_limit_distance(speed, limit, accel, dt) > start - CAP_MARGIN:
+                return False
+        return True
+
+    for _ in range(10_000_000):
+        if distance - s <= NEGLIGIBLE:
+            break
+        lo, hi = max(0.0, v - accel * dt), min(top, v + accel * dt)
+        if fits(hi):
+            v = hi
+        elif not fits(lo):
+            v = lo  # braking as hard as allowed already (not reached from a feasible step)
+        else:
+            for _ in range(40):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if fits(mid) else (lo, mid)
+            v = lo
+        if v <= 0.0:  # too close to the end to move at a step's speed: the rest in one crawl
+            v = min(accel * dt, (distance - s) / dt)
+        out.append(v)
+        s += v * dt
+    speeds = np.asarray(out)
+    return np.asarray(speeds * (distance / (speeds.sum() * dt)))

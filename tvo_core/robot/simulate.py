@@ -39,10 +39,11 @@ from ..planning.escape import escape_route
 from ..planning.footprint import blocks, inflate_walls
 from ..planning.planner import Point, plan
 from ..planning.sight import visible, waypoints
-from ..planning.with_closures import closed, connects, to_blame
+from ..planning.slow_zones import Pace, plan_timed, speed_field
+from ..planning.with_closures import closed, connects, keepouts, to_blame
 from ..schedules.closure import Closure
 from ..schedules.timeline import active, next_change
-from .control import braking, braking_distance, drive_profile, move, turn_profile
+from .control import braking, braking_distance, drive_profile, limited_profile, move, turn_profile
 from .model import Pose, RobotModel
 
 #: Leaving a closure: exits up to this far (metres) beyond the nearest are weighed, the nearest
@@ -51,6 +52,8 @@ ESCAPE_REACH_M = 4.0
 ESCAPE_SECTORS = 16
 #: Pixels between the points looked at along the heading for driving on out of a closure.
 DRIVE_THROUGH_STEP = 0.25
+#: Pixels between the points of a straight at which the slow zones' limits are read.
+CAP_STEP = 0.25
 
 
 #: What a mission reports, as types: a kind the core never emits cannot be handled by mistake.
@@ -120,13 +123,23 @@ class Mission:
         self.walls = grid.blocked()
         self.radius = robot.planning_radius / grid.resolution
         self.safe_walls = inflate_walls(self.walls, self.radius)
+        self.pace = Pace(robot.max_speed, grid.resolution)
+        self._speeds: dict[tuple[str, ...], np.ndarray | None] = {}
 
     def safe_grid(self, active_set: Sequence[Closure]) -> np.ndarray:
         return closed(self.safe_walls, active_set, self.radius)
 
+    def speeds(self, active_set: Sequence[Closure]) -> np.ndarray | None:
+        """The fastest the centre may go in each cell with ``active_set``'s slow zones (grown by the
+        robot's radius: the body is slowed as soon as it overlaps one); None with no zone active."""
+        key = tuple(c.id for c in active_set if c.limit is not None)
+        if key not in self._speeds:
+            self._speeds[key] = speed_field(self.walls.shape, active_set, self.radius, self.robot.max_speed)
+        return self._speeds[key]
+
     def near(self, active_set: Sequence[Closure], cell: Point) -> list[str]:
-        """The closures (grown by the robot's radius) that ``cell`` is in."""
-        return [c.id for c in active_set if blocks(c.shape, cell, self.radius)]
+        """The closures (grown by the robot's radius) that ``cell`` is in; slow zones are driven through."""
+        return [c.id for c in active_set if c.is_keepout and blocks(c.shape, cell, self.radius)]
 
     def route(self, point: tuple[float, float], active_set: Sequence[Closure]) -> Route:
         """The way from ``point`` (fractional pixels) to the goal; NoPathError names the culprits."""
@@ -148,10 +161,15 @@ class Mission:
             if not escape:
                 raise NoPathError("the robot is walled in by the closures")
             start = escape[-1]
+        speeds = self.speeds(active_set)
         try:
-            main = plan(safe, start, self.goal)
+            main = (
+                plan(safe, start, self.goal)
+                if speeds is None
+                else plan_timed(safe, speeds, start, self.goal, self.pace)
+            )
         except NoPathError as exc:
-            culprits = to_blame(active_set, lambda others: connects(self.safe_grid(others), start, self.goal))
+            culprits = to_blame(keepouts(active_set), lambda others: connects(self.safe_grid(others), start, self.goal))
             if culprits:
                 verb = "is" if len(culprits) == 1 else "are"
                 raise NoPathError(
@@ -453,12 +471,45 @@ class _Drive:
         if math.hypot(dx, dy) > 1e-9:
             heading = math.atan2(dy, dx)
             self.queue.append(("turn", turn_profile(self.pose, heading, self.robot, self.dt)))
-            self.queue.append(("drive", drive_profile(self.pose, target, self.robot, self.dt)))
+            caps = self._caps(target)
+            if caps:
+                top, accel = self.robot.max_speed, self.robot.max_accel
+                drive = limited_profile(math.hypot(dx, dy), top, accel, self.dt, caps)
+            else:
+                drive = drive_profile(self.pose, target, self.robot, self.dt)
+            self.queue.append(("drive", drive))
             self._target = (target[0], target[1], heading)
         else:
             self._target = (target[0], target[1], self.pose.theta)
         self.leg += 1
         return True
+
+    def _caps(self, target: tuple[float, float]) -> list[tuple[float, float, float]]:
+        """The stretches of the straight from here to ``target`` (metres along it) where an active
+        slow zone holds, with its limit: sampled every :data:`CAP_STEP` pixels, each stretch widened
+        by a sample at both ends so no cell of it is missed between two samples."""
+        speeds = self.mission.speeds(self.active_set)
+        if speeds is None:
+            return []
+        res = self.grid.resolution
+        length = math.hypot(target[0] - self.pose.x, target[1] - self.pose.y)
+        n = max(2, math.ceil(length / res / CAP_STEP) + 1)
+        along = np.linspace(0.0, length, n)
+        px, py = self.pixel()
+        tx, ty = self.grid.map_to_pixel(target[0], target[1])
+        xs = np.clip(np.floor(px + (tx - px) * along / max(length, 1e-12)).astype(np.int64), 0, speeds.shape[1] - 1)
+        ys = np.clip(np.floor(py + (ty - py) * along / max(length, 1e-12)).astype(np.int64), 0, speeds.shape[0] - 1)
+        limits = speeds[ys, xs]
+        top = self.robot.max_speed
+        caps: list[tuple[float, float, float]] = []
+        step = length / (n - 1)
+        for i in np.flatnonzero(limits < top):
+            lo, hi, limit = float(along[i]) - step, float(along[i]) + step, float(limits[i])
+            if caps and caps[-1][2] == limit and caps[-1][1] >= lo:
+                caps[-1] = (caps[-1][0], hi, limit)
+            else:
+                caps.append((max(lo, -1.0), hi, limit))
+        return caps
 
     def step(self) -> None:
         """One control step of whatever is queued."""

@@ -30,6 +30,7 @@ from .feeds import locate, read_source
 from .limits import MAX_CLOSURES, MAX_TOTAL_SPAN_CELLS, MAX_TOTAL_VERTICES, TOTAL_VERTICES
 from .parsing import line_of, parse_text, read_schedule_bytes
 from .schedule import DEFAULT_ZONE, ID_PATTERN, Schedule
+from .speed_limit import LimitError, parse_limit
 from .timeparse import UTC, parse_between, parse_duration, parse_instant, zone
 from .windows import (
     AlwaysWindow,
@@ -43,7 +44,7 @@ from .windows import (
 )
 
 TOP_KEYS = {"version", "timezone", "map", "nav2", "closures", "places", "crowds", "site", "notes"}
-CLOSURE_KEYS = {"id", "label", "rect", "polygon", "windows", "enabled", "note"}
+CLOSURE_KEYS = {"id", "label", "rect", "polygon", "windows", "enabled", "note", "limit"}
 WINDOW_KINDS = ("cron", "between", "start", "always", "ical")
 WINDOW_KEYS = {
     "cron": {"cron", "duration", "except"},
@@ -203,7 +204,22 @@ class _Checker:
             closure = self.closure(item, line, tz)
             if closure is not None and not duplicate:
                 out.append(closure)
+        self._one_unit(out)
         return out
+
+    def _one_unit(self, closures: list[Closure]) -> None:
+        """Nav2's speed filter takes limits of one kind, m/s or percent: a schedule uses one."""
+        first = next((c for c in closures if c.limit is not None), None)
+        if first is None or first.limit is None:
+            return
+        for c in closures:
+            if c.limit is not None and c.limit.unit != first.limit.unit:
+                self.error(
+                    c.line,
+                    f"closure {brief(c.id)} limits speed in {c.limit.unit} but {brief(first.id)} (line {first.line}) "
+                    f"in {first.limit.unit}: Nav2's speed filter takes one kind, so a schedule's limits are all in "
+                    "m/s or all in percent",
+                )
 
     def closure(self, item: Any, line: int | None, tz: tzinfo) -> Closure | None:
         if not isinstance(item, CommentedMap):
@@ -236,11 +252,18 @@ class _Checker:
         if not isinstance(enabled, bool):
             self.error(line_of(item, "enabled"), f"enabled must be true or false, got {brief(enabled)}")
             ok = False
+        limit = None
+        if "limit" in item:
+            try:
+                limit = parse_limit(item["limit"])
+            except LimitError as exc:
+                self.error(line_of(item, "limit"), str(exc))
+                ok = False
         shape = self.shape(item, line)
         windows = self.windows(item, tz)
         if shape is None or windows is None or not ok:
             return None
-        closure = Closure(str(ident), shape, str(label), tuple(windows), enabled, str(note), line)
+        closure = Closure(str(ident), shape, str(label), tuple(windows), enabled, str(note), line, limit)
         if not windows:
             self.warn(line, f"closure {brief(ident)} has no windows, so it never applies")
         return closure

@@ -7,13 +7,18 @@ from datetime import datetime, timedelta, tzinfo
 
 from ..errors import HorizonError
 from ..maps.polygon import Shape
+from .speed_limit import SpeedLimit
 from .timeparse import UTC
 from .windows import Interval, Window, applies_at, merge_intervals
 
 
 @dataclass(frozen=True)
 class Closure:
-    """A region (a rect or a polygon) closed during its windows; without windows it never applies."""
+    """A region (a rect or a polygon) closed during its windows; without windows it never applies.
+
+    With a ``limit`` it is a slow zone instead: the robot may drive through it during its windows,
+    no faster than the limit. Everything that closes cells (planning, Nav2's keepout mask, the
+    blame when no way is left) takes :attr:`is_keepout` closures only."""
 
     id: str
     shape: Shape
@@ -22,6 +27,11 @@ class Closure:
     enabled: bool = True
     note: str = ""
     line: int | None = field(default=None, compare=False)
+    limit: SpeedLimit | None = None
+
+    @property
+    def is_keepout(self) -> bool:
+        return self.limit is None
 
     @property
     def title(self) -> str:

@@ -121,6 +121,8 @@ class ScheduleDocument:
                         and before.shape == closure.shape
                     ):
                         pass  # the same shape, as written (vertices in metres stay in metres)
+                    elif key == "limit" and key in node and before is not None and before.limit == closure.limit:
+                        pass  # the same limit, as written ("0.3 m/s" stays so)
                     elif key not in node or not _same(node[key], value):
                         node[key] = value
                 break

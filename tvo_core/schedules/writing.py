@@ -93,6 +93,8 @@ def closure_to_yaml(closure: Closure, tz: tzinfo) -> CommentedMap:
     if closure.label:
         out["label"] = closure.label
     out[shape_key(closure.shape)] = shape_to_yaml(closure.shape)
+    if closure.limit is not None:
+        out["limit"] = closure.limit.yaml_value()
     windows = CommentedSeq(window_to_yaml(w, tz) for w in closure.windows)
     out["windows"] = windows
     if not closure.enabled:

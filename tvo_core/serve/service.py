@@ -40,6 +40,7 @@ from ..maps.grid import OccupancyGrid
 from ..maps.nav2_rules import Rules
 from ..nav2.masks import effective_map, keepout_mask
 from ..nav2.publish import publish, published_name
+from ..nav2.speed_mask import encoding_for, schedule_unit, speed_mask
 from ..safe_write import atomic_write
 from ..schedules.closure import Closure
 from ..schedules.timeline import active, next_change, timeline
@@ -209,7 +210,16 @@ class Service:
         """The keepout mask these closures give on the map loaded now (grown as asked)."""
         return keepout_mask(self.loaded.grid, self._on(ids), grow_m=self.options.grow_m)
 
-    def _write_maps(self, ids: tuple[str, ...]) -> tuple[Path, Path | None]:
+    def _slows(self) -> bool:
+        """Whether the schedule has slow zones: then a speed mask is published beside the keepout mask."""
+        return any(c.limit is not None for c in self.closures)
+
+    def _speed(self, ids: tuple[str, ...]) -> OccupancyGrid:
+        """The speed mask of the slow zones among these closures (grown as the keepout mask's)."""
+        encoding = encoding_for(schedule_unit(self.closures))
+        return speed_mask(self.loaded.grid, self._on(ids), encoding, grow_m=self.options.grow_m)
+
+    def _write_maps(self, ids: tuple[str, ...]) -> tuple[Path, Path | None, Path | None]:
         out = self.options.out
         keepout = publish(self._keepout(ids), out, "keepout").yaml
         effective = (
@@ -217,14 +227,17 @@ class Service:
             if self.options.effective
             else None
         )
-        return keepout, effective
+        speed = publish(self._speed(ids), out, "speed", raw=True).yaml if self._slows() else None
+        return keepout, effective, speed
 
-    def _hook_env(self, applied: Applied, keepout: Path, effective: Path | None) -> dict[str, str]:
+    def _hook_env(self, applied: Applied, maps: tuple[Path, Path | None, Path | None]) -> dict[str, str]:
         tz = self.loaded.schedule.tz
+        keepout, effective, speed = maps
         return {
             "TVO_AT": iso(applied.at, tz),
             "TVO_ACTIVE": ",".join(applied.active),
             "TVO_KEEPOUT": str(keepout.resolve()),
+            "TVO_SPEED": str(speed.resolve()) if speed else "",
             "TVO_EFFECTIVE": str(effective.resolve()) if effective else "",
             "TVO_NEXT_CHANGE": iso(applied.next_change, tz) if applied.next_change else "",
             "TVO_SCHEDULE": self.loaded.resolved,
@@ -241,7 +254,7 @@ class Service:
         last = self.last
         seq = last.seq if reason == "retry" and last is not None else self.audit.next_seq()
         try:
-            keepout, effective = self._write_maps(ids)
+            maps = self._write_maps(ids)
             applied = Applied(at, ids, reason, following, seq=seq)
             with self.lock:
                 self.last = applied
@@ -260,7 +273,7 @@ class Service:
             return applied
         hook = None
         if self.options.hook is not None:
-            env = self._hook_env(applied, keepout, effective)
+            env = self._hook_env(applied, maps)
             hook = run_hook(self.options.hook, env, self.options.hook_timeout_s, self.stopping)
             if hook.ok:
                 self._retry = None
@@ -361,7 +374,7 @@ class Service:
         with self.lock:
             last, error, loaded = self.last, self.error, self.loaded
         tz = loaded.schedule.tz
-        return {
+        out = {
             "now": iso(self.clock.now(), tz),
             "at": iso(last.at, tz) if last else None,
             "active": list(last.active) if last else [],
@@ -378,6 +391,11 @@ class Service:
             "feeds": self.feeds.states(feed_urls(loaded.schedule)),
             "pid": os.getpid(),
         }
+        if any(c.limit is not None for c in loaded.schedule.closures):  # the speed mask, and how Nav2 reads it
+            slowed = [c.id for c in loaded.schedule.closures if c.limit is not None and last and c.id in last.active]
+            info = encoding_for(schedule_unit(loaded.schedule.closures)).as_params()
+            out["speed_filter"] = {"mask": "speed.yaml", "slowing": slowed, **info}
+        return out
 
     @property
     def ready(self) -> bool:
@@ -420,7 +438,25 @@ class Service:
         hook = last.get("hook")
         told = self.options.hook is None or (isinstance(hook, dict) and hook.get("exit") == 0)
         files = (out / image).is_file() and (not self.options.effective or (out / "effective.yaml").is_file())
-        return same and logged and told and files and image == published_name(self._keepout(ids), "keepout")
+        return (
+            same
+            and logged
+            and told
+            and files
+            and image == published_name(self._keepout(ids), "keepout")
+            and self._speed_published(ids)
+        )
+
+    def _speed_published(self, ids: tuple[str, ...]) -> bool:
+        """The speed mask on disk is these slow zones' (or the schedule has none)."""
+        if not self._slows():
+            return True
+        out = self.options.out
+        try:
+            image = (out / "speed.yaml").read_text(encoding="utf-8").split("image:", 1)[1].split()[0]
+        except (OSError, ValueError, IndexError):
+            return False
+        return (out / image).is_file() and image == published_name(self._speed(ids), "speed", raw=True)
 
     # -- the loop ---------------------------------------------------------------------------------
 

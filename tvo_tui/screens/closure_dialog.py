@@ -22,6 +22,7 @@ from tvo_core.schedules.calendar_in import CalendarFeed, is_url, read_calendar
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.exceptions import exceptions_text, parse_exceptions
 from tvo_core.schedules.feeds import locate, read_source
+from tvo_core.schedules.speed_limit import LimitError, SpeedLimit, parse_limit
 from tvo_core.schedules.timeparse import format_duration, parse_between, parse_duration
 from tvo_core.schedules.windows import (
     DAY_PRESETS,
@@ -220,8 +221,15 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             placeholder="e.g. Cafeteria passage, lunch crowd",
             id="label",
         )
-        # The preset comes first after the label (one Tab), the buttons for more windows after
-        # the window's fields: Tab runs down the form in the order an operator fills it.
+        with Horizontal(id="limit-row"):
+            yield Label("Speed limit", id="limit-label")
+            yield Input(
+                value=self.existing.limit.text() if self.existing and self.existing.limit else "",
+                placeholder="none: closed to robots (0.3 m/s or 50%: slowed, driven through)",
+                id="limit",
+            )
+        # The preset comes after the label and the limit, the buttons for more windows after the
+        # window's fields: Tab runs down the form in the order an operator fills it.
         yield Label(self._window_title(), id="window-title")
         yield Select(KINDS, value=self.values["kind"], allow_blank=False, id="kind")
         yield Label(
@@ -244,13 +252,13 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         yield Input(value=self.values["match"], placeholder="every event", id="match", classes="field match")
         yield Label("Except (JP or DE-BY holidays, 2026-12-25, 2026-12-28..2027-01-03)", classes="field skip")
         yield Input(value=self.values["skip"], placeholder="no day skipped", id="skip", classes="field skip")
+        yield Static("", id="preview")  # right under the fields: what is wrong with them, or when they fall
         with Horizontal(id="window-bar"):
             yield Button("◀", id="prev-window", compact=True)
             yield Button("▶", id="next-window", compact=True)
             yield Button("▲ earlier", id="up-window", compact=True)
             yield Button("+ add", id="add-window", compact=True)
             yield Button("− remove", id="remove-window", compact=True)
-        yield Static("", id="preview")
         yield ImpactPanel(id="dialog-impact")
 
     def on_mount(self) -> None:
@@ -265,11 +273,26 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
                 "cron" in wanted and widget.has_class("cron")
             )
 
+    def _limit(self) -> SpeedLimit | None:
+        """The speed limit typed (None: a closure that closes); :class:`LimitError` says why not."""
+        text = self.query_one("#limit", Input).value.strip()
+        limit = parse_limit(text) if text else None
+        others = [
+            c for c in (self.site.closures if self.site else ()) if c.limit is not None and c is not self.existing
+        ]
+        if limit is not None and others and others[0].limit is not None and others[0].limit.unit != limit.unit:
+            raise LimitError(
+                f"this schedule's limits are in {others[0].limit.unit} ('{others[0].id}'): Nav2's speed filter "
+                "takes one kind"
+            )
+        return limit
+
     def _validate(self) -> bool:
         preview = self.query_one("#preview", Static)
         try:
             window = build_window(self.values, self.now, self._calendar)
-        except TvoError as exc:
+            self._limit()
+        except (TvoError, LimitError) as exc:
             self.error = str(exc)
             preview.update(Text(f"✕ {self.error}", style="bold red"))  # user text: never markup
             preview.add_class("invalid")
@@ -356,7 +379,11 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
 
     def _candidate(self, window: Window) -> Closure:
         ident = self.existing.id if self.existing else "(new)"
-        return Closure(ident, self.shape, windows=self._all_windows(window))
+        try:
+            limit = self._limit()
+        except LimitError:
+            limit = None
+        return Closure(ident, self.shape, windows=self._all_windows(window), limit=limit)
 
     def _ask_impact(self, window: Window) -> None:
         self._confirmed = False
@@ -431,6 +458,8 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
         if event.input.id in TYPED:
             self.values[event.input.id] = event.value
             self._validate()
+        elif event.input.id == "limit":
+            self._validate()
 
     @on(Input.Submitted)
     def _submitted(self) -> None:
@@ -468,10 +497,11 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             )
             self.query_one("#label", Input).focus()
             return
+        limit = self._limit()
         if self.existing:
-            closure = replace(self.existing, label=label, windows=windows)
+            closure = replace(self.existing, label=label, windows=windows, limit=limit)
         else:
-            closure = Closure(unique_id(label, self.taken), self.shape, label, windows)
+            closure = Closure(unique_id(label, self.taken), self.shape, label, windows, limit=limit)
         panel = self.query_one(ImpactPanel)
         if self.site is not None and self.site.places and not self._confirmed:
             if panel.effects is None:  # still working out what it does: save once known

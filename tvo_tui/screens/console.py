@@ -105,7 +105,7 @@ class ConsoleScreen(ClosureKeys, ClockKeys):
         yield RobotDriver(self.grid, self.robot)
         yield CrowdWalker(self.grid)
         yield DayForecaster()
-        yield RoutePlanner(self.body)
+        yield RoutePlanner(self.body, self.robot.max_speed)
 
     def on_mount(self) -> None:
         view = self.map_view

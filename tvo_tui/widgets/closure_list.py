@@ -13,7 +13,13 @@ from textual.widget import Widget
 from .. import palette as P
 from ..views import Row
 
-MARK = {"active": ("●", P.HEX[P.ACTIVE]), "later": ("○", P.HEX[P.LATER]), "off": ("◌", P.HEX[P.OFF])}
+MARK = {
+    "active": ("●", P.HEX[P.ACTIVE]),
+    "later": ("○", P.HEX[P.LATER]),
+    "off": ("◌", P.HEX[P.OFF]),
+    "slow": ("◆", P.HEX[P.SLOW]),
+    "slow-later": ("◇", P.HEX[P.SLOW_LATER]),
+}
 
 
 def fit(text: str, width: int) -> str:

@@ -19,7 +19,8 @@ from tvo_core.errors import NoPathError
 from tvo_core.planning.footprint import BodyGrid
 from tvo_core.planning.gaps import Gap, gaps_used
 from tvo_core.planning.planner import Path, Point, explain_endpoint, plan
-from tvo_core.planning.with_closures import plan_with
+from tvo_core.planning.slow_zones import Pace
+from tvo_core.planning.with_closures import keepouts, plan_with
 from tvo_core.schedules.closure import Closure
 
 from ..formatting import route_text
@@ -40,9 +41,10 @@ class RoutePlanner(Widget):
         baseline: float | None
         gaps: list[Gap]
 
-    def __init__(self, body: BodyGrid, **kwargs: object) -> None:
+    def __init__(self, body: BodyGrid, top_speed: float, **kwargs: object) -> None:
         super().__init__(**kwargs)  # type: ignore[arg-type]
         self.body = body
+        self.pace = Pace(top_speed, body.grid.resolution)  # active slow zones: the route of least time
         self.path: Path | None = None
         self.error: str | None = None
         self.gaps: list[Gap] = []  # gaps beside active closures that the route slips through
@@ -56,7 +58,7 @@ class RoutePlanner(Widget):
         """The status bar's words for the route between these ends."""
         baseline = self.baseline_for(start, goal)
         ends_set = start is not None and goal is not None
-        return route_text(self.path, self.error, baseline, self.body.grid.resolution, ends_set=ends_set)
+        return route_text(self.path, self.error, baseline, self.pace, ends_set=ends_set)
 
     def request(self, key: Hashable, start: Point | None, goal: Point | None, active: Sequence[Closure]) -> None:
         """Plan from ``start`` to ``goal`` with ``active`` closed, unless ``key`` was asked already."""
@@ -73,8 +75,8 @@ class RoutePlanner(Widget):
         try:
             for which, end in (("start", start), ("goal", goal)):  # in the CLI's words: occupied, unknown, too close
                 explain_endpoint(self.body.grid, base, end, which, unknown_hint="")
-            path, error = plan_with(base, active, start, goal, grow=self.body.radius_cells), None
-            gaps = gaps_used(self.body.walls(), active, path.cells, self.body.grid.resolution)
+            path, error = plan_with(base, active, start, goal, grow=self.body.radius_cells, pace=self.pace), None
+            gaps = gaps_used(self.body.walls(), keepouts(active), path.cells, self.body.grid.resolution)
         except NoPathError as exc:  # the same words as 'tvo plan': which end, which closures
             path, error = None, str(exc)
         if (start, goal) not in self._baselines:

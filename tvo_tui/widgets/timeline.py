@@ -68,7 +68,7 @@ class Timeline(Widget):
         # The route and cut-off lanes always show; closures get the rows left (see _fitted).
         room = self.size.height - 2 - (self.cut_off is not None) if self.size.height else len(self.lanes)
         for lane in _fitted(self.lanes, max(1, room)):
-            colour = {"active": P.HEX[P.ACTIVE], "later": P.HEX[P.LATER], "off": P.HEX[P.OFF]}[lane.state]
+            colour = P.STATE_HEX[lane.state]
             name = lane.name if len(lane.name) < LABEL else lane.name[: LABEL - 2] + "…"
             out.append(f"{name:<{LABEL}}", style="bold")
             on = self._lane_columns(lane, width)

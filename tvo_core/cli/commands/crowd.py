@@ -40,6 +40,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     crowd.add_argument("--every", default="10m", help="time between departures (default 10m)")
     crowd.add_argument("--seeds", type=int, default=3, help="crowds drawn per departure (default 3)")
+    crowd.add_argument(
+        "--slow",
+        metavar="LIMIT",
+        help="also trips with the closures made slow zones at LIMIT (0.3 for m/s, or 50%%): closed, slowed or open?",
+    )
     add_robot(crowd)
     crowd.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1), help="processes (default 2)")
     add_json(crowd)
@@ -90,7 +95,17 @@ def run(args: argparse.Namespace) -> Outcome:
     if len(departures) * args.seeds * (1 + len(factors)) > MAX_PAIRS:
         raise UsageError(f"the sweep asks for more than {MAX_PAIRS} pairs of trips: ask for fewer")
     robot = PRESETS[args.robot]
-    setup = Setup(grid, schedule.crowds, schedule.closures, schedule.tz, start, goal, robot)
+    slow = None
+    if args.slow is not None:
+        from ...crowds.experiment import slowed
+        from ...schedules.speed_limit import LimitError, parse_limit
+
+        try:
+            limit = parse_limit(args.slow)
+        except LimitError as exc:
+            raise UsageError(f"--slow: {exc}") from None
+        slow = slowed(schedule.closures, limit)
+    setup = Setup(grid, schedule.crowds, schedule.closures, schedule.tz, start, goal, robot, slow)
     seeds = list(range(1, args.seeds + 1))
     show = sys.stderr.isatty() and not args.json
 
@@ -104,6 +119,8 @@ def run(args: argparse.Namespace) -> Outcome:
 
     pairs = run_pairs(setup, departures, seeds, trace=args.trace and args.json, workers=args.workers, progress=progress)
     payload: dict[str, Any] = summary(pairs)
+    if slow is not None:
+        payload["slowed_limit"] = limit.text()
     payload.update(
         {
             "runs": len(pairs),
@@ -141,17 +158,33 @@ def run(args: argparse.Namespace) -> Outcome:
             ("contacts (all trips)", "contacts"),
             ("delay caused to people (s)", "pedestrian_delay_s"),
         ]
+        slowing = "slowed" in v
         lines = [
             f"{robot.name}, {len(departures)} departure(s) x {len(seeds)} seed(s) = {len(pairs)} pairs of trips "
             f"({iso(departures[0], schedule.tz)} on, every {args.every}); per trip unless said",
-            f"  {'':32} {'closed':>9} {'open':>9}   {'closed - open (95% CI)':>28}",
+            f"  {'':32} {'closed':>9} {'open':>9}"
+            + (f" {'slowed':>9}" if slowing else "")
+            + f"   {'closed - open (95% CI)':>28}"
+            + (f"   {'slowed - closed (95% CI)':>28}" if slowing else ""),
         ]
-        for label, key in rows:
-            diff = d.get(key) or d.get(key.replace("_mean", "")) or {"mean": None, "ci95": [None, None]}
+        none: dict[str, Any] = {"mean": None, "ci95": [None, None]}
+
+        def diff_text(which: dict[str, Any], key: str) -> str:
+            diff = which.get(key) or which.get(key.replace("_mean", "")) or none
             lo, hi = diff["ci95"]
-            lines.append(
-                f"  {label:32} {_n(v['with'].get(key)):>9} {_n(v['without'].get(key)):>9}   "
-                f"{_n(diff['mean']):>9} [{_n(lo)}, {_n(hi)}]"
+            return f"{_n(diff['mean']):>9} [{_n(lo)}, {_n(hi)}]"
+
+        for label, key in rows:
+            line = f"  {label:32} {_n(v['with'].get(key)):>9} {_n(v['without'].get(key)):>9}"
+            if slowing:
+                line += f" {_n(v['slowed'].get(key)):>9}"
+            line += f"   {diff_text(d, key):>28}"
+            if slowing:
+                line += f"   {diff_text(payload['slowed_vs_closed'], key):>28}"
+            lines.append(line)
+        if slowing:
+            lines.insert(
+                1, f"  slowed: the closures as slow zones at {payload['slowed_limit']} (same regions, same windows)"
             )
         for row in payload.get("sweep", []):
             lines.append(

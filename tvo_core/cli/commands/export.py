@@ -6,6 +6,7 @@ import argparse
 
 from ...errors import UsageError
 from ...nav2.masks import export_at
+from ...nav2.speed_mask import export_speed_at
 from ...nav2.vector_objects import vector_objects_text, write_text
 from ...schedules.checking import load_schedule
 from ...schedules.timeline import active
@@ -34,10 +35,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     export.add_argument(
         "--format",
-        choices=["keepout", "nav2-vo"],
+        choices=["keepout", "nav2-vo", "nav2-speed"],
         default="keepout",
         help="nav2-vo: also write PREFIX.vo.yaml, the active closures as polygons in metres for Nav2's "
-        "vector_object_server (beside the keepout mask)",
+        "vector_object_server (beside the keepout mask); nav2-speed: also write PREFIX.speed.yaml and "
+        "PREFIX.speed.pgm, the active slow zones as a mask for Nav2's speed filter",
     )
     add_grow(export)
     add_nav2(export)
@@ -59,7 +61,8 @@ def run(args: argparse.Namespace) -> Outcome:
     at = when(args.at, schedule.tz, args.now)
     vo_text = None
     if args.format == "nav2-vo":  # made first: if Nav2 cannot be told exactly, nothing is written
-        vo_text = vector_objects_text(grid, active(schedule.closures, at, schedule.tz), grow_m=grow_m)
+        keepouts = [c for c in active(schedule.closures, at, schedule.tz) if c.is_keepout]
+        vo_text = vector_objects_text(grid, keepouts, grow_m=grow_m)
     meta, image, ids = export_at(
         grid, schedule.closures, at, schedule.tz, prefix, effective=args.effective, grow_m=grow_m
     )
@@ -74,10 +77,25 @@ def run(args: argparse.Namespace) -> Outcome:
     vo = write_text(vo_text, f"{prefix}.vo.yaml") if vo_text is not None else None
     if vo is not None:
         payload["vector_objects"] = str(vo)
+    speed = None
+    if args.format == "nav2-speed":
+        speed_yaml, speed_image, slowed, encoding = export_speed_at(
+            grid, schedule.closures, at, schedule.tz, f"{prefix}.speed", grow_m=grow_m
+        )
+        speed = (speed_yaml, slowed, encoding)
+        payload["speed"] = {
+            "yaml": str(speed_yaml),
+            "image": str(speed_image),
+            "active": list(slowed),
+            "filter_info": encoding.as_params(),
+        }
 
     def text() -> str:
         kind = "merged map" if args.effective else "keepout mask"
         also = f" and Vector Object parameters {vo}" if vo is not None else ""
+        if speed is not None:
+            unit = "percent" if speed[2].percent else "m/s"
+            also = f" and speed mask {speed[0]} ({unit}; slowing: {', '.join(speed[1]) or 'none'})"
         grown = f", closures grown by {grow_m:g} m" if grow_m else ""
         return f"wrote {kind} {meta} and {image}{also} (active at {at.isoformat()}: {', '.join(ids) or 'none'}{grown})"
 

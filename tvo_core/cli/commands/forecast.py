@@ -9,7 +9,7 @@ from typing import Any
 from ...errors import UsageError
 from ...planning.points import parse_point
 from ...schedules.timeparse import iso
-from ..options import TIME_HELP, add_body, add_json, add_nav2, span
+from ..options import TIME_HELP, add_body, add_json, add_nav2, span, top_speed
 from ..output import Outcome
 from .impact import site
 from .plan import POINT_HELP
@@ -33,6 +33,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 def run(args: argparse.Namespace) -> Outcome:
     from ...planning.footprint import BodyGrid
     from ...planning.forecast import forecast
+    from ...planning.slow_zones import Pace
 
     schedule, grid, radius_m = site(args)
     t0, t1 = span(args.t_from, args.t_to, schedule.tz, args.now)
@@ -43,7 +44,11 @@ def run(args: argparse.Namespace) -> Outcome:
         raise UsageError("--start and --goal are the same cell")
     began = time.perf_counter()
     body = BodyGrid(grid, radius_m)
-    stretches = forecast(body.base(), schedule.closures, start, goal, t0, t1, schedule.tz, grow=body.radius_cells)
+    pace = Pace(top_speed(args), grid.resolution)
+    stretches = forecast(
+        body.base(), schedule.closures, start, goal, t0, t1, schedule.tz, grow=body.radius_cells, pace=pace
+    )
+    slow = any(c.limit is not None for c in schedule.closures)
     elapsed_ms = (time.perf_counter() - began) * 1000
     res = grid.resolution
     rows: list[dict[str, Any]] = [
@@ -53,6 +58,7 @@ def run(args: argparse.Namespace) -> Outcome:
             "active": list(s.active),
             "length": None if s.length is None else round(s.length, 3),
             "length_m": None if s.length is None else round(s.length * res, 3),
+            "time_s": None if s.time_s is None else round(s.time_s, 3),
             "reachable": s.length is not None,
             "blocking": list(s.blocking),
         }
@@ -74,6 +80,8 @@ def run(args: argparse.Namespace) -> Outcome:
             closed = ", ".join(r["active"]) or "nothing closed"
             if r["reachable"]:
                 what = f"{r['length']:.1f} px ({r['length_m']:.1f} m)"
+                if slow:  # the time, where slow zones make it more than the length says
+                    what += f" {r['time_s']:.1f} s"
             else:
                 what = f"no route (blocked by {', '.join(r['blocking']) or 'the map'})"
             lines.append(f"  {r['start']}  {r['end']}  {what}  [{closed}]")

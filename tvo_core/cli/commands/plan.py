@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 from typing import Any
 
 from ...errors import UsageError
@@ -17,6 +18,7 @@ from ..options import (
     planning_radius,
     site_files,
     site_map,
+    top_speed,
     when,
 )
 from ..output import Outcome
@@ -62,16 +64,19 @@ def run(args: argparse.Namespace) -> Outcome:
     payload: dict[str, Any] = {}
     gaps: list[Any] = []
     if schedule is not None:
-        from ...planning.with_closures import plan_at
+        from ...planning.gaps import gaps_used
+        from ...planning.slow_zones import Pace
+        from ...planning.with_closures import keepouts, plan_at
 
         at = when(args.at, schedule.tz, args.now)
-        from ...planning.gaps import gaps_used
-
-        result = plan_at(base, schedule.closures, at, start, goal, schedule.tz, grow=grow)
+        pace = Pace(top_speed(args), grid.resolution)
+        result = plan_at(base, schedule.closures, at, start, goal, schedule.tz, grow=grow, pace=pace)
         path = result.path
         payload["at"] = at.isoformat()
         payload["active"] = list(result.active)
-        on = [c for c in schedule.closures if c.id in result.active]
+        on = keepouts(c for c in schedule.closures if c.id in result.active)
+        slow = [c for c in schedule.closures if c.id in result.active and c.limit is not None]
+        payload["slow_zones"] = [{"id": c.id, "limit": c.limit.text()} for c in slow if c.limit is not None]
         walls = base if radius_m == 0 and not args.allow_unknown else grid.blocked()
         gaps = gaps_used(walls, on, path.cells, grid.resolution)
         payload["gaps"] = [
@@ -80,11 +85,17 @@ def run(args: argparse.Namespace) -> Outcome:
         ]
     else:
         path = plan(base, start, goal)
+    if path.time_s is None:
+        from ...planning.slow_zones import Pace, travel_time
+
+        path = replace(path, time_s=travel_time(path.cells, None, Pace(top_speed(args), grid.resolution)))
     plan_ms = (time.perf_counter() - began) * 1000
     payload.update(
         {
             "length": path.length,
             "length_m": path.length * grid.resolution,
+            "time_s": round(path.time_s or 0.0, 3),
+            "top_speed_mps": top_speed(args),
             "cells": len(path.cells),
             "expanded": path.expanded,
             "elapsed_ms": round(path.elapsed_ms, 3),
@@ -101,6 +112,12 @@ def run(args: argparse.Namespace) -> Outcome:
             f"{path.length * grid.resolution:.2f} m, {len(path.cells)} cells on the path",
             f"  expanded {path.expanded:,} cells in {path.elapsed_ms:.1f} ms",
         ]
+        zones = payload.get("slow_zones")
+        if zones:
+            limits = ", ".join(f"{z['id']} {z['limit']}" for z in zones)
+            lines.insert(
+                1, f"  least time through slow zones {limits}: {path.time_s:.1f} s at up to {top_speed(args):g} m/s"
+            )
         if "active" in payload:
             active = ", ".join(payload["active"]) or "none"
             lines.insert(0, f"at {payload['at']}: active closures: {active}")

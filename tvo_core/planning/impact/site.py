@@ -58,7 +58,8 @@ BARE_KEPT = 4  # bare sites kept per body: the places as they were a few edits a
 
 class SiteImpact:
     """The impact of closures on ``places`` over ``base`` (the map already inflated for the
-    robot's body); closures grow by ``grow`` cells, as everywhere else."""
+    robot's body); closures grow by ``grow`` cells, as everywhere else. Slow zones close no
+    route and cut nothing off: they are left out (their cost in time is ``tvo forecast``'s)."""
 
     def __init__(
         self,
@@ -73,7 +74,7 @@ class SiteImpact:
         """``min_area_cells``: cut-off parts smaller than this (and holding no place) are not
         reported: :func:`square_metre_cells` for the usual square metre."""
         self.base = base
-        self.closures = {c.id: c for c in closures}
+        self.closures = {c.id: c for c in closures if c.is_keepout}
         h, w = base.shape
         self.places = {n: p for n, p in places.items() if 0 <= p[0] < w and 0 <= p[1] < h}
         self.usable = {n: p for n, p in self.places.items() if not base[p[1], p[0]]}
@@ -148,7 +149,7 @@ class SiteImpact:
         closure starts afresh: an edited closure keeps its id. The base is worked out when one
         of them first needs it (the places shut in need none of it), then shared by all."""
         other = copy.copy(self)
-        other.closures = {c.id: c for c in closures}
+        other.closures = {c.id: c for c in closures if c.is_keepout}
         other._forget_closures()
         return other
 
@@ -194,7 +195,7 @@ class SiteImpact:
     def shut_in(self, active: Sequence[str]) -> tuple[str, ...]:
         """The places that ``active`` cuts off or closes over, in the schedule's order: the
         question a timeline asks of every stretch, without the routes or the blame."""
-        key = tuple(sorted(active))
+        key = self._key(active)
         if key in self._by_set:
             found = self._by_set[key]
             names = [p for c in found.cut_off for p in c.places] + [p for p, _ in found.inside]
@@ -204,6 +205,10 @@ class SiteImpact:
             names = list(self._shut[key])
         order = {n: i for i, n in enumerate(self.places)}
         return tuple(sorted(set(names), key=order.__getitem__))
+
+    def _key(self, active: Sequence[str]) -> tuple[str, ...]:
+        """The closures of ``active`` (ids) that close, sorted: a set's key (slow zones close nothing)."""
+        return tuple(sorted(cid for cid in active if cid in self.closures))
 
     def _shut_in(self, ids: tuple[str, ...]) -> tuple[str, ...]:
         if not ids:
@@ -222,7 +227,7 @@ class SiteImpact:
 
     def findings(self, active: Sequence[str]) -> Findings:
         """What the closures ``active`` (ids) do, worked out once per set."""
-        key = tuple(sorted(active))
+        key = self._key(active)
         if key not in self._by_set:
             self._by_set[key] = self._work_out(key)
         return self._by_set[key]
