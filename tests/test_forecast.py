@@ -85,7 +85,7 @@ def test_tvo_forecast_json():
     assert [r["active"] for r in rows] == [[], ["cafeteria"], []]
     assert rows[1]["length"] > rows[0]["length"] and rows[0]["length"] == rows[2]["length"]
     assert all(r["reachable"] and r["blocking"] == [] for r in rows)
-    assert set(rows[0]) == {"start", "end", "active", "length", "length_m", "reachable", "blocking"}
+    assert set(rows[0]) == {"start", "end", "active", "length", "length_m", "time_s", "reachable", "blocking"}
     assert result["searches"] == 2 and result["plan_ms"] > 0
 
 

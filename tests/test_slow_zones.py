@@ -76,6 +76,16 @@ def test_a_limit_that_is_not_one_says_why(raw, why):
         parse_limit(raw)
 
 
+@given(st.one_of(st.text(max_size=12), st.floats(allow_nan=True), st.integers(), st.none(), st.lists(st.integers())))
+def test_any_limit_is_read_or_refused_with_a_reason(raw):
+    try:
+        limit = parse_limit(raw)
+    except LimitError as exc:
+        assert str(exc)
+        return
+    assert (limit.unit == "%" and 1 <= limit.value < 100) or (limit.unit == "m/s" and 0 < limit.value <= 1.0)
+
+
 @given(st.integers(1, 100), st.booleans())
 def test_a_limit_reads_back_as_it_is_written(hundredths, percent):
     limit = SpeedLimit(float(min(hundredths, 99)), "%") if percent else SpeedLimit(hundredths / 100)
@@ -269,6 +279,12 @@ def test_the_robot_is_within_the_limit_wherever_its_body_overlaps_the_zone(limit
             if gap < radius and f.speed > cap + 1e-9:
                 over.append((f.t_s, f.speed))
     assert not over, over[:5]
+    # and by finite differences of the poses, as a trace is checked, not by what the frame says
+    xs, ys, ts = (np.array([getattr(f, k) for f in frames]) for k in ("x", "y", "t_s"))
+    moved = np.hypot(np.diff(xs), np.diff(ys)) * grid.resolution / np.diff(ts)
+    gaps = np.hypot(xs - np.clip(xs, x1, x2), ys - np.clip(ys, y1, y2))
+    touching = (gaps[:-1] < radius) | (gaps[1:] < radius)
+    assert touching.any() and moved[touching].max() <= cap + 1e-9
     speeds = [f.speed for f in frames]
     # it slows before it enters within its normal deceleration, never the emergency one
     assert all(abs(b - a) <= BOT.max_accel * dt + 1e-9 for a, b in zip(speeds, speeds[1:]))
@@ -401,7 +417,7 @@ def test_serve_publishes_the_speed_mask_beside_the_keepout_mask_and_tells_the_ho
     grid = load_map(ROOT / "maps" / "building.yaml")
     want = speed_field(grid.shape, [c for c in _zones(schedule, grid)], BOT.planning_radius / grid.resolution, 0.7)
     assert want is not None
-    for (active, _, image), slowing in zip(calls, (False, True)):
+    for (_, _, image), slowing in zip(calls, (False, True)):
         name = image.split()[-1]
         (out / "read.yaml").write_text((out / "speed.yaml").read_text().replace(
             (out / "speed.yaml").read_text().split("image:", 1)[1].split()[0], name))  # fmt: skip

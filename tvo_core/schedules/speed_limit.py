@@ -65,6 +65,9 @@ def parse_limit(raw: object) -> SpeedLimit:
             f"limit {value:g} m/s is above {MAX_LIMIT_MPS:g} m/s, the fastest Nav2's speed mask holds in m/s "
             "(a percentage of the top speed has no such bound)"
         )
-    if abs(value * 100 - round(value * 100)) > 1e-6:
-        raise LimitError(f"a limit in m/s has at most two decimals (Nav2's speed mask steps by 0.01), got {raw!r}")
-    return SpeedLimit(round(value, 2), "m/s")
+    hundredths = round(value * 100)
+    if abs(value * 100 - hundredths) > 1e-6 or hundredths < 1:
+        raise LimitError(
+            f"a limit in m/s is 0.01 or more, with at most two decimals (Nav2's speed mask steps by 0.01), got {raw!r}"
+        )
+    return SpeedLimit(hundredths / 100, "m/s")
