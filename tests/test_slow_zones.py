@@ -561,3 +561,32 @@ def test_tvo_crowd_slow_says_closed_open_and_slowed_side_by_side(tmp_path):
     assert header.split()[:3] == ["closed", "open", "slowed"] and "slowed - closed" in header
     bad = run_tvo(*args, "--slow", "fast")
     assert bad.returncode == 2 and "--slow: limit must be a speed" in bad.stderr and "Traceback" not in bad.stderr
+
+
+# --- tvo impact ---------------------------------------------------------------------------------
+
+
+def test_tvo_impact_says_which_routes_the_slow_zones_make_slower_and_by_how_much():
+    out = run_tvo(
+        "impact", str(ROOT / "schedules" / "slow-zones.yaml"), "--from", "2026-12-14T11:00",
+        "--to", "2026-12-14T14:00", "--json",
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    said = json.loads(out.stdout)
+    [lunch] = said["slow_segments"]
+    assert lunch["slowing"] == ["cafeteria-slow"] and lunch["start"].startswith("2026-12-14T11:30")
+    slower = {(p["from"], p["to"]): p for p in lunch["slower"]}
+    assert ("S", "G") in slower and ("S", "n4") not in slower  # the passage is on S-G's way, not on S-n4's
+    from tvo_core.planning.footprint import BodyGrid
+    from tvo_core.schedules.checking import load_schedule
+
+    grid = load_map(ROOT / "maps" / "building.yaml")
+    schedule = load_schedule(ROOT / "schedules" / "slow-zones.yaml", grid=grid)
+    body = BodyGrid(grid, BOT.planning_radius)
+    pace = Pace(BOT.max_speed, grid.resolution)
+    s, g = schedule.places["S"], schedule.places["G"]
+    through = plan_with(body.base(), [schedule.closure("cafeteria-slow")], s, g, grow=body.radius_cells, pace=pace)
+    plain = plan_with(body.base(), [], s, g, grow=body.radius_cells, pace=pace)
+    assert slower[("S", "G")]["time_s"] == pytest.approx(through.time_s, abs=1e-3)
+    assert slower[("S", "G")]["base_time_s"] == pytest.approx(plain.time_s, abs=1e-3)
+    assert "slow_segments" not in json.loads(run_tvo("impact", str(ROOT / "schedules" / "lunch.yaml"), "--json").stdout)

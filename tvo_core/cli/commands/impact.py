@@ -89,6 +89,9 @@ def run(args: argparse.Namespace) -> Outcome:
     unusable = sorted(set(schedule.places) - set(impact.usable))
     if unusable:
         payload["unusable_places"] = unusable
+    slow = _slow_segments(schedule, body, impact, t0, t1, args)
+    if slow is not None:
+        payload["slow_segments"] = slow
 
     def text() -> str:
         lines = [
@@ -102,9 +105,58 @@ def run(args: argparse.Namespace) -> Outcome:
             lines.extend(f"  {line}" for line in finding_lines(out))
             if s.active and not s.findings:
                 lines.append("  no route is longer, nothing is cut off")
+        for seg in payload.get("slow_segments", []):
+            lines.append(f"{seg['start']} to {seg['end']}  slowed: {', '.join(seg['slowing'])}")
+            for p in seg["slower"]:
+                lines.append(f"  {p['from']} to {p['to']} {p['time_s']:.1f} s, +{p['extra_s']:.1f} s")
+            if not seg["slower"]:
+                lines.append("  no route is slower")
         return "\n".join(lines)
 
     return Outcome(payload, text)
+
+
+def _slow_segments(
+    schedule: Schedule, body: Any, impact: Any, t0: Any, t1: Any, args: argparse.Namespace
+) -> list[dict[str, Any]] | None:
+    """Each stretch with slow zones active, and the pairs they make slower (None: the schedule has none)."""
+    if not any(c.limit is not None for c in schedule.closures):
+        return None
+    from ...planning.impact.slower import slower_pairs
+    from ...planning.slow_zones import Pace
+    from ...schedules.timeline import timeline
+    from ..options import top_speed
+
+    pace = Pace(top_speed(args), body.grid.resolution)
+    known: dict[tuple[str, ...], list[Any]] = {}
+    out = []
+    for seg in timeline(schedule.closures, t0, t1, schedule.tz):
+        on = [schedule.closure(cid) for cid in seg.active]
+        if not any(c.limit is not None for c in on):
+            continue
+        if seg.active not in known:
+            known[seg.active] = slower_pairs(
+                body.base(), impact.usable, impact.pairs, on, grow=body.radius_cells, pace=pace
+            )
+        out.append(
+            {
+                "start": iso(seg.start, schedule.tz),
+                "end": iso(seg.end, schedule.tz),
+                "slowing": [c.id for c in on if c.limit is not None],
+                "closed": [c.id for c in on if c.limit is None],
+                "slower": [
+                    {
+                        "from": p.a,
+                        "to": p.b,
+                        "time_s": round(p.time_s, 3),
+                        "base_time_s": round(p.base_s, 3),
+                        "extra_s": round(p.time_s - p.base_s, 3),
+                    }
+                    for p in known[seg.active]
+                ],
+            }
+        )
+    return out
 
 
 def _blame(blocking: tuple[str, ...], active: tuple[str, ...]) -> dict[str, Any]:
