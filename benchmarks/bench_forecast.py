@@ -39,13 +39,32 @@ def every_set(base, closures, start, goal, t0, t1):
     return out
 
 
+def on_the_route(n: int, base: np.ndarray, start, goal) -> list:
+    """``n`` closures of :func:`random_closures`' windows, each a small box moved onto a cell of the
+    route with nothing closed: most active sets meet the route, so most need a search."""
+    from dataclasses import replace
+
+    from tvo_core.maps.geometry import Rect
+    from tvo_core.planning.planner import plan
+
+    rng = np.random.default_rng(5)
+    route = plan(base, start, goal).cells
+    out = []
+    for closure in random_closures(n, np.random.default_rng(3)):
+        x, y = (int(v) for v in route[int(rng.integers(5, len(route) - 5))])
+        r = int(rng.integers(1, 4))
+        out.append(replace(closure, shape=Rect(x - r, y - r, x + r + 1, y + r + 1)))
+    return out
+
+
 def main() -> None:
     base = load_map(ROOT / "maps" / "building.yaml").blocked()
     start, goal = (499, 82), (760, 1255)
     warm_up()
     rows = []
-    for n in (10, 100):
-        closures = random_closures(n, np.random.default_rng(3))
+    scenarios = [(f"{n} closures", random_closures(n, np.random.default_rng(3))) for n in (10, 100)]
+    scenarios.append(("100 closures on the route", on_the_route(100, base, start, goal)))
+    for label, closures in scenarios:
         t0, t1 = T0, T0 + timedelta(days=1)
         began = time.perf_counter()
         stretches = forecast(base, closures, start, goal, t0, t1, TZ)
@@ -58,7 +77,7 @@ def main() -> None:
             assert (s.length is None) == (want is None) and (want is None or abs(s.length - want) < 1e-9)
         searched = sum(s.searched for s in stretches)
         rows.append(
-            [f"{n} closures, {len(stretches)} stretches, {len(reference)} sets", f"{ours * 1000:.0f} ms",
+            [f"{label}, {len(stretches)} stretches, {len(reference)} sets", f"{ours * 1000:.0f} ms",
              f"{searched} searches", f"{theirs * 1000:.0f} ms", f"{theirs / ours:.1f}x"]
         )  # fmt: skip
     print("S to G on the building over a day (point robot)")

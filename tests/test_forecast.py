@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 from datetime import timedelta
+from unittest import mock
 
 import numpy as np
 from hypothesis import given, settings
@@ -14,6 +15,7 @@ from hypothesis import strategies as st
 from tvo_core.data import SCHEDULES
 from tvo_core.errors import NoPathError
 from tvo_core.maps.geometry import Rect
+from tvo_core.planning import forecast as forecast_module
 from tvo_core.planning.forecast import Forecaster, forecast
 from tvo_core.planning.with_closures import plan_with
 from tvo_core.schedules.closure import Closure
@@ -48,12 +50,13 @@ def sites(draw):
 
 
 @settings(max_examples=fuzz_examples(60), deadline=None)
-@given(sites())
-def test_every_answer_equals_planning_that_set_afresh(site):
+@given(sites(), st.booleans())
+def test_every_answer_equals_planning_that_set_afresh(site, guide_at_once):
     base, closures, start, goal, order, grow = site
     forecaster = Forecaster(base, closures, start, goal, grow=grow)
     for ids in order:
-        found = forecaster.answer(sorted(ids))
+        with mock.patch.object(forecast_module, "_GUIDE_AFTER", -1 if guide_at_once else 3):
+            found = forecaster.answer(sorted(ids))
         want = fresh(base, closures, ids, start, goal, grow)
         assert (found.length is None) == (want is None)
         assert found.length is None or math.isclose(found.length, want, abs_tol=1e-9)

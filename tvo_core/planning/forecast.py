@@ -19,9 +19,10 @@ import numpy as np
 from ..errors import NoPathError
 from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
-from .footprint import closed_near
-from .planner import Point
-from .slow_zones import Pace
+from . import _compiled
+from .footprint import closed_near, grown_window
+from .planner import Point, guided_path
+from .slow_zones import Pace, travel_time
 from .with_closures import plan_with
 
 
@@ -47,6 +48,9 @@ class _Answer:
     time_s: float | None = None
 
 
+_GUIDE_AFTER = 3  # searches planned afresh before the forecast builds its guide (:meth:`Forecaster._guided`)
+
+
 class Forecaster:
     """The route from ``start`` to ``goal`` on ``base`` for any set of ``closures`` (ids),
     remembered per set; ``grow`` and ``pace`` as for :func:`.with_closures.plan_with`.
@@ -69,6 +73,9 @@ class Forecaster:
         self._answers: dict[frozenset[str], _Answer] = {}
         self._near: dict[str, tuple[slice, slice, np.ndarray]] = {}
         self._touches: dict[tuple[int, str], bool] = {}
+        self._patches: dict[str, tuple[slice, slice, np.ndarray]] = {}
+        # The base as uint8 (closures patched in for a search) and the distance to the goal on it.
+        self._guide: tuple[np.ndarray, np.ndarray] | None = None
         self.searches = 0
 
     def _window(self, cid: str) -> tuple[slice, slice, np.ndarray]:
@@ -111,15 +118,52 @@ class Forecaster:
                     return found
         self.searches += 1
         on = [self.closures[c] for c in sorted(ids)]
+        # The guide costs one distance field: worth it only once several sets have needed a search.
+        guided = ids and self.searches > _GUIDE_AFTER and not any(c.limit is not None for c in on)
+        searched = self._guided(on) if guided else None
+        if searched is None:
+            try:
+                path = plan_with(self.base, on, self.start, self.goal, grow=self.grow, pace=self.pace)
+                searched = _Answer(path.length, (), self._flat(path.cells), path.time_s)
+            except NoPathError as exc:
+                searched = _Answer(None, tuple(exc.blocking), None)
+        self._answers[ids] = searched
+        return searched
+
+    def _flat(self, cells: np.ndarray) -> np.ndarray:
+        return np.asarray(cells[:, 1].astype(np.int64) * self.base.shape[1] + cells[:, 0])
+
+    def _guided(self, on: list[Closure]) -> _Answer | None:
+        """The route with ``on`` (keepouts) closed, searched by A* guided by the exact distance
+        to the goal with nothing closed (:mod:`._guided`): the closures are patched into one
+        working grid and taken out again. None when the search finds no route or an end is
+        closed, so that :func:`.with_closures.plan_with` says why and names the closures."""
+        if self._guide is None:
+            work = np.ascontiguousarray(self.base, dtype=np.uint8)
+            no_seeds = np.zeros((0, 2), np.int64)
+            self._guide = work, _compiled.kernel("distance_field")(work, *self.goal, no_seeds)
+        work, to_goal = self._guide
+        patches = [self._patch(c) for c in on]
         try:
-            path = plan_with(self.base, on, self.start, self.goal, grow=self.grow, pace=self.pace)
-            w = self.base.shape[1]
-            route = path.cells[:, 1].astype(np.int64) * w + path.cells[:, 0]
-            found = _Answer(path.length, (), route, path.time_s)
-        except NoPathError as exc:
-            found = _Answer(None, tuple(exc.blocking), None)
-        self._answers[ids] = found
-        return found
+            for rows, cols, mask in patches:
+                work[rows, cols] |= mask
+            (sx, sy), (gx, gy) = self.start, self.goal
+            if work[sy, sx] or work[gy, gx]:
+                return None
+            found = guided_path(work, to_goal, self.start, self.goal)
+        finally:
+            for rows, cols, _ in patches:
+                work[rows, cols] = self.base[rows, cols]
+        if found is None:
+            return None
+        time_s = travel_time(found.cells, None, self.pace) if self.pace is not None else None
+        return _Answer(found.length, (), self._flat(found.cells), time_s)
+
+    def _patch(self, closure: Closure) -> tuple[slice, slice, np.ndarray]:
+        """The cells ``closure`` closes (grown for the robot), in the box that holds them."""
+        if closure.id not in self._patches:
+            self._patches[closure.id] = grown_window(self.base.shape, closure.shape, self.grow)
+        return self._patches[closure.id]
 
     def over(
         self, t0: datetime, t1: datetime, tz: tzinfo, *, stop: Callable[[], bool] = lambda: False

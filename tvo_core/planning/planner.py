@@ -283,3 +283,25 @@ def explain_endpoint(
     raise NoPathError(
         f"{which} {_describe(point)} is too close to an obstacle or the map's edge for the robot's radius"
     )
+
+
+def guided_path(blocked: np.ndarray, to_goal: np.ndarray, start: Point, goal: Point) -> Path | None:
+    """The shortest path on ``blocked`` (uint8) by A* guided by ``to_goal``, the exact distance to
+    ``goal`` on a grid with fewer obstacles (:mod:`._guided`); None when there is none. The ends
+    must be free: the caller checks them."""
+    search, trace = _compiled.kernel("guided_astar"), _compiled.kernel("astar_trace")
+    h, w = blocked.shape
+    parent = np.empty(h * w, dtype=np.int64)
+    capacity = min(2 * h * w + 16, _HEAP_START)
+    t0 = time.perf_counter()
+    while True:
+        status, expanded = search(
+            blocked, to_goal, start[0], start[1], goal[0], goal[1], parent, *_empty_heap(capacity)
+        )
+        if status != HEAP_FULL:
+            break
+        capacity *= 4
+    if status != FOUND:
+        return None
+    cells = trace(parent, goal[1] * w + goal[0], w)
+    return Path(cells, path_length(cells), int(expanded), (time.perf_counter() - t0) * 1000.0)

@@ -1,0 +1,79 @@
+"""A* guided by an exact distance field to the goal, compiled by numba and runnable as plain Python.
+
+The heuristic is the distance to the goal on a grid with *fewer* obstacles (the map with nothing
+closed): never more than the distance left with closures added, and consistent, so the search is
+exact. Where the closures leave the old route, the search follows it almost without a detour
+from the field; only where they cut it does it spread, and only as far as the detour needs. The
+forecast asks this for every set of closures that meets its route (:mod:`..forecast`). Cells the
+field never reached (``inf``) cannot reach the goal and are never opened.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..jit_cache import njit
+from ._astar import FOUND, HEAP_FULL, NOT_FOUND, SQRT2, _pop, _push
+
+_DX = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
+_DY = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def guided_astar(blocked, to_goal, sx, sy, gx, gy, parent, hf, hg, hn):
+    """Search ``blocked`` (uint8, H x W) from (sx, sy) to (gx, gy) with ``to_goal`` (float64,
+    H x W) as the heuristic; fills ``parent`` and returns (status, expanded) as :func:`._astar.astar`."""
+    h, w = blocked.shape
+    n_cells = h * w
+    cap = hf.shape[0]
+    g_cost = np.empty(n_cells)
+    state = np.zeros(n_cells, np.uint8)
+    start = sy * w + sx
+    goal = gy * w + gx
+    g_cost[start] = 0.0
+    state[start] = 1
+    parent[start] = -1
+    if not np.isfinite(to_goal[sy, sx]):
+        return NOT_FOUND, 0
+    size = _push(hf, hg, hn, 0, to_goal[sy, sx], 0.0, start)
+    expanded = 0
+    while size > 0:
+        node, size = _pop(hf, hg, hn, size)
+        if state[node] == 2:
+            continue
+        state[node] = 2
+        expanded += 1
+        if node == goal:
+            return FOUND, expanded
+        x = node % w
+        y = node // w
+        base = g_cost[node]
+        for k in range(8):
+            nx = x + _DX[k]
+            ny = y + _DY[k]
+            if nx < 0 or ny < 0 or nx >= w or ny >= h:
+                continue
+            if blocked[ny, nx]:
+                continue
+            if k >= 4:
+                if blocked[y, nx] or blocked[ny, x]:
+                    continue
+                step = SQRT2
+            else:
+                step = 1.0
+            nb = ny * w + nx
+            seen = state[nb]
+            if seen == 2:
+                continue
+            rest = to_goal[ny, nx]
+            if not np.isfinite(rest):
+                continue
+            ng = base + step
+            if seen == 0 or ng < g_cost[nb]:
+                if size == cap:
+                    return HEAP_FULL, expanded
+                g_cost[nb] = ng
+                state[nb] = 1
+                parent[nb] = node
+                size = _push(hf, hg, hn, size, ng + rest, ng, nb)
+    return NOT_FOUND, expanded
