@@ -86,6 +86,31 @@ def _pop(hf, hg, hn, size):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def can_step(blocked, x, y, nx, ny, diagonal):
+    """Whether the robot may move from (x, y) to its neighbour (nx, ny): on the grid, into a free
+    cell, and, for a diagonal, with both orthogonal neighbours free (no squeezing past a corner).
+    Every search here moves by this rule."""
+    h, w = blocked.shape
+    if nx < 0 or ny < 0 or nx >= w or ny >= h or blocked[ny, nx]:
+        return False
+    return not diagonal or not (blocked[y, nx] or blocked[ny, x])
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def begin(blocked, sx, sy, parent):
+    """A search's bookkeeping with only the start open: g (read only where ``state`` says it was
+    written), state (0 unseen, 1 open, 2 closed; zeroed lazily by the OS) and the start's id."""
+    h, w = blocked.shape
+    g_cost = np.empty(h * w)
+    state = np.zeros(h * w, np.uint8)
+    start = sy * w + sx
+    g_cost[start] = 0.0
+    state[start] = 1
+    parent[start] = -1
+    return g_cost, state, start
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def astar(blocked, sx, sy, gx, gy, parent, hf, hg, hn):
     """Search ``blocked`` (uint8, H x W) from (sx, sy) to (gx, gy), 8-connected, no corner cutting.
 
@@ -93,16 +118,10 @@ def astar(blocked, sx, sy, gx, gy, parent, hf, hg, hn):
     (int64), all of one length, are the heap's scratch space.
     Returns (status, expanded) with status FOUND, NOT_FOUND or HEAP_FULL.
     """
-    h, w = blocked.shape
-    n_cells = h * w
+    w = blocked.shape[1]
     cap = hf.shape[0]
-    g_cost = np.empty(n_cells)  # read only where ``state`` says it was written
-    state = np.zeros(n_cells, np.uint8)  # 0 unseen, 1 open, 2 closed; zeroed lazily by the OS
-    start = sy * w + sx
+    g_cost, state, start = begin(blocked, sx, sy, parent)
     goal = gy * w + gx
-    g_cost[start] = 0.0
-    state[start] = 1
-    parent[start] = -1
     size = _push(hf, hg, hn, 0, _octile(sx, sy, gx, gy), 0.0, start)
     expanded = 0
     while size > 0:
@@ -119,17 +138,9 @@ def astar(blocked, sx, sy, gx, gy, parent, hf, hg, hn):
         for k in range(8):
             nx = x + _DX[k]
             ny = y + _DY[k]
-            if nx < 0 or ny < 0 or nx >= w or ny >= h:
+            if not can_step(blocked, x, y, nx, ny, k >= 4):
                 continue
-            if blocked[ny, nx]:
-                continue
-            if k >= 4:
-                # A diagonal step needs both orthogonal neighbours free: no squeezing past corners.
-                if blocked[y, nx] or blocked[ny, x]:
-                    continue
-                step = SQRT2
-            else:
-                step = 1.0
+            step = SQRT2 if k >= 4 else 1.0
             nb = ny * w + nx
             seen = state[nb]
             if seen == 2:

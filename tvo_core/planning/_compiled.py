@@ -24,6 +24,7 @@ SOURCES = (
     "_jps.py",
     "_astar.py",
     "_timed.py",
+    "_guided.py",
     "_field.py",
     "_field_state.py",
     "_compiled.py",

@@ -13,26 +13,17 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit_cache import njit
-from ._astar import FOUND, HEAP_FULL, NOT_FOUND, SQRT2, _pop, _push
-
-_DX = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
-_DY = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
+from ._astar import _DX, _DY, FOUND, HEAP_FULL, NOT_FOUND, SQRT2, _pop, _push, begin, can_step
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def guided_astar(blocked, to_goal, sx, sy, gx, gy, parent, hf, hg, hn):
     """Search ``blocked`` (uint8, H x W) from (sx, sy) to (gx, gy) with ``to_goal`` (float64,
     H x W) as the heuristic; fills ``parent`` and returns (status, expanded) as :func:`._astar.astar`."""
-    h, w = blocked.shape
-    n_cells = h * w
+    w = blocked.shape[1]
     cap = hf.shape[0]
-    g_cost = np.empty(n_cells)
-    state = np.zeros(n_cells, np.uint8)
-    start = sy * w + sx
+    g_cost, state, start = begin(blocked, sx, sy, parent)
     goal = gy * w + gx
-    g_cost[start] = 0.0
-    state[start] = 1
-    parent[start] = -1
     if not np.isfinite(to_goal[sy, sx]):
         return NOT_FOUND, 0
     size = _push(hf, hg, hn, 0, to_goal[sy, sx], 0.0, start)
@@ -51,16 +42,9 @@ def guided_astar(blocked, to_goal, sx, sy, gx, gy, parent, hf, hg, hn):
         for k in range(8):
             nx = x + _DX[k]
             ny = y + _DY[k]
-            if nx < 0 or ny < 0 or nx >= w or ny >= h:
+            if not can_step(blocked, x, y, nx, ny, k >= 4):
                 continue
-            if blocked[ny, nx]:
-                continue
-            if k >= 4:
-                if blocked[y, nx] or blocked[ny, x]:
-                    continue
-                step = SQRT2
-            else:
-                step = 1.0
+            step = SQRT2 if k >= 4 else 1.0
             nb = ny * w + nx
             seen = state[nb]
             if seen == 2:

@@ -10,13 +10,8 @@ so the first time the goal is taken from the open list its time is the least the
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..jit_cache import njit
-from ._astar import FOUND, HEAP_FULL, NOT_FOUND, SQRT2, _octile, _pop, _push
-
-_DX = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
-_DY = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
+from ._astar import _DX, _DY, FOUND, HEAP_FULL, NOT_FOUND, SQRT2, _octile, _pop, _push, begin, can_step
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -25,16 +20,10 @@ def timed_astar(blocked, slow, fastest, sx, sy, gx, gy, parent, hf, hg, hn):
     ``slow`` (float64, H x W) the seconds per cell in each cell and ``fastest`` the least of them.
 
     Fills ``parent`` (int64, H*W); returns (status, expanded) as :func:`._astar.astar` does."""
-    h, w = blocked.shape
-    n_cells = h * w
+    w = blocked.shape[1]
     cap = hf.shape[0]
-    g_cost = np.empty(n_cells)
-    state = np.zeros(n_cells, np.uint8)
-    start = sy * w + sx
+    g_cost, state, start = begin(blocked, sx, sy, parent)
     goal = gy * w + gx
-    g_cost[start] = 0.0
-    state[start] = 1
-    parent[start] = -1
     size = _push(hf, hg, hn, 0, _octile(sx, sy, gx, gy) * fastest, 0.0, start)
     expanded = 0
     while size > 0:
@@ -52,16 +41,9 @@ def timed_astar(blocked, slow, fastest, sx, sy, gx, gy, parent, hf, hg, hn):
         for k in range(8):
             nx = x + _DX[k]
             ny = y + _DY[k]
-            if nx < 0 or ny < 0 or nx >= w or ny >= h:
+            if not can_step(blocked, x, y, nx, ny, k >= 4):
                 continue
-            if blocked[ny, nx]:
-                continue
-            if k >= 4:
-                if blocked[y, nx] or blocked[ny, x]:
-                    continue
-                step = SQRT2
-            else:
-                step = 1.0
+            step = SQRT2 if k >= 4 else 1.0
             nb = ny * w + nx
             seen = state[nb]
             if seen == 2:
