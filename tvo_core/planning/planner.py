@@ -122,6 +122,19 @@ def _empty_heap(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.empty(capacity), np.empty(capacity), np.empty(capacity, dtype=np.int64)
 
 
+def heap_search(search: Any, shape: tuple[int, ...], *args: Any) -> tuple[int, int, np.ndarray]:
+    """Run an A* kernel, ``search(*args, parent, hf, hg, hn)`` (:mod:`._astar`'s convention), on
+    a grid of ``shape``, with a heap four times larger each time it fills: (status, expanded, parent)."""
+    h, w = shape
+    parent = np.empty(h * w, dtype=np.int64)
+    capacity = min(2 * h * w + 16, _HEAP_START)
+    while True:
+        status, expanded = search(*args, parent, *_empty_heap(capacity))
+        if status != HEAP_FULL:
+            return status, expanded, parent
+        capacity *= 4
+
+
 @dataclass(frozen=True, eq=False)
 class _Scratch:
     """One search's working memory, kept by a Planner and left clean by every search."""
@@ -201,13 +214,7 @@ class Planner:
     def _search(self, ends: tuple[int, int, int, int]) -> tuple[int, int, np.ndarray]:
         h, w = self.grid.shape
         if self.algorithm == "astar":
-            parent = np.empty(h * w, dtype=np.int64)
-            capacity = min(2 * h * w + 16, _HEAP_START)
-            while True:
-                status, expanded = self._search_kernel(self.grid, *ends, parent, *_empty_heap(capacity))
-                if status != HEAP_FULL:
-                    return status, expanded, parent
-                capacity *= 4
+            return heap_search(self._search_kernel, self.grid.shape, self.grid, *ends)
         search = self._search_kernel
         if self._scratch is None:
             self._scratch = _Scratch.for_cells(h * w, min(2 * h * w + 16, _HEAP_START))
@@ -290,17 +297,9 @@ def guided_path(blocked: np.ndarray, to_goal: np.ndarray, start: Point, goal: Po
     ``goal`` on a grid with fewer obstacles (:mod:`._guided`); None when there is none. The ends
     must be free: the caller checks them."""
     search, trace = _compiled.kernel("guided_astar"), _compiled.kernel("astar_trace")
-    h, w = blocked.shape
-    parent = np.empty(h * w, dtype=np.int64)
-    capacity = min(2 * h * w + 16, _HEAP_START)
+    w = blocked.shape[1]
     t0 = time.perf_counter()
-    while True:
-        status, expanded = search(
-            blocked, to_goal, start[0], start[1], goal[0], goal[1], parent, *_empty_heap(capacity)
-        )
-        if status != HEAP_FULL:
-            break
-        capacity *= 4
+    status, expanded, parent = heap_search(search, blocked.shape, blocked, to_goal, *start, *goal)
     if status != FOUND:
         return None
     cells = trace(parent, goal[1] * w + goal[0], w)

@@ -21,7 +21,7 @@ from ..errors import NoPathError
 from ..schedules.closure import Closure
 from . import _compiled
 from .footprint import grown_mask
-from .planner import _HEAP_START, FOUND, HEAP_FULL, Path, Point, _empty_heap, check_endpoint, path_length
+from .planner import FOUND, Path, Point, check_endpoint, heap_search, path_length
 
 
 @dataclass(frozen=True)
@@ -81,17 +81,9 @@ def plan_timed(
     grid = np.ascontiguousarray(blocked, dtype=np.uint8)
     slow = np.ascontiguousarray(pace.cell_m / speeds, dtype=np.float64)
     fastest = pace.cell_m / pace.top_speed
-    h, w = grid.shape
-    parent = np.empty(h * w, dtype=np.int64)
-    capacity = min(2 * h * w + 16, _HEAP_START)
+    w = grid.shape[1]
     t0 = time.perf_counter()
-    while True:
-        status, expanded = search(
-            grid, slow, fastest, start[0], start[1], goal[0], goal[1], parent, *_empty_heap(capacity)
-        )
-        if status != HEAP_FULL:
-            break
-        capacity *= 4
+    status, expanded, parent = heap_search(search, grid.shape, grid, slow, fastest, *start, *goal)
     elapsed = (time.perf_counter() - t0) * 1000.0
     if status != FOUND:
         raise NoPathError(
