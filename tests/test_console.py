@@ -735,6 +735,41 @@ async def test_a_live_clock_with_an_idle_robot_says_run_and_space_sets_the_robot
         assert not screen.clock.running
 
 
+async def test_the_footer_is_rebuilt_only_when_the_keys_it_shows_change(monkeypatch):
+    """The console says its bindings may have changed on every frame of a drive and every cursor
+    move; rebuilding the footer's keys each time made a drive at 20x among the lunch crowd spend
+    over a second on each tick. The footer is rebuilt when the keys it shows change, and only then."""
+    from tvo_tui.screens import clock_keys
+    from tvo_tui.widgets.footer import FittingFooter
+
+    wall = FakeWall()
+    monkeypatch.setattr(clock_keys, "time", wall)
+    composed = []
+    compose = FittingFooter.compose
+
+    def counted(self):
+        composed.append(1)
+        return compose(self)
+
+    monkeypatch.setattr(FittingFooter, "compose", counted)
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        del composed[:]
+        await pilot.press("right", "right", "down", "left")  # the cursor moves: the same keys
+        await settle(pilot)
+        assert composed == []
+        await set_off(pilot)  # Run becomes Pause
+        await settle(pilot)
+        assert composed
+        del composed[:]
+        await drive(pilot, wall, 3.0)  # dozens of frames, the same keys
+        await settle(pilot)
+        assert composed == []
+        words = {str(k.description) for k in app.screen.query("FooterKey") if k.display}
+        assert "Pause" in words and "Run" not in words
+
+
 @pytest.mark.parametrize("size", [(80, 24), (120, 40)])
 async def test_toasts_sit_at_the_top_right_never_over_the_status_bar_or_timeline(size):
     app = demo_app(9)
