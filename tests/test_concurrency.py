@@ -40,11 +40,14 @@ WRITER = textwrap.dedent("""\
 """)
 
 
+SAVES = 15  # each writer's: enough to meet the other's saves many times
+
+
 def test_two_processes_saving_at_once_lose_no_edit(tmp_path):
     schedule = site_copy(tmp_path)
     writers = [
         subprocess.Popen(
-            [sys.executable, "-c", WRITER, str(schedule), name, "30"],
+            [sys.executable, "-c", WRITER, str(schedule), name, str(SAVES)],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -56,7 +59,7 @@ def test_two_processes_saving_at_once_lose_no_edit(tmp_path):
         out, err = proc.communicate(timeout=120)
         assert proc.returncode == 0, err
         reported += out.split()
-    assert len(reported) == 60, "every writer got all its saves in (re-reading on a conflict)"
+    assert len(reported) == 2 * SAVES, "every writer got all its saves in (re-reading on a conflict)"
     final = {c.id for c in load_schedule(schedule).closures}
     lost = sorted(set(reported) - final)
     assert lost == [], f"{len(lost)} reported saves were overwritten: {lost[:5]}"

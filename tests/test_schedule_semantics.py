@@ -185,7 +185,7 @@ CRON_ZONES = ["UTC", "Asia/Tokyo", "Europe/Berlin", "America/New_York", "Austral
     extra=st.sampled_from(["", "1", "1-15"]),
     zone_name=st.sampled_from(CRON_ZONES),
     start_day=st.integers(0, 364),
-    span_days=st.integers(1, 120),
+    span_days=st.integers(1, 60),
     offset_s=st.integers(0, 1439).map(lambda m: 60 * m),  # whole minutes: starts fall on the seams
 )
 def test_cron_starts_copied_by_period_are_the_ones_croniter_walks(

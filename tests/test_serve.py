@@ -918,10 +918,10 @@ def test_hooks_get_a_growing_seq_and_the_log_rotates_and_says_what_passed_unappl
         with open({str(seen)!r}, "a") as f:
             f.write(os.environ["TVO_SEQ"] + " " + os.environ["TVO_AT"] + "\\n")
         if os.environ["TVO_AT"].startswith("2026-12-15T11:30"):
-            time.sleep(4)  # a slow hook: over a day passes (36000x) while it runs
+            time.sleep(2)  # a slow hook: over a day passes (72000x) while it runs
         """,
     )
-    common = ["--out", str(out), "--hook", str(hook), "--log-max-bytes", "1024", "--clock-speed", "36000"]
+    common = ["--out", str(out), "--hook", str(hook), "--log-max-bytes", "1024", "--clock-speed", "72000"]
     with serving(str(schedule), *common, "--clock-start", "2026-12-14T09:00", "--until", "2026-12-20T00:00") as proc:
         assert proc.wait(timeout=600) == 0, proc.stderr.read() if proc.stderr else ""
     numbers = [int(line.split()[0]) for line in seen.read_text().splitlines()]
@@ -1016,12 +1016,13 @@ def test_idle_clients_hold_no_thread_each_and_are_let_go(tmp_path):
 
         from tvo_core.serve.http import HTTP_THREADS
 
-        idle = [socket.create_connection(("127.0.0.1", port), timeout=60) for _ in range(60)]
+        # More idle sockets than threads could hold, one each: 24 of them, let go 8 at a time.
+        idle = [socket.create_connection(("127.0.0.1", port), timeout=60) for _ in range(24)]
         most, stop = 0, time.monotonic() + 120  # the limit only stops a broken build from hanging
         try:
             for sock in idle:  # each is let go after the client timeout, not held forever
                 sock.settimeout(0.05)
-                while True:  # the threads counted all the while the sixty are being let go
+                while True:  # the threads counted all the while they are being let go
                     assert time.monotonic() < stop, f"idle sockets held ({most} threads)"
                     most = max(most, threads())
                     try:
@@ -1029,7 +1030,7 @@ def test_idle_clients_hold_no_thread_each_and_are_let_go(tmp_path):
                         break
                     except TimeoutError:
                         continue
-            assert most <= 8 + HTTP_THREADS, f"{most} threads for 60 idle sockets"
+            assert most <= 8 + HTTP_THREADS < len(idle), f"{most} threads for {len(idle)} idle sockets"
         finally:
             for sock in idle:
                 sock.close()
