@@ -58,6 +58,10 @@ def serving(*args: str) -> Iterator[subprocess.Popen]:
         proc.communicate(timeout=60)
 
 
+#: With ``--until`` a second after ``--clock-start``: the service starts, applies, and stops at once.
+QUICKLY = ("--clock-speed", "60")
+
+
 def wait_for(condition: Callable[[], object], timeout: float = 120.0, what: str = "condition") -> object:
     """Poll until ``condition()`` holds; the limit only stops a broken build from hanging."""
     deadline = time.monotonic() + timeout
@@ -648,7 +652,7 @@ def test_a_hook_named_by_a_relative_path_is_that_file_not_a_program_on_path(tmp_
         out = tmp_path / f"out-{given.strip('./')}"
         proc = tvo_process(
             "serve", str(schedule), "--out", str(out), "--hook", given,
-            "--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T09:00:01", cwd=tmp_path,
+            "--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T09:00:01", *QUICKLY, cwd=tmp_path,
         )  # fmt: skip
         _, stderr = proc.communicate(timeout=120)
         assert proc.returncode == 0, stderr
@@ -709,7 +713,15 @@ def test_a_schedule_with_corners_in_metres_starts_and_its_timeline_reads(tmp_pat
     schedule.write_text(schedule.read_text().rstrip() + "\n" + METRE_POLYGON)
     out = tmp_path / "out"
     proc = tvo_process(
-        "serve", str(schedule), "--out", str(out), "--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T09:00:01"
+        "serve",
+        str(schedule),
+        "--out",
+        str(out),
+        "--clock-start",
+        "2026-12-14T09:00",
+        "--until",
+        "2026-12-14T09:00:01",
+        *QUICKLY,
     )
     _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 0, stderr
@@ -767,7 +779,7 @@ def test_a_restart_on_a_map_of_another_shape_names_an_image_of_that_shape(tmp_pa
     """Nothing active on either map: the cells are all unknown, but the images differ in size."""
     schedule = _plain_site(tmp_path, (120, 160), 0.05)
     out = tmp_path / "out"
-    until = ("--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T09:00:01")
+    until = ("--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T09:00:01", *QUICKLY)
     for shape in ((120, 160), (160, 120)):
         _plain_site(tmp_path, shape, 0.05)
         proc = tvo_process("serve", str(schedule), "--out", str(out), *until)
@@ -794,7 +806,9 @@ def test_a_state_older_than_any_look_back_is_resumed_not_applied_again(tmp_path)
     out = tmp_path / "out"
     runs = []
     for start in ("2026-12-14T09:00", "2026-12-20T09:00"):  # a restart a week later: the same state
-        proc = tvo_process("serve", str(schedule), "--out", str(out), "--clock-start", start, "--until", start + ":01")
+        proc = tvo_process(
+            "serve", str(schedule), "--out", str(out), "--clock-start", start, "--until", start + ":01", *QUICKLY
+        )
         _, stderr = proc.communicate(timeout=120)
         assert proc.returncode == 0, stderr
         runs.append(stderr)
@@ -806,7 +820,7 @@ def test_a_state_older_than_any_look_back_is_resumed_not_applied_again(tmp_path)
 def test_a_state_file_of_the_wrong_shape_is_applied_afresh(tmp_path, state_text, log_text):
     schedule = site_copy(tmp_path)
     out = tmp_path / "out"
-    start = ("--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T09:00:01")
+    start = ("--clock-start", "2026-12-14T09:00", "--until", "2026-12-14T09:00:01", *QUICKLY)
     proc = tvo_process("serve", str(schedule), "--out", str(out), *start)
     assert proc.communicate(timeout=120) and proc.returncode == 0
     if state_text is not None:
