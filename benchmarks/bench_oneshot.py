@@ -116,8 +116,16 @@ open('/proc/self/clear_refs', 'w').write('5')  # the high-water mark starts agai
 t0 = time.perf_counter()
 path = plan(blocked_for(grid), start, goal)
 ms = (time.perf_counter() - t0) * 1000
-print(json.dumps({"cells": grid.data.size, "plan_ms": ms, "length": path.length,
-                  "bytes_per_cell": (rss('VmHWM') - before) / grid.data.size}))
+figures = {"cells": grid.data.size, "plan_ms": ms, "length": path.length,
+           "bytes_per_cell": (rss('VmHWM') - before) / grid.data.size}
+if sys.argv[2:] == ["peer"]:  # the plain A* on the same cells, after tvo's memory is measured
+    from benchmarks.peers import numba_astar
+    blocked = blocked_for(grid)
+    numba_astar(blocked[:2, :2], 0, 0, 0, 0)
+    t0 = time.perf_counter()
+    figures["peer_length"] = numba_astar(blocked, *start, *goal)
+    figures["peer_ms"] = (time.perf_counter() - t0) * 1000
+print(json.dumps(figures))
 """
 
 
@@ -133,7 +141,14 @@ def scale() -> dict | None:
         )
         for _ in range(3)
     ]
-    return min(runs, key=lambda r: r["plan_ms"])
+    best = min(runs, key=lambda r: r["plan_ms"])
+    peer = json.loads(
+        subprocess.run(
+            [sys.executable, "-c", SCALE, str(source), "peer"], cwd=ROOT, check=True, capture_output=True, text=True
+        ).stdout
+    )
+    assert abs(peer["peer_length"] - best["length"]) < 1e-6, (peer, best)
+    return {**best, "peer_ms": peer["peer_ms"]}
 
 
 def main() -> None:
@@ -160,8 +175,9 @@ def main() -> None:
             rows.append([name, f"{blocked.shape[1]}x{blocked.shape[0]}", f"{length:.1f}", f"{tvo_ms:.1f}",
                          f"{peer_ms:.1f}", f"{peer_ms / tvo_ms:.1f}x", "yes" if exact else "NO"])  # fmt: skip
             print(f"  done: {name}", file=sys.stderr, flush=True)
-    demo = ["plan", "maps/building.yaml", "--schedule", "schedules/lunch.yaml", "--start", "S", "--goal", "G",
-            "--at", "2026-12-16T12:00", "--radius", "0"]  # fmt: skip
+    demo_robot = ["plan", "maps/building.yaml", "--schedule", "schedules/lunch.yaml", "--start", "S", "--goal", "G",
+                  "--at", "2026-12-16T12:00", "--robot", "turtlebot"]  # fmt: skip
+    demo = [*demo_robot[:-2], "--radius", "0"]  # a point robot (--robot and --radius exclude each other)
     compile_bytecode()
     with tempfile.TemporaryDirectory() as cache:
         cached, off = with_cache(cache), with_cache("off")
@@ -169,7 +185,7 @@ def main() -> None:
             "python_import_numpy_ms": fresh([sys.executable, "-c", "import numpy"]),
             "tvo_plan_demo_first_ms": fresh([TVO, *demo], 1, cached),  # decodes the map, fills the cache
             "tvo_plan_demo_ms": fresh([TVO, *demo], env=cached),
-            "tvo_plan_demo_robot_ms": fresh([TVO, *demo, "--robot", "turtlebot"], env=cached),
+            "tvo_plan_demo_robot_ms": fresh([TVO, *demo_robot], env=cached),
             "tvo_plan_demo_no_cache_ms": fresh([TVO, *demo], env=off),
             "tvo_check_demo_ms": fresh([TVO, "check", "schedules/lunch.yaml"], env=cached),
             "compiled_ahead": _compiled.load() is not None,
@@ -191,7 +207,8 @@ def main() -> None:
     )
     if big:
         print(
-            f"8000 x 8000 (warehouse x 2), one-shot after loading: {big['plan_ms']:.0f} ms, "
+            f"8000 x 8000 (warehouse x 2), one-shot after loading: {big['plan_ms']:.0f} ms "
+            f"(the plain numba A* {big['peer_ms']:.0f} ms, {big['peer_ms'] / big['plan_ms']:.1f}x; same length), "
             f"peak {big['bytes_per_cell']:.1f} bytes per cell (the map's own byte included)"
         )
 

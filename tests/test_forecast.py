@@ -115,3 +115,36 @@ def test_a_forecaster_kept_while_the_window_moves_searches_only_the_new_sets_and
     new_sets = {s.active for s in moved} - {s.active for s in first}
     assert kept.searches - searched <= len(new_sets)
     assert kept.over(T0, T0 + timedelta(hours=24), TZ, stop=lambda: True) is None
+
+
+def test_the_guided_search_keeps_its_memory_clean_between_searches_and_grows_a_full_heap():
+    """One GuidedPlanner answers many grids (the base with other cells closed each time): every
+    answer is planning afresh, also when its heap had to grow, and when there is no way."""
+    from tvo_core.planning import _compiled
+    from tvo_core.planning.planner import GuidedPlanner, _empty_heap, plan
+
+    rng = np.random.default_rng(7)
+    base = rng.random((30, 40)) < 0.15
+    start, goal = (0, 0), (39, 29)
+    base[0, 0] = base[29, 39] = False
+    work = base.astype(np.uint8)
+    to_goal = _compiled.kernel("distance_field")(work, *goal, np.zeros((0, 2), np.int64))
+    guided = GuidedPlanner(to_goal, goal)
+    guided._capacity = 4  # full at once: grown four times over, as often as it needs
+    guided._heap = (*_empty_heap(4), np.empty(4, np.int64))
+    for wall_at in [None, 10, 20, 30, None]:
+        grid = work.copy()
+        if wall_at is not None:
+            grid[:, wall_at] = 1
+            grid[int(rng.integers(0, 30)), wall_at] = 0  # a door somewhere in the wall
+        found = guided.plan(grid, start)
+        try:
+            want = plan(grid.astype(bool), start, goal).length
+        except NoPathError:
+            want = None
+        assert (found is None) == (want is None)
+        assert found is None or math.isclose(found.length, want, abs_tol=1e-9)
+    grid = work.copy()
+    grid[:, 20] = 1  # no door: no way
+    assert guided.plan(grid, start) is None
+    assert guided.plan(work, start) is not None and guided._capacity > 4

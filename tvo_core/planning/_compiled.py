@@ -45,7 +45,8 @@ KERNELS = {
     "astar_trace": ("_astar", "i8[:, ::1](i8[::1], i8, i8)"),
     "guided_astar": (
         "_guided",
-        "UniTuple(i8, 2)(u1[:, ::1], f8[:, :], i8, i8, i8, i8, i8[::1], f8[::1], f8[::1], i8[::1])",
+        "UniTuple(i8, 2)(u1[:, ::1], f8[:, ::1], i8, i8, i8, i8, i8[::1], f8[::1], u1[::1], f8[::1], f8[::1], i8[::1],"
+        " i8[::1])",
     ),
     "distance_field": ("_field", "f8[:, :](u1[:, ::1], i8, i8, i8[:, ::1])"),
     "settle": ("_field", "void(u1[::1], f8[::1], i8, i8, i8)"),

@@ -21,7 +21,7 @@ from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
 from . import _compiled
 from .footprint import closed_near, grown_window
-from .planner import Point, guided_path
+from .planner import GuidedPlanner, Point
 from .slow_zones import Pace, travel_time
 from .with_closures import plan_with
 
@@ -74,8 +74,8 @@ class Forecaster:
         self._near: dict[str, tuple[slice, slice, np.ndarray]] = {}
         self._touches: dict[tuple[int, str], bool] = {}
         self._patches: dict[str, tuple[slice, slice, np.ndarray]] = {}
-        # The base as uint8 (closures patched in for a search) and the distance to the goal on it.
-        self._guide: tuple[np.ndarray, np.ndarray] | None = None
+        # The base as uint8 (closures patched in for a search) and the search guided by it.
+        self._guide: tuple[np.ndarray, GuidedPlanner] | None = None
         self.searches = 0
 
     def _window(self, cid: str) -> tuple[slice, slice, np.ndarray]:
@@ -141,8 +141,8 @@ class Forecaster:
         if self._guide is None:
             work = np.ascontiguousarray(self.base, dtype=np.uint8)
             no_seeds = np.zeros((0, 2), np.int64)
-            self._guide = work, _compiled.kernel("distance_field")(work, *self.goal, no_seeds)
-        work, to_goal = self._guide
+            self._guide = work, GuidedPlanner(_compiled.kernel("distance_field")(work, *self.goal, no_seeds), self.goal)
+        work, guided = self._guide
         patches = [self._patch(c) for c in on]
         try:
             for rows, cols, mask in patches:
@@ -150,7 +150,7 @@ class Forecaster:
             (sx, sy), (gx, gy) = self.start, self.goal
             if work[sy, sx] or work[gy, gx]:
                 return None
-            found = guided_path(work, to_goal, self.start, self.goal)
+            found = guided.plan(work, self.start)
         finally:
             for rows, cols, _ in patches:
                 work[rows, cols] = self.base[rows, cols]

@@ -122,14 +122,16 @@ def _empty_heap(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.empty(capacity), np.empty(capacity), np.empty(capacity, dtype=np.int64)
 
 
-def heap_search(search: Any, shape: tuple[int, ...], *args: Any) -> tuple[int, int, np.ndarray]:
-    """Run an A* kernel, ``search(*args, parent, hf, hg, hn)`` (:mod:`._astar`'s convention), on
-    a grid of ``shape``, with a heap four times larger each time it fills: (status, expanded, parent)."""
+def heap_search(search: Any, shape: tuple[int, ...], *args: Any, stack: bool = False) -> tuple[int, int, np.ndarray]:
+    """Run an A* kernel, ``search(*args, parent, hf, hg, hn)`` (:mod:`._astar`'s convention, and
+    a ``stack`` as long after them if asked), on a grid of ``shape``, with a heap four times
+    larger each time it fills: (status, expanded, parent)."""
     h, w = shape
     parent = np.empty(h * w, dtype=np.int64)
     capacity = min(2 * h * w + 16, _HEAP_START)
     while True:
-        status, expanded = search(*args, parent, *_empty_heap(capacity))
+        scratch = (*_empty_heap(capacity), np.empty(capacity, np.int64)) if stack else _empty_heap(capacity)
+        status, expanded = search(*args, parent, *scratch)
         if status != HEAP_FULL:
             return status, expanded, parent
         capacity *= 4
@@ -292,15 +294,36 @@ def explain_endpoint(
     )
 
 
-def guided_path(blocked: np.ndarray, to_goal: np.ndarray, start: Point, goal: Point) -> Path | None:
-    """The shortest path on ``blocked`` (uint8) by A* guided by ``to_goal``, the exact distance to
-    ``goal`` on a grid with fewer obstacles (:mod:`._guided`); None when there is none. The ends
-    must be free: the caller checks them."""
-    search, trace = _compiled.kernel("guided_astar"), _compiled.kernel("astar_trace")
-    w = blocked.shape[1]
-    t0 = time.perf_counter()
-    status, expanded, parent = heap_search(search, blocked.shape, blocked, to_goal, *start, *goal)
-    if status != FOUND:
-        return None
-    cells = trace(parent, goal[1] * w + goal[0], w)
-    return Path(cells, path_length(cells), int(expanded), (time.perf_counter() - t0) * 1000.0)
+class GuidedPlanner:
+    """Shortest paths to one goal on grids that differ from a base only by cells closed on it,
+    each search guided by ``to_goal``, the exact distance to the goal on the base (:mod:`._guided`).
+
+    Its working memory is kept from one search to the next: fresh memory costs a page fault for
+    every page a search touches, which took two thirds of the time of a search of the forecast.
+    One thread at a time, as a :class:`Planner`."""
+
+    def __init__(self, to_goal: np.ndarray, goal: Point) -> None:
+        self.to_goal, self.goal = np.ascontiguousarray(to_goal, dtype=np.float64), goal
+        n_cells = to_goal.size
+        self._search = _compiled.kernel("guided_astar")
+        self._trace = _compiled.kernel("astar_trace")
+        self._cells = (np.empty(n_cells, np.int64), np.empty(n_cells), np.zeros(n_cells, np.uint8))
+        self._capacity = min(2 * n_cells + 16, _HEAP_START)
+        self._heap = (*_empty_heap(self._capacity), np.empty(self._capacity, np.int64))
+
+    def plan(self, blocked: np.ndarray, start: Point) -> Path | None:
+        """The shortest path from ``start`` on ``blocked`` (uint8, the base with cells closed);
+        None when there is none. The ends must be free: the caller checks them."""
+        w = blocked.shape[1]
+        (sx, sy), (gx, gy) = start, self.goal
+        t0 = time.perf_counter()
+        while True:
+            status, expanded = self._search(blocked, self.to_goal, sx, sy, gx, gy, *self._cells, *self._heap)
+            if status != HEAP_FULL:
+                break
+            self._capacity *= 4
+            self._heap = (*_empty_heap(self._capacity), np.empty(self._capacity, np.int64))
+        if status != FOUND:
+            return None
+        cells = self._trace(self._cells[0], gy * w + gx, w)
+        return Path(cells, path_length(cells), int(expanded), (time.perf_counter() - t0) * 1000.0)
