@@ -759,15 +759,23 @@ async def test_the_footer_is_rebuilt_only_when_the_keys_it_shows_change(monkeypa
         await pilot.press("right", "right", "down", "left")  # the cursor moves: the same keys
         await settle(pilot)
         assert composed == []
-        await set_off(pilot)  # Run becomes Pause
-        await settle(pilot)
-        assert composed
+
+        def words() -> set[str]:
+            return {str(k.description) for k in app.screen.query("FooterKey") if k.display}
+
+        await set_off(pilot)
+        await drive(pilot, wall, 0.5)  # under way (not settled: the drive's worker is replaced as it goes)
+        await until(pilot, lambda: "Pause" in words() and "Run" not in words())
+        assert composed, "Run became Pause: the footer was rebuilt"
+        for _ in range(3):
+            await pilot.pause()
         del composed[:]
-        await drive(pilot, wall, 3.0)  # dozens of frames, the same keys
-        await settle(pilot)
-        assert composed == []
-        words = {str(k.description) for k in app.screen.query("FooterKey") if k.display}
-        assert "Pause" in words and "Run" not in words
+        await drive(pilot, wall, 3.5)  # dozens of frames, the same keys
+        for _ in range(5):  # as each of its frames does
+            app.main_screen.refresh_bindings()
+            await pilot.pause()
+        await until(pilot, lambda: not any(screen._callbacks for screen in app.screen_stack))  # rebuilds asked
+        assert composed == [] and "Pause" in words()
 
 
 @pytest.mark.parametrize("size", [(80, 24), (120, 40)])
