@@ -6,6 +6,8 @@ import shutil
 from datetime import datetime
 from pathlib import Path
 
+from textual.worker import WorkerCancelled
+
 from tvo_core.data import MAPS, SCHEDULES
 from tvo_core.schedules.timeparse import zone
 from tvo_tui.app import TvoApp, make_app
@@ -63,7 +65,10 @@ async def settle(pilot, rounds: int = 200) -> None:
         # Screen._callbacks: what call_after_refresh queued for after the next repaint.
         if app.workers or any(screen._callbacks for screen in app.screen_stack):
             quiet = 0
-            await app.workers.wait_for_complete()
+            try:
+                await app.workers.wait_for_complete()
+            except WorkerCancelled:  # an exclusive worker replaced by the next (the robot's drive): done too
+                pass
         else:
             quiet += 1
             if quiet == 2:
