@@ -736,9 +736,9 @@ async def test_a_live_clock_with_an_idle_robot_says_run_and_space_sets_the_robot
 
 
 async def test_the_footer_is_rebuilt_only_when_the_keys_it_shows_change(monkeypatch):
-    """The console says its bindings may have changed on every frame of a drive and every cursor
-    move; rebuilding the footer's keys each time made a drive at 20x among the lunch crowd spend
-    over a second on each tick. The footer is rebuilt when the keys it shows change, and only then."""
+    """The console says its bindings may have changed on every frame of a drive; rebuilding the
+    footer's keys each time made a drive at 20x among the lunch crowd spend over a second on each
+    tick. The footer is rebuilt when the keys it shows change, and only then."""
     from tvo_tui.screens import clock_keys
     from tvo_tui.widgets.footer import FittingFooter
 

@@ -4,7 +4,7 @@ half a word beside the command palette's hint on a narrow terminal.
 The keys are measured from their words when the footer composes, so the fit is there in the
 first frame drawn, not one refresh later. Textual recomposes its footer whenever a screen says
 its bindings may have changed (``refresh_bindings``), which the console says on every frame of a
-robot's drive and every cursor move; this one recomposes only when the keys it shows would change:
+robot's drive and each step of drawing a shape; this one recomposes only when the keys it shows change:
 mounting a footer's keys afresh is the most costly thing a frame of the console does.
 """
 
