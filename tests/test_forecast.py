@@ -121,7 +121,7 @@ def test_the_guided_search_keeps_its_memory_clean_between_searches_and_grows_a_f
     """One GuidedPlanner answers many grids (the base with other cells closed each time): every
     answer is planning afresh, also when its heap had to grow, and when there is no way."""
     from tvo_core.planning import _compiled
-    from tvo_core.planning.planner import GuidedPlanner, _empty_heap, plan
+    from tvo_core.planning.planner import GuidedPlanner, plan
 
     rng = np.random.default_rng(7)
     base = rng.random((30, 40)) < 0.15
@@ -130,8 +130,7 @@ def test_the_guided_search_keeps_its_memory_clean_between_searches_and_grows_a_f
     work = base.astype(np.uint8)
     to_goal = _compiled.kernel("distance_field")(work, *goal, np.zeros((0, 2), np.int64))
     guided = GuidedPlanner(to_goal, goal)
-    guided._capacity = 4  # full at once: grown four times over, as often as it needs
-    guided._heap = (*_empty_heap(4), np.empty(4, np.int64))
+    guided._open_list(4)  # full at once: grown four times over, as often as it needs
     for wall_at in [None, 10, 20, 30, None]:
         grid = work.copy()
         if wall_at is not None:

@@ -38,9 +38,10 @@ def guided_astar(blocked, to_goal, sx, sy, gx, gy, parent, g_cost, state, hf, hg
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _search(blocked, to_goal, start, goal, parent, g_cost, state, hf, hg, hn, stack, cap, w):
-    if not np.isfinite(to_goal[start // w, start % w]):
+    rest = to_goal[start // w, start % w]
+    if not np.isfinite(rest):  # the start cannot reach the goal even with nothing closed
         return NOT_FOUND, 0
-    size = _push(hf, hg, hn, 0, to_goal[start // w, start % w], 0.0, start)
+    size = _push(hf, hg, hn, 0, rest, 0.0, start)
     # Successors whose f is no more than the node's are minimal too (the heuristic is
     # consistent): they are expanded next, off a stack, without the heap's cost. Where the
     # closures leave the old route alone, that is every step along it.

@@ -122,16 +122,14 @@ def _empty_heap(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.empty(capacity), np.empty(capacity), np.empty(capacity, dtype=np.int64)
 
 
-def heap_search(search: Any, shape: tuple[int, ...], *args: Any, stack: bool = False) -> tuple[int, int, np.ndarray]:
-    """Run an A* kernel, ``search(*args, parent, hf, hg, hn)`` (:mod:`._astar`'s convention, and
-    a ``stack`` as long after them if asked), on a grid of ``shape``, with a heap four times
-    larger each time it fills: (status, expanded, parent)."""
+def heap_search(search: Any, shape: tuple[int, ...], *args: Any) -> tuple[int, int, np.ndarray]:
+    """Run an A* kernel, ``search(*args, parent, hf, hg, hn)`` (:mod:`._astar`'s convention), on
+    a grid of ``shape``, with a heap four times larger each time it fills: (status, expanded, parent)."""
     h, w = shape
     parent = np.empty(h * w, dtype=np.int64)
     capacity = min(2 * h * w + 16, _HEAP_START)
     while True:
-        scratch = (*_empty_heap(capacity), np.empty(capacity, np.int64)) if stack else _empty_heap(capacity)
-        status, expanded = search(*args, parent, *scratch)
+        status, expanded = search(*args, parent, *_empty_heap(capacity))
         if status != HEAP_FULL:
             return status, expanded, parent
         capacity *= 4
@@ -308,8 +306,12 @@ class GuidedPlanner:
         self._search = _compiled.kernel("guided_astar")
         self._trace = _compiled.kernel("astar_trace")
         self._cells = (np.empty(n_cells, np.int64), np.empty(n_cells), np.zeros(n_cells, np.uint8))
-        self._capacity = min(2 * n_cells + 16, _HEAP_START)
-        self._heap = (*_empty_heap(self._capacity), np.empty(self._capacity, np.int64))
+        self._open_list(min(2 * n_cells + 16, _HEAP_START))
+
+    def _open_list(self, capacity: int) -> None:
+        """The heap's arrays and the stack beside them, ``capacity`` entries each."""
+        self._capacity = capacity
+        self._heap = (*_empty_heap(capacity), np.empty(capacity, np.int64))
 
     def plan(self, blocked: np.ndarray, start: Point) -> Path | None:
         """The shortest path from ``start`` on ``blocked`` (uint8, the base with cells closed);
@@ -321,8 +323,7 @@ class GuidedPlanner:
             status, expanded = self._search(blocked, self.to_goal, sx, sy, gx, gy, *self._cells, *self._heap)
             if status != HEAP_FULL:
                 break
-            self._capacity *= 4
-            self._heap = (*_empty_heap(self._capacity), np.empty(self._capacity, np.int64))
+            self._open_list(self._capacity * 4)
         if status != FOUND:
             return None
         cells = self._trace(self._cells[0], gy * w + gx, w)
