@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import NoPathError
 from ..schedules.closure import Closure
 from . import _compiled
-from .footprint import grown_mask
+from .footprint import grown_window
 from .planner import FOUND, Path, Point, check_endpoint, heap_search, path_length
 
 
@@ -41,8 +41,9 @@ def speed_field(shape: tuple[int, int], zones: Sequence[Closure], grow: float, t
     speeds = np.full(shape, float(top_speed))
     for zone in limited:
         assert zone.limit is not None
-        cells = grown_mask(shape, [zone.shape], grow)
-        np.minimum(speeds, zone.limit.mps(top_speed), out=speeds, where=cells)
+        rows, cols, cells = grown_window(shape, zone.shape, grow)  # the zone's own area, not the map's
+        here = speeds[rows, cols]
+        np.minimum(here, zone.limit.mps(top_speed), out=here, where=cells)
     return speeds
 
 
