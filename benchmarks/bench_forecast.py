@@ -21,7 +21,7 @@ from benchmarks._common import ROOT, table, write_json_if_asked  # noqa: E402
 from tests.references import T0, TZ, random_closures  # noqa: E402
 from tvo_core.errors import NoPathError  # noqa: E402
 from tvo_core.maps.mapio import load_map  # noqa: E402
-from tvo_core.planning.forecast import forecast  # noqa: E402
+from tvo_core.planning.forecast import Forecaster  # noqa: E402
 from tvo_core.planning.planner import warm_up  # noqa: E402
 from tvo_core.planning.with_closures import plan_with  # noqa: E402
 from tvo_core.schedules.timeline import timeline  # noqa: E402
@@ -67,18 +67,20 @@ def main() -> None:
     for label, closures in scenarios:
         t0, t1 = T0, T0 + timedelta(days=1)
         began = time.perf_counter()
-        stretches = forecast(base, closures, start, goal, t0, t1, TZ)
+        forecaster = Forecaster(base, closures, start, goal)
+        stretches = forecaster.over(t0, t1, TZ)
         ours = time.perf_counter() - began
+        assert stretches is not None
         began = time.perf_counter()
         reference = every_set(base, closures, start, goal, t0, t1)
         theirs = time.perf_counter() - began
         for s in stretches:
             want = reference[s.active]
             assert (s.length is None) == (want is None) and (want is None or abs(s.length - want) < 1e-9)
-        searched = sum(s.searched for s in stretches)
+        searched = forecaster.searches - forecaster.mended
         rows.append(
             [f"{label}, {len(stretches)} stretches, {len(reference)} sets", f"{ours * 1000:.0f} ms",
-             f"{searched} searches", f"{theirs * 1000:.0f} ms", f"{theirs / ours:.1f}x"]
+             f"{searched} searches, {forecaster.mended} mended", f"{theirs * 1000:.0f} ms", f"{theirs / ours:.1f}x"]
         )  # fmt: skip
     print("S to G on the building over a day (point robot)")
     print(table(rows, ["schedule", "tvo forecast", "", "every set afresh", "speed-up"]))

@@ -15,14 +15,28 @@ from hypothesis import strategies as st
 from tvo_core.data import SCHEDULES
 from tvo_core.errors import NoPathError
 from tvo_core.maps.geometry import Rect
+from tvo_core.planning import detours
 from tvo_core.planning import forecast as forecast_module
 from tvo_core.planning.forecast import Forecaster, forecast
-from tvo_core.planning.with_closures import plan_with
+from tvo_core.planning.planner import path_length
+from tvo_core.planning.with_closures import closed, plan_with
 from tvo_core.schedules.closure import Closure
 from tvo_core.schedules.windows import AlwaysWindow
 
-from .helpers import fuzz_examples, run_tvo
+from .helpers import fuzz_examples, run_tvo, steps
 from .references import T0, TZ, random_closures
+
+
+def assert_a_route(found, base, closures, ids, start, goal, grow):
+    """The answer's route (kept to answer later sets) is one the robot may drive with ``ids``
+    closed: from start to goal by the planner's moves, as long as the answer says."""
+    blocked = closed(base, [c for c in closures if c.id in ids], grow)
+    w = base.shape[1]
+    cells = [(int(i % w), int(i // w)) for i in found.route]
+    assert cells[0] == start and cells[-1] == goal
+    for (x, y), nxt in zip(cells, cells[1:]):
+        assert nxt in {(nx, ny) for nx, ny, _ in steps(blocked, x, y)}
+    assert math.isclose(path_length(np.array(cells)), found.length, abs_tol=1e-9)
 
 
 def fresh(base, closures, ids, start, goal, grow=0.0):
@@ -50,16 +64,23 @@ def sites(draw):
 
 
 @settings(max_examples=fuzz_examples(60), deadline=None)
-@given(sites(), st.booleans())
-def test_every_answer_equals_planning_that_set_afresh(site, guide_at_once):
+@given(sites(), st.booleans(), st.sampled_from([1, 3, 12]))
+def test_every_answer_equals_planning_that_set_afresh(site, guide_at_once, repair_margin):
+    """Also with the route's repair kept close to the closures (on grids this small, the
+    forecast's own margin lets a repair span the whole route)."""
     base, closures, start, goal, order, grow = site
     forecaster = Forecaster(base, closures, start, goal, grow=grow)
     for ids in order:
-        with mock.patch.object(forecast_module, "_GUIDE_AFTER", -1 if guide_at_once else 3):
+        with (
+            mock.patch.object(forecast_module, "_GUIDE_AFTER", -1 if guide_at_once else 3),
+            mock.patch.object(detours, "MARGIN", repair_margin),
+        ):
             found = forecaster.answer(sorted(ids))
         want = fresh(base, closures, ids, start, goal, grow)
         assert (found.length is None) == (want is None)
         assert found.length is None or math.isclose(found.length, want, abs_tol=1e-9)
+        if found.route is not None:
+            assert_a_route(found, base, closures, ids, start, goal, grow)
 
 
 def test_a_day_of_a_hundred_closures_needs_few_searches():
@@ -117,9 +138,9 @@ def test_a_forecaster_kept_while_the_window_moves_searches_only_the_new_sets_and
     assert kept.over(T0, T0 + timedelta(hours=24), TZ, stop=lambda: True) is None
 
 
-def test_the_guided_search_keeps_its_memory_clean_between_searches_and_grows_a_full_heap():
+def test_the_guided_search_keeps_its_memory_clean_between_searches_and_grows_a_full_open_list():
     """One GuidedPlanner answers many grids (the base with other cells closed each time): every
-    answer is planning afresh, also when its heap had to grow, and when there is no way."""
+    answer is planning afresh, also when its open list had to grow, and when there is no way."""
     from tvo_core.planning import _compiled
     from tvo_core.planning.planner import GuidedPlanner, plan
 
@@ -147,3 +168,41 @@ def test_the_guided_search_keeps_its_memory_clean_between_searches_and_grows_a_f
     grid[:, 20] = 1  # no door: no way
     assert guided.plan(grid, start) is None
     assert guided.plan(work, start) is not None and guided._capacity > 4
+
+
+@settings(max_examples=fuzz_examples(40), deadline=None)
+@given(st.integers(0, 9999), st.sampled_from([(0.25, 2), (1.0, 4), (4.0, 4), (512.0, 2048)]))
+def test_the_guided_search_is_exact_however_coarse_its_buckets(seed, buckets):
+    """The open list's buckets let f fall out of order by their width, and an entry beyond the
+    ring's reach goes into its last bucket (4 per unit in a ring of 4 spans one unit of f, less
+    than a step can raise it): still the shortest length, against a brute-force Dijkstra."""
+    from tvo_core.planning import _compiled, _guided
+    from tvo_core.planning.planner import _empty_heap
+
+    from .helpers import brute_dijkstra
+
+    rng = np.random.default_rng(seed)
+    h, w = int(rng.integers(6, 18)), int(rng.integers(6, 18))
+    base = rng.random((h, w)) < 0.15
+    start, goal = (0, 0), (w - 1, h - 1)
+    base[0, 0] = base[h - 1, w - 1] = False
+    to_goal = _compiled.kernel("distance_field")(base.astype(np.uint8), *goal, np.zeros((0, 2), np.int64))
+    grid = base | (rng.random((h, w)) < 0.15)  # closures: more cells blocked than the field knows
+    grid[0, 0] = grid[h - 1, w - 1] = False
+    n = h * w
+    memory = (np.empty(n, np.int64), np.empty(n), np.zeros(n, np.uint8), *_empty_heap(4 * n), np.empty(4 * n, np.int64))
+    per_unit, ring = buckets
+    with (
+        mock.patch.object(_guided, "_PER_UNIT", per_unit),
+        mock.patch.object(_guided, "_RING", ring),
+        mock.patch.object(_guided, "_search", _guided._search.py_func),
+    ):
+        status, _ = _guided.guided_astar.py_func(grid.astype(np.uint8), to_goal, *start, *goal, *memory)
+    want = brute_dijkstra(grid, start, goal)
+    if want == math.inf:
+        assert status == 0
+        return
+    assert status == 1
+    cells = _compiled.kernel("astar_trace")(memory[0], goal[1] * w + goal[0], w)
+    assert math.isclose(path_length(cells), want, abs_tol=1e-9)
+    assert not memory[2].any()  # the state is left all zero for the next search

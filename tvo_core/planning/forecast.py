@@ -10,7 +10,8 @@ a reference for the sets that contain it. Exact, and tested against planning eve
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime, tzinfo
 
@@ -19,7 +20,7 @@ import numpy as np
 from ..errors import NoPathError
 from ..schedules.closure import Closure
 from ..schedules.timeline import timeline
-from . import _compiled
+from . import _compiled, detours
 from .footprint import closed_near, grown_window
 from .planner import GuidedPlanner, Point
 from .slow_zones import Pace, travel_time
@@ -48,7 +49,22 @@ class _Answer:
     time_s: float | None = None
 
 
-_GUIDE_AFTER = 3  # searches planned afresh before the forecast builds its guide (:meth:`Forecaster._guided`)
+_GUIDE_AFTER = 1  # searches planned afresh before the forecast builds its guide (:meth:`Forecaster._guided`)
+
+
+@contextmanager
+def _closed(work: np.ndarray, base: np.ndarray, patches: list[np.ndarray]) -> Iterator[None]:
+    """``work`` with the cells of ``patches`` (flat ids) closed, put back as on ``base`` after."""
+    cells = np.concatenate([np.zeros(0, np.int64), *patches])
+    try:
+        work.reshape(-1)[cells] = 1
+        yield
+    finally:
+        work.reshape(-1)[cells] = base.reshape(-1)[cells]
+
+
+def _length_key(length: float) -> float:
+    return round(length, 6)
 
 
 class Forecaster:
@@ -70,13 +86,20 @@ class Forecaster:
     ) -> None:
         self.base, self.start, self.goal, self.grow, self.pace = base, start, goal, grow, pace
         self.closures = {c.id: c for c in closures}
+        # Sets of closures are also bits (one per closure), for quick subset and overlap tests.
+        self._bit = {cid: 1 << i for i, cid in enumerate(self.closures)}
         self._answers: dict[frozenset[str], _Answer] = {}
+        self._known: list[tuple[frozenset[str], int]] = []  # the answered sets and their bits
+        self._by_length: dict[float, list[tuple[frozenset[str], int]]] = {}  # those with a route, by its length
         self._near: dict[str, tuple[slice, slice, np.ndarray]] = {}
-        self._touches: dict[tuple[int, str], bool] = {}
-        self._patches: dict[str, tuple[slice, slice, np.ndarray]] = {}
+        self._windows: tuple[np.ndarray, np.ndarray] | None = None  # every window's cells, and whose
+        self._met_by: dict[int, int] = {}  # id of an answer: the closures (bits) its route meets
+        self._on_route = np.zeros(0, bool)  # a route's cells marked, one per cell, all False between uses
+        self._patches: dict[str, np.ndarray] = {}
         # The base as uint8 (closures patched in for a search) and the search guided by it.
         self._guide: tuple[np.ndarray, GuidedPlanner] | None = None
         self.searches = 0
+        self.mended = 0  # of those, the sets answered by a route found before, mended (:mod:`.detours`)
 
     def _window(self, cid: str) -> tuple[slice, slice, np.ndarray]:
         """The cells newly closed by ``cid`` (grown for the robot) and their neighbours, in the
@@ -85,84 +108,135 @@ class Forecaster:
             self._near[cid] = closed_near(self.base.shape, self.closures[cid].shape, self.grow, self.base)
         return self._near[cid]
 
-    def _meets(self, found: _Answer, cid: str) -> bool:
-        """Does closing ``cid`` touch the route of ``found``?"""
+    def _bits(self, ids: Iterable[str]) -> int:
+        return sum(self._bit[c] for c in ids)
+
+    def _met(self, found: _Answer) -> int:
+        """The closures (bits) whose windows (:meth:`_window`) the route of ``found`` passes:
+        those whose closing may lengthen it."""
         assert found.route is not None
-        key = (id(found), cid)
-        if key not in self._touches:
-            rows, cols, mask = self._window(cid)
-            x0, y0 = cols.start, rows.start
-            h, w = mask.shape
-            xs, ys = found.route % self.base.shape[1] - x0, found.route // self.base.shape[1] - y0
-            inside = (xs >= 0) & (xs < w) & (ys >= 0) & (ys < h)
-            self._touches[key] = bool(mask[ys[inside], xs[inside]].any())
-        return self._touches[key]
+        if id(found) not in self._met_by:
+            if self._windows is None:
+                flat = []
+                for cid in self.closures:
+                    rows, cols, mask = self._window(cid)
+                    ys, xs = np.nonzero(mask)
+                    flat.append((ys + rows.start) * self.base.shape[1] + xs + cols.start)
+                owner = np.repeat(np.arange(len(flat)), [len(f) for f in flat])
+                self._windows = np.concatenate([np.zeros(0, np.int64), *flat]), owner
+                self._on_route = np.zeros(self.base.size, bool)
+            cells, owner = self._windows
+            self._on_route[found.route] = True
+            hit = owner[self._on_route[cells]]
+            self._on_route[found.route] = False
+            self._met_by[id(found)] = sum(1 << int(i) for i in np.unique(hit))
+        return self._met_by[id(found)]
 
     def answer(self, active: Sequence[str]) -> _Answer:
         """The route's answer for ``active`` (``searches`` counts the sets that needed a search)."""
         ids = frozenset(active)
         if ids in self._answers:
             return self._answers[ids]
+        floor = None
         if ids:
             self.answer(())  # the route with nothing closed is the first reference
-            known = sorted((k for k in self._answers if k < ids), key=len, reverse=True)
-            for k in known:
-                found = self._answers[k]
-                if found.route is None:
-                    if found.length is None and not k:
-                        self._answers[ids] = found  # no route even with nothing closed
-                        return found
-                    continue
-                if not any(self._meets(found, cid) for cid in ids - k):
-                    self._answers[ids] = found
-                    return found
+            reused, floor = self._reused(ids)
+            if reused is not None:
+                self._remember(ids, reused)
+                return reused
         self.searches += 1
         on = [self.closures[c] for c in sorted(ids)]
-        # The guide costs one distance field: worth it only once several sets have needed a search.
+        # The guide costs one distance field: worth it once a second set needs a search.
         guided = ids and self.searches > _GUIDE_AFTER and not any(c.limit is not None for c in on)
-        searched = self._guided(on) if guided else None
+        searched = self._guided(on, floor) if guided else None
         if searched is None:
             try:
                 path = plan_with(self.base, on, self.start, self.goal, grow=self.grow, pace=self.pace)
                 searched = _Answer(path.length, (), self._flat(path.cells), path.time_s)
             except NoPathError as exc:
                 searched = _Answer(None, tuple(exc.blocking), None)
-        self._answers[ids] = searched
+        self._remember(ids, searched)
         return searched
+
+    def _remember(self, ids: frozenset[str], found: _Answer) -> None:
+        self._answers[ids] = found
+        self._known.append((ids, self._bits(ids)))
+        if found.route is not None and found.length is not None:
+            self._by_length.setdefault(_length_key(found.length), []).append(self._known[-1])
+
+    def _reused(self, ids: frozenset[str]) -> tuple[_Answer | None, frozenset[str] | None]:
+        """A route found before that is shortest for ``ids`` too, or None; and the smaller set
+        with the longest route (its length a floor: closing more never shortens a route), when
+        lengths decide. A route of a set ``k`` stays open with ``ids`` closed when it meets
+        none of the closures ``ids`` adds to ``k``."""
+        bits = self._bits(ids)
+        known = sorted(((k, b) for k, b in self._known if b & ~bits == 0 and b != bits), key=lambda kb: -len(kb[0]))
+        for k, b in known:
+            found = self._answers[k]
+            if found.route is None:
+                if found.length is None and not k:
+                    return found, None  # no route even with nothing closed
+                continue
+            if not self._met(found) & bits & ~b:
+                return found, None
+        if self.pace is not None or any(self.closures[c].limit is not None for c in ids):
+            return None, None  # the route of least time: a length is no floor for it
+        routed = [k for k, _ in known if self._answers[k].route is not None]
+        if not routed:
+            return None, None
+        below = max(routed, key=lambda k: self._answers[k].length or 0.0)
+        floor = self._answers[below].length
+        assert floor is not None  # a route has a length
+        # Any route as short as the floor that the closures of ``ids`` leave open is shortest.
+        for k, b in self._by_length.get(_length_key(floor), ()):
+            found = self._answers[k]
+            if found.length is not None and abs(found.length - floor) <= 1e-9 and not self._met(found) & bits & ~b:
+                return found, below
+        return None, below
 
     def _flat(self, cells: np.ndarray) -> np.ndarray:
         return np.asarray(cells[:, 1].astype(np.int64) * self.base.shape[1] + cells[:, 0])
 
-    def _guided(self, on: list[Closure]) -> _Answer | None:
-        """The route with ``on`` (keepouts) closed, searched by A* guided by the exact distance
-        to the goal with nothing closed (:mod:`._guided`): the closures are patched into one
-        working grid and taken out again. None when the search finds no route or an end is
-        closed, so that :func:`.with_closures.plan_with` says why and names the closures."""
+    def _guided(self, on: list[Closure], floor: frozenset[str] | None = None) -> _Answer | None:
+        """The route with ``on`` (keepouts) closed: the route of ``floor`` (a smaller set) mended
+        by detours that add nothing, when there are such (:mod:`.detours`), or else searched
+        (:meth:`_searched`). None when the search finds no route or an end is closed, so that
+        :func:`.with_closures.plan_with` says why and names the closures."""
         if self._guide is None:
             work = np.ascontiguousarray(self.base, dtype=np.uint8)
             no_seeds = np.zeros((0, 2), np.int64)
             self._guide = work, GuidedPlanner(_compiled.kernel("distance_field")(work, *self.goal, no_seeds), self.goal)
         work, guided = self._guide
         patches = [self._patch(c) for c in on]
-        try:
-            for rows, cols, mask in patches:
-                work[rows, cols] |= mask
+        route = self._answers[floor].route if floor is not None else None
+        if floor is not None and route is not None:
+            with _closed(work, self.base, patches):
+                cuts = [self._window(c.id) for c in on if c.id not in floor]
+                w = self.base.shape[1]
+                mended = detours.mended(work, np.stack([route % w, route // w], axis=1), cuts)
+            if mended is not None:  # each detour as long as its stretch: the floor's length
+                self.mended += 1
+                return _Answer(self._answers[floor].length, (), self._flat(mended))
+        return self._searched(work, guided, patches)
+
+    def _searched(self, work: np.ndarray, guided: GuidedPlanner, patches: list[np.ndarray]) -> _Answer | None:
+        """The route with ``patches`` closed on ``work`` (the base, as uint8), searched by A*
+        guided by the exact distance to the goal with nothing closed (:mod:`._guided`); the
+        closures are patched in and taken out again."""
+        with _closed(work, self.base, patches):
             (sx, sy), (gx, gy) = self.start, self.goal
-            if work[sy, sx] or work[gy, gx]:
-                return None
-            found = guided.plan(work, self.start)
-        finally:
-            for rows, cols, _ in patches:
-                work[rows, cols] = self.base[rows, cols]
+            found = None if work[sy, sx] or work[gy, gx] else guided.plan(work, self.start)
         if found is None:
             return None
         time_s = travel_time(found.cells, None, self.pace) if self.pace is not None else None
         return _Answer(found.length, (), self._flat(found.cells), time_s)
 
-    def _patch(self, closure: Closure) -> tuple[slice, slice, np.ndarray]:
-        """The cells ``closure`` closes (grown for the robot), in the box that holds them."""
+    def _patch(self, closure: Closure) -> np.ndarray:
+        """The cells ``closure`` closes (grown for the robot), as flat ids."""
         if closure.id not in self._patches:
-            self._patches[closure.id] = grown_window(self.base.shape, closure.shape, self.grow)
+            rows, cols, mask = grown_window(self.base.shape, closure.shape, self.grow)
+            ys, xs = np.nonzero(mask)
+            self._patches[closure.id] = (ys + rows.start) * self.base.shape[1] + xs + cols.start
         return self._patches[closure.id]
 
     def over(

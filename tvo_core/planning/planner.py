@@ -309,9 +309,9 @@ class GuidedPlanner:
         self._open_list(min(2 * n_cells + 16, _HEAP_START))
 
     def _open_list(self, capacity: int) -> None:
-        """The heap's arrays and the stack beside them, ``capacity`` entries each."""
+        """The open entries' arrays (f, g, cell, next in its bucket), ``capacity`` entries each."""
         self._capacity = capacity
-        self._heap = (*_empty_heap(capacity), np.empty(capacity, np.int64))
+        self._entries = (*_empty_heap(capacity), np.empty(capacity, np.int64))
 
     def plan(self, blocked: np.ndarray, start: Point) -> Path | None:
         """The shortest path from ``start`` on ``blocked`` (uint8, the base with cells closed);
@@ -320,7 +320,7 @@ class GuidedPlanner:
         (sx, sy), (gx, gy) = start, self.goal
         t0 = time.perf_counter()
         while True:
-            status, expanded = self._search(blocked, self.to_goal, sx, sy, gx, gy, *self._cells, *self._heap)
+            status, expanded = self._search(blocked, self.to_goal, sx, sy, gx, gy, *self._cells, *self._entries)
             if status != HEAP_FULL:
                 break
             self._open_list(self._capacity * 4)
