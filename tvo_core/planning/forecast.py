@@ -4,8 +4,12 @@ Each distinct active set is answered once, however often it recurs in the span, 
 answered without a search. A set whose closures (grown for the robot, and their neighbours, since
 a diagonal step squeezes past a corner) miss a route already found for a smaller set has that
 route's length: adding obstacles off a shortest route leaves it shortest. The route with no
-closures is the first such reference; a set that does meet it is searched, and its route becomes
-a reference for the sets that contain it. Exact, and tested against planning every set.
+closures is the first such reference. Otherwise the longest route of a smaller set is a floor
+(closing more never shortens a route), and a route as long as the floor that the set leaves open
+is shortest for it: any route found before, or the floor's own route mended around the new
+closures by detours as short (:mod:`.detours`). Only then is the set searched
+(:mod:`._guided`), and its route becomes a reference too. Exact, and tested against planning
+every set.
 """
 
 from __future__ import annotations
