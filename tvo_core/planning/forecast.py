@@ -67,6 +67,12 @@ def _closed(work: np.ndarray, base: np.ndarray, patches: list[np.ndarray]) -> It
         work.reshape(-1)[cells] = base.reshape(-1)[cells]
 
 
+def _cells_in(rows: slice, cols: slice, mask: np.ndarray, width: int) -> np.ndarray:
+    """The cells ``mask`` marks in its box (``rows``, ``cols``) of a map ``width`` wide, as flat ids."""
+    ys, xs = np.nonzero(mask)
+    return np.asarray((ys + rows.start) * width + xs + cols.start, dtype=np.int64)
+
+
 def _length_key(length: float) -> float:
     return round(length, 6)
 
@@ -123,9 +129,7 @@ class Forecaster:
             if self._windows is None:
                 flat = []
                 for cid in self.closures:
-                    rows, cols, mask = self._window(cid)
-                    ys, xs = np.nonzero(mask)
-                    flat.append((ys + rows.start) * self.base.shape[1] + xs + cols.start)
+                    flat.append(_cells_in(*self._window(cid), self.base.shape[1]))
                 owner = np.repeat(np.arange(len(flat)), [len(f) for f in flat])
                 self._windows = np.concatenate([np.zeros(0, np.int64), *flat]), owner
                 self._on_route = np.zeros(self.base.size, bool)
@@ -203,33 +207,29 @@ class Forecaster:
 
     def _guided(self, on: list[Closure], floor: frozenset[str] | None = None) -> _Answer | None:
         """The route with ``on`` (keepouts) closed: the route of ``floor`` (a smaller set) mended
-        by detours that add nothing, when there are such (:mod:`.detours`), or else searched
-        (:meth:`_searched`). None when the search finds no route or an end is closed, so that
-        :func:`.with_closures.plan_with` says why and names the closures."""
+        by detours that add nothing, when there are such (:mod:`.detours`), or else searched by
+        A* guided by the exact distance to the goal with nothing closed (:mod:`._guided`). The
+        closures are patched into one working grid and taken out again. None when the search
+        finds no route or an end is closed, so that :func:`.with_closures.plan_with` says why and
+        names the closures."""
         if self._guide is None:
             work = np.ascontiguousarray(self.base, dtype=np.uint8)
             no_seeds = np.zeros((0, 2), np.int64)
             self._guide = work, GuidedPlanner(_compiled.kernel("distance_field")(work, *self.goal, no_seeds), self.goal)
         work, guided = self._guide
-        patches = [self._patch(c) for c in on]
-        route = self._answers[floor].route if floor is not None else None
-        if floor is not None and route is not None:
-            with _closed(work, self.base, patches):
+        known = self._answers[floor] if floor is not None else None
+        with _closed(work, self.base, [self._patch(c) for c in on]):
+            (sx, sy), (gx, gy) = self.start, self.goal
+            if work[sy, sx] or work[gy, gx]:
+                return None
+            if floor is not None and known is not None and known.route is not None:
                 cuts = [self._window(c.id) for c in on if c.id not in floor]
                 w = self.base.shape[1]
-                mended = detours.mended(work, np.stack([route % w, route // w], axis=1), cuts)
-            if mended is not None:  # each detour as long as its stretch: the floor's length
-                self.mended += 1
-                return _Answer(self._answers[floor].length, (), self._flat(mended))
-        return self._searched(work, guided, patches)
-
-    def _searched(self, work: np.ndarray, guided: GuidedPlanner, patches: list[np.ndarray]) -> _Answer | None:
-        """The route with ``patches`` closed on ``work`` (the base, as uint8), searched by A*
-        guided by the exact distance to the goal with nothing closed (:mod:`._guided`); the
-        closures are patched in and taken out again."""
-        with _closed(work, self.base, patches):
-            (sx, sy), (gx, gy) = self.start, self.goal
-            found = None if work[sy, sx] or work[gy, gx] else guided.plan(work, self.start)
+                mended = detours.mended(work, np.stack([known.route % w, known.route // w], axis=1), cuts)
+                if mended is not None:  # each detour as long as its stretch: the floor's length
+                    self.mended += 1
+                    return _Answer(known.length, (), self._flat(mended))
+            found = guided.plan(work, self.start)
         if found is None:
             return None
         time_s = travel_time(found.cells, None, self.pace) if self.pace is not None else None
@@ -238,9 +238,8 @@ class Forecaster:
     def _patch(self, closure: Closure) -> np.ndarray:
         """The cells ``closure`` closes (grown for the robot), as flat ids."""
         if closure.id not in self._patches:
-            rows, cols, mask = grown_window(self.base.shape, closure.shape, self.grow)
-            ys, xs = np.nonzero(mask)
-            self._patches[closure.id] = (ys + rows.start) * self.base.shape[1] + xs + cols.start
+            window = grown_window(self.base.shape, closure.shape, self.grow)
+            self._patches[closure.id] = _cells_in(*window, self.base.shape[1])
         return self._patches[closure.id]
 
     def over(

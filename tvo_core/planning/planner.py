@@ -118,6 +118,11 @@ def new_memo(grid: np.ndarray) -> np.ndarray:
     return np.zeros((4,) + grid.shape, np.int16)
 
 
+def _first_capacity(n_cells: int) -> int:
+    """The open list a search on ``n_cells`` starts with (grown four times over when it fills)."""
+    return min(2 * n_cells + 16, _HEAP_START)
+
+
 def _empty_heap(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.empty(capacity), np.empty(capacity), np.empty(capacity, dtype=np.int64)
 
@@ -127,7 +132,7 @@ def heap_search(search: Any, shape: tuple[int, ...], *args: Any) -> tuple[int, i
     a grid of ``shape``, with a heap four times larger each time it fills: (status, expanded, parent)."""
     h, w = shape
     parent = np.empty(h * w, dtype=np.int64)
-    capacity = min(2 * h * w + 16, _HEAP_START)
+    capacity = _first_capacity(h * w)
     while True:
         status, expanded = search(*args, parent, *_empty_heap(capacity))
         if status != HEAP_FULL:
@@ -217,7 +222,7 @@ class Planner:
             return heap_search(self._search_kernel, self.grid.shape, self.grid, *ends)
         search = self._search_kernel
         if self._scratch is None:
-            self._scratch = _Scratch.for_cells(h * w, min(2 * h * w + 16, _HEAP_START))
+            self._scratch = _Scratch.for_cells(h * w, _first_capacity(h * w))
         while True:
             s = self._scratch
             status, expanded = search(
@@ -306,7 +311,7 @@ class GuidedPlanner:
         self._search = _compiled.kernel("guided_astar")
         self._trace = _compiled.kernel("astar_trace")
         self._cells = (np.empty(n_cells, np.int64), np.empty(n_cells), np.zeros(n_cells, np.uint8))
-        self._open_list(min(2 * n_cells + 16, _HEAP_START))
+        self._open_list(_first_capacity(n_cells))
 
     def _open_list(self, capacity: int) -> None:
         """The open entries' arrays (f, g, cell, next in its bucket), ``capacity`` entries each."""
