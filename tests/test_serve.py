@@ -21,6 +21,7 @@ import urllib.error
 import urllib.request
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import IO
 
 import numpy as np
 import pytest
@@ -40,7 +41,7 @@ def tvo_process(*args: str, **kw) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "tvo_tui.launcher", *args],
         stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
+        stderr=kw.get("stderr", subprocess.PIPE),
         text=True,
         cwd=kw.get("cwd"),
         start_new_session=True,
@@ -48,8 +49,9 @@ def tvo_process(*args: str, **kw) -> subprocess.Popen:
 
 
 @contextlib.contextmanager
-def serving(*args: str) -> Iterator[subprocess.Popen]:
-    proc = tvo_process("serve", *args)
+def serving(*args: str, stderr: IO[str] | None = None) -> Iterator[subprocess.Popen]:
+    """``tvo serve`` with ``args``, killed at the end; its stderr piped, or into ``stderr``."""
+    proc = tvo_process("serve", *args, **({"stderr": stderr} if stderr is not None else {}))
     try:
         yield proc
     finally:
@@ -501,9 +503,21 @@ def test_an_output_folder_that_goes_away_is_logged_and_retried(tmp_path):
     schedule = site_copy(tmp_path)
     out = tmp_path / "out"
     settle = ("--edit-settle", "0")  # the edit below is applied at once, while the folder is gone
-    with serving(
-        str(schedule), "--out", str(out), "--hook-retry", "0.2", "--clock-start", "2026-12-14T09:00", *settle
-    ) as proc:
+    said = tmp_path / "stderr.txt"
+    with (
+        said.open("w") as stderr,
+        serving(
+            str(schedule),
+            "--out",
+            str(out),
+            "--hook-retry",
+            "0.2",
+            "--clock-start",
+            "2026-12-14T09:00",
+            *settle,
+            stderr=stderr,
+        ) as proc,
+    ):
         wait_for(lambda: log_lines(out), what="the start")
         # state.json follows the log line: taking the folder away before it lands races the
         # service's own write (which may make the folder again before the file below).
@@ -516,7 +530,9 @@ def test_an_output_folder_that_goes_away_is_logged_and_retried(tmp_path):
             shutil.rmtree(out)
             out.write_text("not a folder any more")
         schedule.write_text(schedule.read_text().rstrip() + "\n" + LIFT_REPAIR)
-        time.sleep(1.0)
+        # Not a fixed wait, which a busy machine may outlast before the edit is even seen: the
+        # service says it could not write, and goes on.
+        wait_for(lambda: "cannot write the maps" in said.read_text(), what="the failed write said")
         assert proc.poll() is None, "the service stays up"
         out.unlink()
         blocked.rename(out)
