@@ -3,6 +3,7 @@
 Locally it explores afresh on each run; TVO_FUZZ=N runs N examples per fuzzed property.
 """
 
+import gc
 import os
 
 from hypothesis import settings
@@ -10,6 +11,13 @@ from hypothesis import settings
 # Tests never read or fill the user's cache of decoded maps; the cache's own tests point it at
 # a folder of their own. Set here, so processes the tests start inherit it too.
 os.environ["TVO_CACHE_DIR"] = "off"
+
+# Collect cyclic garbage less often in the test processes. Each pilot test builds a console
+# whose widgets, styles and strips survive a young collection or two and then die together:
+# at Python's default (700, 10, 10) a worker spent a quarter of tests/test_console.py in the
+# collector (68 full collections of ~0.3 s each); at 50,000 young objects it spends a tenth,
+# for about 0.5 GB more at its peak. The product keeps Python's default (tvo_core.cli.main).
+gc.set_threshold(50_000, 10, 10)
 
 settings.register_profile("ci", derandomize=True, deadline=None)
 if os.environ.get("CI"):
@@ -34,3 +42,16 @@ def pytest_sessionstart(session) -> None:
     from .pilot_waits import wait_on_queues_not_cpu
 
     wait_on_queues_not_cpu()
+
+
+def pytest_sessionfinish(session) -> None:
+    """Collect here the garbage that pytest collects at exit, then freeze what is left. At exit
+    pytest collects five times over to find exceptions raised in ``__del__``; each pass walks the
+    whole heap of a worker that ran a few hundred tests, and on a busy machine the five took
+    longer than the 5 s that xdist's controller allows a finished worker before it interrupts it
+    (a KeyboardInterrupt, reported as an unraisable exception). Here, the worker has not yet said
+    it is finished; what the passes find is still reported (pytest's hook is in place), and its
+    own five at exit walk only what is made after this."""
+    for _ in range(5):
+        gc.collect()
+    gc.freeze()

@@ -388,10 +388,13 @@ def _work_caps(folder: Path, add: Callable[..., None]) -> None:
     within a bounded CPU time. The CPU budgets are generous (a refusal takes well under a
     second here), so only work that is not bounded at all fails them."""
     head = f"version: 1\ntimezone: UTC\nmap: {BUILDING}\n"
-    vertex = "[{x}, {y}]"
+    # The vertices repeat every 1,200 (37 and 91 are prime to 300 and 400): one round written
+    # out, then repeated, as formatting a million vertices one by one took most of a second.
+    round_trip = [f"[{500 + (i * 37) % 300}, {600 + (i * 91) % 400}]" for i in range(1200)]
 
-    def polygon(count: int, x0: int = 500, y0: int = 600) -> str:
-        return "[" + ", ".join(vertex.format(x=x0 + (i * 37) % 300, y=y0 + (i * 91) % 400) for i in range(count)) + "]"
+    def polygon(count: int) -> str:
+        whole, rest = divmod(count, len(round_trip))
+        return "[" + ", ".join(round_trip * whole + round_trip[:rest]) + "]"
 
     big = folder / "vertices-100k.yaml"
     big.write_text(head + f"closures:\n  - id: p\n    polygon: {polygon(100_000)}\n    windows: [{{always: true}}]\n")
@@ -399,8 +402,9 @@ def _work_caps(folder: Path, add: Callable[..., None]) -> None:
     many_polygons = folder / "polygons-110x10k.yaml"
     with many_polygons.open("w") as f:
         f.write(head + "closures:\n")
+        ring = polygon(9_999)
         for k in range(110):
-            f.write(f"  - id: p{k}\n    polygon: {polygon(9_999)}\n    windows: [{{always: true}}]\n")
+            f.write(f"  - id: p{k}\n    polygon: {ring}\n    windows: [{{always: true}}]\n")
     add("caps: 110 polygons of 9,999 vertices", ["check", str(many_polygons)], BAD, "100,000 vertices in all", cpu=15)
     triangle = "[[0, 0], [8190, 0], [0, 8190]]"
     aliased = folder / "aliased-triangle.yaml"

@@ -3,8 +3,11 @@ for a 20 ms slice (``textual._wait.wait_for_idle``). That is a guess about wall 
 machine the process is starved, its CPU clock stands still while work is pending, and the guess
 says "idle" too early; on a quiet one it costs at least 40 ms a key, most of the console tests'
 time. Here the pilot waits instead until every widget on the screen has handled what was queued
-for it, twice over (what a handler posts is handled too): a condition, not a clock. Work in
-worker threads is waited for by the tests themselves (``settle``, ``until``)."""
+for it: a condition, not a clock. Textual waits so at least twice in a row (a key: three times;
+a pause: twice), so what a handler posts is handled too. One round here, not two: each round
+posts a callback to every widget (a hundred on the console); the second was a tenth of the
+messages the console tests dispatch. Work in worker threads is waited for by the tests
+themselves (``settle``, ``until``)."""
 
 from __future__ import annotations
 
@@ -20,9 +23,7 @@ async def _queues_emptied(min_sleep: float = 0.0, max_sleep: float = 1.0) -> Non
     except LookupError:  # no app running: nothing to wait for
         await asyncio.sleep(0)
         return
-    pilot = Pilot(app)
-    await pilot._wait_for_screen()
-    await pilot._wait_for_screen()
+    await Pilot(app)._wait_for_screen()
 
 
 def wait_on_queues_not_cpu() -> None:
