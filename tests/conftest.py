@@ -15,8 +15,8 @@ os.environ["TVO_CACHE_DIR"] = "off"
 # Collect cyclic garbage less often in the test processes. Each pilot test builds a console
 # whose widgets, styles and strips survive a young collection or two and then die together:
 # at Python's default (700, 10, 10) a worker spent a quarter of tests/test_console.py in the
-# collector (68 full collections of ~0.3 s each); at 50,000 young objects it spends a tenth,
-# for about 0.5 GB more at its peak. The product keeps Python's default (tvo_core.cli.main).
+# collector (68 full collections of ~0.3 s each); at 50,000 young objects, under a tenth (7),
+# for about 0.5 GB more at its peak. The console and the service keep Python's default.
 gc.set_threshold(50_000, 10, 10)
 
 settings.register_profile("ci", derandomize=True, deadline=None)
