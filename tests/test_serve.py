@@ -37,21 +37,21 @@ from .console_helpers import site_copy
 from .helpers import ROOT
 
 
-def tvo_process(*args: str, **kw) -> subprocess.Popen:
+def tvo_process(*args: str, stderr: IO[str] | int = subprocess.PIPE, cwd: Path | None = None) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "tvo_tui.launcher", *args],
         stdout=subprocess.PIPE,
-        stderr=kw.get("stderr", subprocess.PIPE),
+        stderr=stderr,
         text=True,
-        cwd=kw.get("cwd"),
+        cwd=cwd,
         start_new_session=True,
     )
 
 
 @contextlib.contextmanager
-def serving(*args: str, stderr: IO[str] | None = None) -> Iterator[subprocess.Popen]:
+def serving(*args: str, stderr: IO[str] | int = subprocess.PIPE) -> Iterator[subprocess.Popen]:
     """``tvo serve`` with ``args``, killed at the end; its stderr piped, or into ``stderr``."""
-    proc = tvo_process("serve", *args, **({"stderr": stderr} if stderr is not None else {}))
+    proc = tvo_process("serve", *args, stderr=stderr)
     try:
         yield proc
     finally:
