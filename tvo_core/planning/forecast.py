@@ -141,7 +141,8 @@ class Forecaster:
         return self._met_by[id(found)]
 
     def answer(self, active: Sequence[str]) -> _Answer:
-        """The route's answer for ``active`` (``searches`` counts the sets that needed a search)."""
+        """The route's answer for ``active`` (``searches`` counts the sets that no route found
+        before answered: each searched, or mended, of which ``mended`` counts)."""
         ids = frozenset(active)
         if ids in self._answers:
             return self._answers[ids]
