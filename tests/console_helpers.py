@@ -11,6 +11,7 @@ from textual.worker import WorkerCancelled
 from tvo_core.data import MAPS, SCHEDULES
 from tvo_core.schedules.timeparse import zone
 from tvo_tui.app import TvoApp, make_app
+from tvo_tui.widgets.impact_panel import ImpactPanel
 
 TOKYO = zone("Asia/Tokyo")
 
@@ -56,14 +57,22 @@ def record_notifications(app: TvoApp) -> list[str]:
 async def settle(pilot, rounds: int = 200) -> None:
     """Wait until nothing is left to do: no worker running, none that an answer starts (the
     console's first route starts the day's forecast, one worker after another), no callback
-    waiting for the next repaint (the console starts planning after its first frame), twice in a
-    row. A fixed number of waits left the last of them undone on a busy machine."""
+    waiting for the next repaint (the console starts planning after its first frame), no
+    animation still to run (a scroll that brings the focused field into view is one, even with
+    animations off: it is done at the animator's next frame, on a timer), no impact panel whose
+    answer is still on its way (it grows and moves what is below it), twice in a row. A fixed
+    number of waits left the last of them undone on a busy machine; a click aimed before a scroll
+    landed on whatever the scroll brought under it."""
     quiet = 0
     for _ in range(rounds):
         await pilot.pause()
         app = pilot.app
+        if app.animator._animations or app.animator._scheduled:
+            quiet = 0
+            await pilot.wait_for_scheduled_animations()
+            continue
         # Screen._callbacks: what call_after_refresh queued for after the next repaint.
-        if app.workers or any(screen._callbacks for screen in app.screen_stack):
+        if app.workers or any(screen._callbacks for screen in app.screen_stack) or _weighing(app.screen):
             quiet = 0
             try:
                 await app.workers.wait_for_complete()
@@ -74,6 +83,24 @@ async def settle(pilot, rounds: int = 200) -> None:
             if quiet == 2:
                 return
     raise AssertionError(f"still busy after {rounds} rounds: {list(pilot.app.workers)}")
+
+
+def _weighing(screen) -> bool:
+    return any(panel.working for panel in screen.query(ImpactPanel))
+
+
+async def click(pilot, selector: str) -> None:
+    """Click ``selector`` once the screen has settled, fail saying what was under the pointer if
+    the click landed elsewhere (a click that misses changes nothing: the test would only time out
+    later), and return once the button no longer looks pressed."""
+    await settle(pilot)
+    target = pilot.app.screen.query_one(selector)
+    region = target.region
+    under, _ = pilot.app.get_widget_at(*region.offset)
+    assert await pilot.click(selector), f"the click on {selector} at {region} landed on {under!r}"
+    # A button shows it was pressed for a fifth of a second of wall time: a screen read sooner
+    # would depend on how busy the machine is (a button that closed its screen is done at once).
+    await until(pilot, lambda: not (target.is_attached and target.has_class("-active")))
 
 
 async def until(pilot, condition, timeout: float = 120.0) -> None:

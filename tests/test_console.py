@@ -16,7 +16,7 @@ from tvo_tui.screens.prompts import AskText, Choose
 from tvo_tui.widgets.map_view import MapView
 from tvo_tui.widgets.timeline import Timeline
 
-from .console_helpers import FakeWall, at, demo_app, drive, edit_closure, set_off, settle, site_copy, until
+from .console_helpers import FakeWall, at, click, demo_app, drive, edit_closure, set_off, settle, site_copy, until
 from .helpers import MAPS_REAL, needs_real_maps
 
 SIZE = (120, 40)
@@ -201,7 +201,7 @@ async def test_quitting_with_unsaved_work_asks():
         assert app.is_running and not isinstance(app.screen, Choose)
         await pilot.press("q")
         await pilot.pause()
-        await pilot.click("#discard")
+        await click(pilot, "#discard")
         await pilot.pause()
     assert app.return_code == 0
 
@@ -943,12 +943,12 @@ async def test_a_closure_with_several_windows_added_reordered_and_removed_in_the
         screen = app.main_screen
         dialog = await edit_closure(pilot, "cafeteria")
         assert "window 1 of 1" in str(dialog.query_one("#window-title").render())
-        await pilot.click("#add-window")
+        await click(pilot, "#add-window")
         await until(pilot, lambda: "window 2 of 2" in str(dialog.query_one("#window-title").render()))
         dialog.query_one("#kind").value = "weekdays"
         dialog.query_one("#between").value = "07:00-08:00"
         await settle(pilot)  # the form laid out again for the new kind before the click lands on it
-        await pilot.click("#up-window")  # the morning window first
+        await click(pilot, "#up-window")  # the morning window first
         await until(pilot, lambda: dialog.index == 0)
         assert dialog.query_one("#between").value == "07:00-08:00"
         await pilot.press("ctrl+s")
@@ -967,7 +967,7 @@ async def test_a_closure_with_several_windows_added_reordered_and_removed_in_the
         # Removed again: the lunch window is what is left.
         await pilot.press("e")
         await settle(pilot)
-        await pilot.click("#remove-window")
+        await click(pilot, "#remove-window")
         await until(pilot, lambda: "window 1 of 1" in str(app.screen.query_one("#window-title").render()))
         await pilot.press("ctrl+s")
         await settle(pilot)
@@ -1088,7 +1088,7 @@ async def test_delete_undo_save_keeps_the_closures_comments_and_redo_and_the_qui
         assert isinstance(app.screen, Choose)
         detail = " ".join(str(label.render()) for label in app.screen.query("Label"))
         assert "1 unsaved change to the closures and places since the last save" in detail
-        await pilot.click("#discard")
+        await click(pilot, "#discard")
         await pilot.pause()
     saved = load_schedule(path)
     assert "Dock" in saved.places and saved.closure("cafeteria").enabled is False

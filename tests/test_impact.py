@@ -338,7 +338,7 @@ async def test_the_console_says_a_box_cuts_off_a_room_and_asks_before_saving_it(
     from tvo_tui.screens.closure_dialog import ClosureDialog
     from tvo_tui.screens.prompts import Choose
 
-    from .console_helpers import at, settle, until
+    from .console_helpers import at, click, settle, until
 
     small, little_places = wing_site()
     k = 30  # the wing drawn 30 times larger, so a TurtleBot fits through its doors
@@ -379,12 +379,12 @@ async def test_the_console_says_a_box_cuts_off_a_room_and_asks_before_saving_it(
         await pilot.press("ctrl+s")
         await settle(pilot)
         assert isinstance(app.screen, Choose) and "cuts off E" in app.screen.question
-        await pilot.click("#back")
+        await click(pilot, "#back")
         await settle(pilot)
         assert isinstance(app.screen, ClosureDialog) and not screen.session.closures
         await pilot.press("ctrl+s")
         await settle(pilot)
-        await pilot.click("#save")
+        await click(pilot, "#save")
         await settle(pilot)
         assert [c.id for c in screen.session.closures] == ["door-works"]
         # The timeline marks the whole day: E is cut off while the door works last.

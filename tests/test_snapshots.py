@@ -10,7 +10,7 @@ import pytest
 from textual.widgets import Input
 from textual.widgets.input import Selection
 
-from .console_helpers import demo_app, settle
+from .console_helpers import click, demo_app, settle
 
 
 def _no_blink(app) -> None:
@@ -99,7 +99,7 @@ async def _second_window(pilot) -> None:
     pilot.app.main_screen.go_to_closure("cafeteria")
     await pilot.press("e")
     await settle(pilot)
-    await pilot.click("#add-window")
+    await click(pilot, "#add-window")
 
 
 def test_closure_dialog_in_cron_mode_at_80x24_keeps_save_and_cancel_on_screen(snap_compare):

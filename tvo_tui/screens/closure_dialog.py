@@ -504,7 +504,7 @@ class ClosureDialog(ModalScreen[DialogResult | None]):
             closure = Closure(unique_id(label, self.taken), self.shape, label, windows, limit=limit)
         panel = self.query_one(ImpactPanel)
         if self.site is not None and self.site.places and not self._confirmed:
-            if panel.effects is None:  # still working out what it does: save once known
+            if panel.working:  # still working out what it does: save once known
                 self._submit_when_known = True
                 self.notify("Checking what the closure would cut off…", title="One moment", markup=False)
                 return

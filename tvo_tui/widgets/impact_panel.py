@@ -79,6 +79,11 @@ class ImpactPanel(Widget):
             return
         self.effects = message.effects
 
+    @property
+    def working(self) -> bool:
+        """Whether an answer is still being worked out (what the panel says will change)."""
+        return self._key is not None and self.effects is None
+
     def cut_off_places(self) -> tuple[str, ...]:
         """The places the candidate would cut off or shut in (empty while unknown)."""
         found: list[str] = []
