@@ -126,9 +126,10 @@ def load_current(img: Magick, mode: str, negate: bool, occupied_thresh: float, f
         result[free] = OCC_GRID_FREE
         if mode == "scale":
             in_between = (normalized > np.float32(free_thresh)) & (normalized < np.float32(occupied_thresh))
-            scaled = (
-                (normalized - np.float32(free_thresh)) / np.float32(occupied_thresh - free_thresh) * np.float32(100)
-            )
+            with np.errstate(divide="ignore", invalid="ignore"):  # equal thresholds: no cell is in between
+                scaled = (
+                    (normalized - np.float32(free_thresh)) / np.float32(occupied_thresh - free_thresh) * np.float32(100)
+                )
             scaled = scaled.astype(np.float32).astype(np.float64)
             rounded = np.sign(scaled) * np.floor(np.abs(scaled) + 0.5)  # std::round
             result[in_between] = rounded[in_between].astype(np.int64).astype(np.int8)

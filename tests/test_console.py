@@ -164,6 +164,33 @@ async def test_undo_restores_a_deleted_closure():
         assert screen.session.active_ids == ("cafeteria",)
 
 
+async def test_an_undone_edit_and_a_second_console_on_the_site_search_no_route_again():
+    from tvo_tui.widgets import day_forecaster
+
+    def searches() -> int:
+        return sum(f.searches for f, _ in day_forecaster._FORECASTERS.values())
+
+    app = demo_app(12)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        screen = app.main_screen
+        detour = screen.path.length
+        await pilot.press("c", "d")  # the closure deleted: another schedule, another forecast
+        await settle(pilot)
+        assert screen.session.closures == ()
+        before = searches()
+        await pilot.press("u")
+        await settle(pilot)
+        assert [c.id for c in screen.session.closures] == ["cafeteria"]
+        assert searches() == before, "the day as it was before the edit is remembered"
+        body = screen.body
+    again = demo_app(12)
+    async with again.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        assert again.main_screen.body is body and again.main_screen.path.length == detour
+        assert searches() == before
+
+
 async def test_a_bad_cron_is_refused_with_a_message():
     app = demo_app(12)
     async with app.run_test(size=SIZE) as pilot:

@@ -406,3 +406,21 @@ def test_a_closure_opening_over_the_driving_robot_is_driven_out_of_not_stopped_i
     events = [e for f in frames for e in f.events]
     assert any(e.kind == "escape" and "driving on out of it" in e.detail for e in events)
     check_trace(grid, list(schedule.closures), frames, robot)
+
+
+def test_a_shared_body_is_one_per_map_content_and_radius():
+    from tvo_core.planning import footprint
+    from tvo_core.planning.footprint import BodyGrid
+
+    cells = np.zeros((20, 20), np.int8)
+    cells[10, 5] = 100
+    grid = OccupancyGrid(cells.copy(), 0.05)
+    body = BodyGrid.shared(grid, 0.1)
+    assert BodyGrid.shared(OccupancyGrid(cells.copy(), 0.05), 0.1) is body  # another load, the same cells
+    assert BodyGrid.shared(grid, 0.15) is not body
+    moved = cells.copy()
+    moved[10, 6] = 100
+    edited = BodyGrid.shared(OccupancyGrid(moved, 0.05), 0.1)
+    assert edited is not body and edited.base()[10, 9] and not body.base()[10, 9]
+    assert BodyGrid.shared(OccupancyGrid(cells.copy(), 0.1), 0.1) is not body  # another scale
+    assert len(footprint._SHARED) <= footprint.SHARED_KEPT

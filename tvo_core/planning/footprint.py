@@ -15,8 +15,10 @@ window around them.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import threading
+from collections import OrderedDict
 from collections.abc import Iterable
 
 import numpy as np
@@ -213,6 +215,23 @@ class BodyGrid:
         self._walls: np.ndarray | None = None
         self._lock = threading.Lock()
 
+    @classmethod
+    def shared(cls, grid: OccupancyGrid, radius_m: float) -> BodyGrid:
+        """The body for ``grid``'s content and ``radius_m``, one per process for as long as it is
+        among the last few asked for: what is worked out for a body (its inflated walls, each
+        place's field in :meth:`SiteImpact.bare <tvo_core.planning.impact.SiteImpact.bare>`) is
+        then worked out once for every console the process opens on the same map, not once per
+        console. Keyed by the cells themselves, so an edited map is another body."""
+        key = (grid.shape, grid.resolution, grid.origin, radius_m, hashlib.sha256(grid.data.tobytes()).digest())
+        with _SHARED_LOCK:
+            body = _SHARED.get(key)
+            if body is None:
+                body = _SHARED[key] = cls(grid, radius_m)
+                while len(_SHARED) > SHARED_KEPT:
+                    _SHARED.popitem(last=False)
+            _SHARED.move_to_end(key)
+            return body
+
     def walls(self) -> np.ndarray:
         """The map's own blocked cells (uninflated), computed once."""
         with self._lock:
@@ -226,3 +245,9 @@ class BodyGrid:
             if self._base is None:
                 self._base = inflate_walls(walls, self.radius_cells)
             return self._base
+
+
+#: Bodies :meth:`BodyGrid.shared` keeps: a console's own, and one more (another robot, another map).
+SHARED_KEPT = 2
+_SHARED: OrderedDict[tuple[object, ...], BodyGrid] = OrderedDict()
+_SHARED_LOCK = threading.Lock()

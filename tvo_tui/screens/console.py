@@ -83,7 +83,7 @@ class ConsoleScreen(ClosureKeys, ClockKeys):
         self.grid = grid
         self.session = EditSession(doc, clock, demo=demo)
         self.robot = PRESETS[robot]
-        self.body = BodyGrid(grid, self.robot.planning_radius)  # one footprint for route, forecast and robot
+        self.body = BodyGrid.shared(grid, self.robot.planning_radius)  # one footprint for route, forecast and robot
         self._started = False
         self._routed = False  # the first route has come back (see update_timeline)
         self._gaps_told: set[str] = set()

@@ -5,11 +5,15 @@ plans the route for every stretch of the day, ``request_site`` finds when closur
 in; each answer comes up as a message (``ForecastReady``, ``SiteReady``) that the screen sets on
 the :class:`~.timeline.Timeline`. Answers to superseded requests are dropped here. What each
 search learns is kept while the schedule, the places and the body stay, so a day that moves on
-the hour searches only the sets it has not met.
+the hour searches only the sets it has not met; the route's is kept for the last few schedules
+the process has asked about (an undone edit, or another console on the same site, searches
+nothing again).
 """
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 from datetime import datetime, tzinfo
@@ -35,7 +39,6 @@ class DayForecaster(Widget):
 
     _forecast_key: Hashable = None
     _site_key: Hashable = None
-    _forecaster: tuple[Hashable, Forecaster] | None = None
     _impact: tuple[Hashable, SiteImpact] | None = None
 
     @dataclass
@@ -135,11 +138,10 @@ class DayForecaster(Widget):
         end: datetime,
         tz: tzinfo,
     ) -> None:
-        same = (key[0], body)  # as for the site: kept while the route's ends and schedule stay
-        if self._forecaster is None or self._forecaster[0] != same:
-            self._forecaster = (same, Forecaster(body.base(), closures, *ends, grow=body.radius_cells))
         worker = get_current_worker()
-        stretches = self._forecaster[1].over(start, end, tz, stop=lambda: worker.is_cancelled)
+        forecaster, lock = _forecaster(body, closures, ends)
+        with lock:  # a forecaster remembers as it searches: one search at a time
+            stretches = forecaster.over(start, end, tz, stop=lambda: worker.is_cancelled)
         if stretches is not None:
             self.post_message(self.ForecastReady(key, start, end, stretches))
 
@@ -152,3 +154,28 @@ class DayForecaster(Widget):
         """Each stretch of the answer as (where it starts in the day, 0 to 1; its length)."""
         span = (message.end - message.start).total_seconds()
         return tuple(((st.start - message.start).total_seconds() / span, st.length) for st in message.stretches)
+
+
+#: Forecasters kept, for the route's ends and the closures as they were a few edits ago.
+FORECASTERS_KEPT = 4
+_FORECASTERS: OrderedDict[Hashable, tuple[Forecaster, threading.Lock]] = OrderedDict()
+_FORECASTERS_LOCK = threading.Lock()
+
+
+def _forecaster(
+    body: BodyGrid, closures: tuple[Closure, ...], ends: tuple[tuple[int, int], tuple[int, int]]
+) -> tuple[Forecaster, threading.Lock]:
+    """The forecaster for the route between ``ends`` under ``closures`` on ``body`` (the same
+    inputs always get the same answers: they are the whole key), and the lock its searches take."""
+    key = (body, closures, ends)
+    with _FORECASTERS_LOCK:
+        kept = _FORECASTERS.get(key)
+        if kept is None:
+            kept = _FORECASTERS[key] = (
+                Forecaster(body.base(), closures, *ends, grow=body.radius_cells),
+                threading.Lock(),
+            )
+            while len(_FORECASTERS) > FORECASTERS_KEPT:
+                _FORECASTERS.popitem(last=False)
+        _FORECASTERS.move_to_end(key)
+        return kept
