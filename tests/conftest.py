@@ -51,7 +51,9 @@ def pytest_sessionfinish(session) -> None:
     longer than the 5 s that xdist's controller allows a finished worker before it interrupts it
     (a KeyboardInterrupt, reported as an unraisable exception). Here, the worker has not yet said
     it is finished; what the passes find is still reported (pytest's hook is in place), and its
-    own five at exit walk only what is made after this."""
-    for _ in range(5):
+    own five at exit walk only what is made after this. Two passes here, not five (each walks a
+    worker's whole heap, about a second at the end of a run): the second finds what the first's
+    finalizers let go; what a third would is frozen with the rest as the process ends."""
+    for _ in range(2):
         gc.collect()
     gc.freeze()

@@ -153,7 +153,9 @@ def test_a_one_off_duration_is_elapsed_time_across_dst(tmp_path):
 
 def test_lord_howe_half_hour_shifts_the_answer_at_an_instant_agrees_with_the_timeline():
     """Australia/Lord_Howe moves its clocks by 30 minutes: ``active_at`` (what ``--at`` asks) and
-    the timeline agree at every minute of both transition days."""
+    the timeline agree at every minute of both transition nights (local midnight to 05:00, where
+    the clocks move and every window opens and closes) and every ten minutes of the rest of the
+    day."""
     from tvo_core.schedules.timeline import timeline
 
     tz = zone("Australia/Lord_Howe")
@@ -170,6 +172,8 @@ def test_lord_howe_half_hour_shifts_the_answer_at_an_instant_agrees_with_the_tim
             segments = timeline([closure], t0, t0 + timedelta(days=1), tz)
             for minute in range(24 * 60):
                 at = t0 + timedelta(minutes=minute)
+                if minute % 10 and at.astimezone(tz).hour >= 5:
+                    continue
                 segment = next(s for s in segments if s.start <= at < s.end)
                 assert ("a" in segment.active) == closure.active_at(at, tz), (day, window.describe(tz), at)
 
