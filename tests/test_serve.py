@@ -678,10 +678,16 @@ def test_a_hook_named_by_a_relative_path_is_that_file_not_a_program_on_path(tmp_
 def test_a_hook_that_floods_its_stderr_costs_neither_memory_nor_disk(tmp_path):
     schedule = site_copy(tmp_path)
     out = tmp_path / "out"
-    hook = write_hook(tmp_path / "flood.py", "import sys\nwhile True:\n    sys.stderr.write('x' * 65536)\n")
-    with serving(str(schedule), "--out", str(out), "--hook", str(hook), "--hook-timeout", "3",
+    started = tmp_path / "started"
+    hook = write_hook(
+        tmp_path / "flood.py",
+        f"import pathlib, sys\npathlib.Path({str(started)!r}).touch()\nwhile True:\n    sys.stderr.write('x' * 65536)\n",
+    )
+    # Killed after 6 s: time for a starved machine to start the hook (it once wrote nothing in 3).
+    with serving(str(schedule), "--out", str(out), "--hook", str(hook), "--hook-timeout", "6",
                  "--hook-retry", "300", "--clock-start", "2026-12-14T09:00") as proc:  # fmt: skip
         line = wait_for(lambda: log_lines(out), what="the flooding hook's end")[0]
+        assert started.exists(), "the hook never started within its timeout"
         assert line["hook"]["timed_out"] and 0 < len(line["hook"]["stderr"]) <= 2000
         rss_kb = int(
             next(l for l in Path(f"/proc/{proc.pid}/status").read_text().splitlines() if l.startswith("VmHWM")).split()[
