@@ -420,11 +420,10 @@ async def test_the_consoles_panels_and_lanes_work_the_bare_site_out_once(monkeyp
         return for_body(cls, body, places, closures, **kw)
 
     monkeypatch.setattr(SiteImpact, "for_body", classmethod(counted))
-    from collections import OrderedDict
-
+    from tvo_core.kept import Kept
     from tvo_core.planning import footprint
 
-    monkeypatch.setattr(footprint, "_SHARED", OrderedDict())  # the first console in the process
+    monkeypatch.setattr(footprint, "_SHARED", Kept(footprint._SHARED.size))  # the first console in the process
     app = demo_app(12)
     async with app.run_test(size=(120, 40)) as pilot:
         await settle(pilot)

@@ -423,4 +423,4 @@ def test_a_shared_body_is_one_per_map_content_and_radius():
     edited = BodyGrid.shared(OccupancyGrid(moved, 0.05), 0.1)
     assert edited is not body and edited.base()[10, 9] and not body.base()[10, 9]
     assert BodyGrid.shared(OccupancyGrid(cells.copy(), 0.1), 0.1) is not body  # another scale
-    assert len(footprint._SHARED) <= footprint.SHARED_KEPT
+    assert len(footprint._SHARED) <= footprint._SHARED.size

@@ -15,8 +15,6 @@ from __future__ import annotations
 import bisect
 import hashlib
 import math
-import threading
-from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import datetime, timedelta, tzinfo
@@ -26,6 +24,7 @@ import numpy as np
 import skfmm
 from scipy import ndimage
 
+from ..kept import Kept
 from ..maps.grid import OccupancyGrid
 from ..schedules.crowd import Crowd, End
 from ..schedules.windows import merge_intervals
@@ -227,9 +226,7 @@ class Arrival:
 
 
 #: Sites worked out, by the map's walls and the crowds' ends (the few a console or a test uses).
-_SITES: OrderedDict[tuple[object, ...], WalkingSite] = OrderedDict()
-_SITES_KEPT = 4
-_SITES_LOCK = threading.Lock()
+_SITES: Kept[tuple[object, ...], WalkingSite] = Kept(4)
 
 
 def walking_site(grid: OccupancyGrid, crowds: Sequence[Crowd]) -> WalkingSite:
@@ -238,17 +235,7 @@ def walking_site(grid: OccupancyGrid, crowds: Sequence[Crowd]) -> WalkingSite:
     ends = tuple(end for crowd in crowds for end in crowd.ends)
     walls = grid.blocked()
     key = (walls.shape, grid.resolution, hashlib.sha256(np.packbits(walls).tobytes()).hexdigest(), ends)
-    with _SITES_LOCK:
-        site = _SITES.get(key)
-        if site is not None:
-            _SITES.move_to_end(key)
-            return site
-    site = WalkingSite(grid, list(ends))
-    with _SITES_LOCK:
-        _SITES[key] = site
-        while len(_SITES) > _SITES_KEPT:
-            _SITES.popitem(last=False)
-    return site
+    return _SITES.get(key, lambda: WalkingSite(grid, list(ends)))
 
 
 #: The longest warm-up: by then the slowest walk of the site's crowds is in its steady state.

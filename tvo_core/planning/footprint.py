@@ -18,11 +18,11 @@ from __future__ import annotations
 import hashlib
 import math
 import threading
-from collections import OrderedDict
 from collections.abc import Iterable
 
 import numpy as np
 
+from ..kept import Kept
 from ..maps.geometry import Rect
 from ..maps.grid import OccupancyGrid
 from ..maps.polygon import Shape
@@ -223,14 +223,7 @@ class BodyGrid:
         then worked out once for every console the process opens on the same map, not once per
         console. Keyed by the cells themselves, so an edited map is another body."""
         key = (grid.shape, grid.resolution, grid.origin, radius_m, hashlib.sha256(grid.data.tobytes()).digest())
-        with _SHARED_LOCK:
-            body = _SHARED.get(key)
-            if body is None:
-                body = _SHARED[key] = cls(grid, radius_m)
-                while len(_SHARED) > SHARED_KEPT:
-                    _SHARED.popitem(last=False)
-            _SHARED.move_to_end(key)
-            return body
+        return _SHARED.get(key, lambda: cls(grid, radius_m))
 
     def walls(self) -> np.ndarray:
         """The map's own blocked cells (uninflated), computed once."""
@@ -248,6 +241,4 @@ class BodyGrid:
 
 
 #: Bodies :meth:`BodyGrid.shared` keeps: a console's own, and one more (another robot, another map).
-SHARED_KEPT = 2
-_SHARED: OrderedDict[tuple[object, ...], BodyGrid] = OrderedDict()
-_SHARED_LOCK = threading.Lock()
+_SHARED: Kept[tuple[object, ...], BodyGrid] = Kept(2)

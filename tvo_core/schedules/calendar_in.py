@@ -20,12 +20,12 @@ from __future__ import annotations
 import hashlib
 import re
 import threading
-from collections import OrderedDict
 from dataclasses import dataclass, field
 from datetime import date, datetime, time, timedelta, tzinfo
 from typing import Any
 
 from ..errors import CalendarError, HorizonError, brief
+from ..kept import Kept
 from .exceptions import Exceptions
 from .intervals import Interval, skip_words, without_skipped
 from .timeparse import UTC, localize
@@ -274,18 +274,13 @@ class _Blocks:
     RUN = 8  # weeks asked of the library at once: a year is seven calls, a minute's question one
 
     def __init__(self) -> None:
-        self.lock = threading.Lock()
-        self.kept: OrderedDict[tuple[CalendarFeed, str | None, tzinfo, int], tuple[Interval, ...]] = OrderedDict()
+        self.kept: Kept[tuple[CalendarFeed, str | None, tzinfo, int], tuple[Interval, ...]] = Kept(self.KEPT)
 
     def get(self, feed: CalendarFeed, match: str | None, tz: tzinfo, first: int, last: int) -> set[Interval]:
         found: set[Interval] = set()
         index = first
         while index <= last:
-            key = (feed, match, tz, index)
-            with self.lock:
-                known = self.kept.get(key)
-                if known is not None:
-                    self.kept.move_to_end(key)
+            known = self.kept.find((feed, match, tz, index))
             if known is not None:
                 found.update(known)
                 index += 1
@@ -293,10 +288,7 @@ class _Blocks:
             run_end = min(last, index + self.RUN - 1)
             for number, intervals in _expand(feed, match, tz, index, run_end).items():
                 found.update(intervals)
-                with self.lock:
-                    self.kept[(feed, match, tz, number)] = tuple(intervals)
-                    while len(self.kept) > self.KEPT:
-                        self.kept.popitem(last=False)
+                self.kept.put((feed, match, tz, number), tuple(intervals))
             index = run_end + 1
         return found
 

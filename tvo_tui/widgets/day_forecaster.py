@@ -13,7 +13,6 @@ nothing again).
 from __future__ import annotations
 
 import threading
-from collections import OrderedDict
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 from datetime import datetime, tzinfo
@@ -24,6 +23,7 @@ from textual.message import Message
 from textual.widget import Widget
 from textual.worker import get_current_worker
 
+from tvo_core.kept import Kept
 from tvo_core.planning.footprint import BodyGrid
 from tvo_core.planning.forecast import Forecaster, Stretch
 from tvo_core.schedules.closure import Closure
@@ -156,10 +156,9 @@ class DayForecaster(Widget):
         return tuple(((st.start - message.start).total_seconds() / span, st.length) for st in message.stretches)
 
 
-#: Forecasters kept, for the route's ends and the closures as they were a few edits ago.
-FORECASTERS_KEPT = 4
-_FORECASTERS: OrderedDict[Hashable, tuple[Forecaster, threading.Lock]] = OrderedDict()
-_FORECASTERS_LOCK = threading.Lock()
+#: Forecasters kept, for the route's ends and the closures as they were a few edits ago; each
+#: with the lock its searches take (a forecaster remembers as it searches: one at a time).
+_FORECASTERS: Kept[Hashable, tuple[Forecaster, threading.Lock]] = Kept(4)
 
 
 def _forecaster(
@@ -167,15 +166,7 @@ def _forecaster(
 ) -> tuple[Forecaster, threading.Lock]:
     """The forecaster for the route between ``ends`` under ``closures`` on ``body`` (the same
     inputs always get the same answers: they are the whole key), and the lock its searches take."""
-    key = (body, closures, ends)
-    with _FORECASTERS_LOCK:
-        kept = _FORECASTERS.get(key)
-        if kept is None:
-            kept = _FORECASTERS[key] = (
-                Forecaster(body.base(), closures, *ends, grow=body.radius_cells),
-                threading.Lock(),
-            )
-            while len(_FORECASTERS) > FORECASTERS_KEPT:
-                _FORECASTERS.popitem(last=False)
-        _FORECASTERS.move_to_end(key)
-        return kept
+    return _FORECASTERS.get(
+        (body, closures, ends),
+        lambda: (Forecaster(body.base(), closures, *ends, grow=body.radius_cells), threading.Lock()),
+    )
