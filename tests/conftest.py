@@ -57,3 +57,16 @@ def pytest_sessionfinish(session) -> None:
     for _ in range(2):
         gc.collect()
     gc.freeze()
+
+
+#: Test files that spend most of their time waiting on real processes (Chromium, ``tvo serve``'s
+#: clocks, hooks and settling edits), handed to the workers first. At the end of a run they left
+#: a core idle while one worker waited out the browser and the service; first, their waits
+#: overlap the CPU-bound tests. Same tree, same hour, alternating: 117 to 125 s against 131 to
+#: 149 s on 2 quiet cores (docs/performance.md).
+WAITING_FIRST = ("test_web.py", "test_serve.py")
+
+
+def pytest_collection_modifyitems(session, config, items) -> None:
+    """Every worker collects alike and xdist's controller hands out tests in this order."""
+    items.sort(key=lambda item: item.path.name not in WAITING_FIRST)  # stable: file order kept within

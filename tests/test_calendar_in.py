@@ -431,7 +431,9 @@ def test_any_calendar_text_is_read_or_refused_with_a_reason_and_every_read_one_a
         assert str(exc).startswith("calendar fuzz.ics: ")
         return
     w = IcalWindow("fuzz.ics", feed)
+    # Three weeks: every date the lines name and the new year, and a bounded cost for the
+    # five-minutely rule (6,000 occurrences here, where a quarter's 26,000 took 2 s an example).
     found = w.occurrences(
-        datetime(2026, 12, 1, tzinfo=UTC), datetime(2027, 3, 1, tzinfo=UTC), ZoneInfo("Europe/Berlin")
+        datetime(2026, 12, 15, tzinfo=UTC), datetime(2027, 1, 5, tzinfo=UTC), ZoneInfo("Europe/Berlin")
     )
     assert all(s < e for s, e in found)

@@ -63,6 +63,10 @@ def check_trace(grid: OccupancyGrid, closures: list[Closure], frames: list[Frame
     res = grid.resolution
     blocked = grid.blocked()
     reach = int(math.ceil(robot.radius / res)) + 3  # walls further than this cannot touch the disc
+    # Each closure's windows over the trace, worked out once (asking at every sample walks cron
+    # afresh each time): a sample is in a window as Closure.active_at says, s <= at < e.
+    span = (frames[0].at, frames[-1].at + timedelta(seconds=1)) if frames else None
+    windows = [c.occurrences(*span, TZ) if span else [] for c in closures]
     for f in frames:
         x0, y0 = max(0, int(f.x) - reach), max(0, int(f.y) - reach)
         window = blocked[y0 : int(f.y) + reach + 1, x0 : int(f.x) + reach + 1]
@@ -70,8 +74,8 @@ def check_trace(grid: OccupancyGrid, closures: list[Closure], frames: list[Frame
         clearance = min(point_to_squares(f.x, f.y, near) * res, reach * res) - robot.radius
         assert clearance >= MM, f"t={f.t_s:.2f}: the disc is {clearance * 1000:.1f} mm from a wall"
         if not f.escaping:
-            for c in closures:
-                if c.active_at(f.at, TZ):
+            for c, open_ in zip(closures, windows):
+                if any(start <= f.at < end for start, end in open_):
                     gap = point_to_shape(f.x, f.y, c.shape, grid.width, grid.height) * res - robot.radius
                     assert gap >= MM, f"t={f.t_s:.2f}: the disc is {gap * 1000:.1f} mm from closure {c.id!r}"
     dt = frames[1].t_s - frames[0].t_s if len(frames) > 1 else 0.05
