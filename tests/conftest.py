@@ -19,9 +19,12 @@ os.environ["TVO_CACHE_DIR"] = "off"
 # for about 0.5 GB more at its peak. The console and the service keep Python's default.
 gc.set_threshold(50_000, 10, 10)
 
+# No deadline anywhere: hypothesis fails an example that takes over 200 ms of wall time by
+# default, and on a busy machine a file written and synced can (a test then fails on load,
+# not on a fault). CI (CI=true, which .ci/run sets) also draws the same examples every run.
+settings.register_profile("local", deadline=None)
 settings.register_profile("ci", derandomize=True, deadline=None)
-if os.environ.get("CI"):
-    settings.load_profile("ci")
+settings.load_profile("ci" if os.environ.get("CI") else "local")
 
 
 def pytest_configure(config) -> None:

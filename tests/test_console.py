@@ -296,6 +296,25 @@ async def test_start_goal_zoom_and_help():
         assert not isinstance(app.screen, HelpScreen)
 
 
+async def test_keys_pressed_faster_than_the_screen_redraws_zoom_to_the_same_view():
+    """Each zoom centres the cursor; the scrollbars a zoom brings are laid out only at the next
+    frame. Four zooms before any frame and four with frames between end on one view (a busy
+    machine once drew a snapshot a row off)."""
+    views = []
+    for frames_between in (False, True):
+        app = demo_app(12)
+        async with app.run_test(size=SIZE) as pilot:
+            await settle(pilot)
+            view = app.screen.query_one(MapView)
+            for _ in range(4):
+                view.action_zoom(1)
+                if frames_between:
+                    await settle(pilot)
+            await settle(pilot)
+            views.append((view.scale, view.scroll_offset))
+    assert views[0] == views[1]
+
+
 async def test_running_the_robot_moves_it_along_the_route(monkeypatch):
     from tvo_tui.screens import clock_keys
 

@@ -250,10 +250,13 @@ def test_a_writer_killed_mid_save_leaves_old_or_new(tmp_path):
             stdout=subprocess.PIPE,
             env=env,
         )
-        assert proc.stdout.readline().strip() == b"ready"
-        time.sleep(delay)
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
+        try:
+            assert proc.stdout.readline().strip() == b"ready"
+            time.sleep(delay)
+        finally:  # never left writing forever, whatever failed
+            proc.send_signal(signal.SIGKILL)
+            proc.wait()
+            proc.stdout.close()
         data = target.read_bytes()
         assert data in (big_a, big_b)
         assert load_schedule(target).closure("cafeteria")

@@ -257,6 +257,13 @@ class MapView(ScrollView, can_focus=True):
         self.virtual_size = Size(math.ceil(self.grid.width / new), math.ceil(math.ceil(self.grid.height / new) / 2))
         self._rebuild()
         self.scroll_to_cursor(animate=False, center=True)
+        # Again once laid out: the scrollbars a zoom brings (or takes away) change the region to
+        # centre in, and keys pressed quickly zoom again before the next layout.
+        self.call_after_refresh(self._centre_at, new)
+
+    def _centre_at(self, scale: int) -> None:
+        if self.scale == scale:
+            self.scroll_to_cursor(animate=False, center=True)
 
     def watch_cursor(self) -> None:
         self._rebuild()
