@@ -65,8 +65,9 @@ def check_trace(grid: OccupancyGrid, closures: list[Closure], frames: list[Frame
     reach = int(math.ceil(robot.radius / res)) + 3  # walls further than this cannot touch the disc
     # Each closure's windows over the trace, worked out once (asking at every sample walks cron
     # afresh each time): a sample is in a window as Closure.active_at says, s <= at < e.
-    span = (frames[0].at, frames[-1].at + timedelta(seconds=1)) if frames else None
-    windows = [c.occurrences(*span, TZ) if span else [] for c in closures]
+    windows = (
+        [c.occurrences(frames[0].at, frames[-1].at + timedelta(seconds=1), TZ) for c in closures] if frames else []
+    )
     for f in frames:
         x0, y0 = max(0, int(f.x) - reach), max(0, int(f.y) - reach)
         window = blocked[y0 : int(f.y) + reach + 1, x0 : int(f.x) + reach + 1]

@@ -13,7 +13,6 @@ Everything is in metres in the map's pixel frame (x right, y down), as :mod:`._s
 from __future__ import annotations
 
 import bisect
-import hashlib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -225,17 +224,15 @@ class Arrival:
     radius: float
 
 
-#: Sites worked out, by the map's walls and the crowds' ends (the few a console or a test uses).
+#: Sites worked out, by the map (its fingerprint) and the crowds' ends (the few a console or a test uses).
 _SITES: Kept[tuple[object, ...], WalkingSite] = Kept(4)
 
 
 def walking_site(grid: OccupancyGrid, crowds: Sequence[Crowd]) -> WalkingSite:
-    """The map as ``crowds`` walk it: a few seconds of fast marching, worked out once for a map's
-    walls and the crowds' ends and kept (every trip and walk of a console, every console)."""
+    """The map as ``crowds`` walk it: a few seconds of fast marching, worked out once for a map and
+    the crowds' ends and kept (every trip and walk of a console, every console)."""
     ends = tuple(end for crowd in crowds for end in crowd.ends)
-    walls = grid.blocked()
-    key = (walls.shape, grid.resolution, hashlib.sha256(np.packbits(walls).tobytes()).hexdigest(), ends)
-    return _SITES.get(key, lambda: WalkingSite(grid, list(ends)))
+    return _SITES.get((grid.fingerprint, ends), lambda: WalkingSite(grid, list(ends)))
 
 
 #: The longest warm-up: by then the slowest walk of the site's crowds is in its steady state.

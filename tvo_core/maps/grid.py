@@ -8,6 +8,8 @@ bottom-up; we keep the image's orientation so pixel coordinates match what opera
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import math
 from dataclasses import dataclass, field
 from typing import TypeVar
@@ -35,6 +37,14 @@ class OccupancyGrid:
         if self.data.ndim != 2 or self.data.dtype != np.int8:
             raise ValueError("grid data must be a 2-D int8 array")
         self.data.flags.writeable = False
+
+    @functools.cached_property
+    def fingerprint(self) -> bytes:
+        """What this map is, for the memos keyed by it (a body, a walking site): a digest of its
+        cells with its shape, resolution and origin. Worked out once: the cells are read-only."""
+        digest = hashlib.sha256(repr((self.shape, self.resolution, self.origin)).encode())
+        digest.update(self.data.tobytes())
+        return digest.digest()
 
     @property
     def width(self) -> int:

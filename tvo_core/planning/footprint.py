@@ -15,7 +15,6 @@ window around them.
 
 from __future__ import annotations
 
-import hashlib
 import math
 import threading
 from collections.abc import Iterable
@@ -221,9 +220,9 @@ class BodyGrid:
         among the last few asked for: what is worked out for a body (its inflated walls, each
         place's field in :meth:`SiteImpact.bare <tvo_core.planning.impact.SiteImpact.bare>`) is
         then worked out once for every console the process opens on the same map, not once per
-        console. Keyed by the cells themselves, so an edited map is another body."""
-        key = (grid.shape, grid.resolution, grid.origin, radius_m, hashlib.sha256(grid.data.tobytes()).digest())
-        return _SHARED.get(key, lambda: cls(grid, radius_m))
+        console. Keyed by the map's content (:attr:`OccupancyGrid.fingerprint`), so an edited map
+        is another body."""
+        return _SHARED.get((grid.fingerprint, radius_m), lambda: cls(grid, radius_m))
 
     def walls(self) -> np.ndarray:
         """The map's own blocked cells (uninflated), computed once."""
